@@ -1,0 +1,41 @@
+"""dampviz: damper tuning for race cars, after "An Investigation into the Damping of a V8 Supercar".
+
+The numeric core (everything here except :mod:`dampviz.dashboard`) uses numpy, scipy and pandas
+only; importing :mod:`dampviz` never imports dash or plotly.
+
+Conventions: displacements positive up, pitch positive nose-down (front point z5 - l_F*theta),
+roll positive right side down, bump (compression) positive damper velocity and force. Values are
+SI and always say whether they are taken at the wheel or at the damper.
+"""
+
+__version__ = "0.1.0"
+
+# --- foundation (issue: vehicle, FRFs, roads, criterion, roll) ---
+from .errors import DampvizError
+from .vehicle import Vehicle, G_STANDARD
+from .conversions import (c_wheel_from_damper, c_damper_from_wheel, k_wheel_from_spring,
+                          k_spring_from_wheel, v_wheel_from_damper, v_damper_from_wheel,
+                          damping_ratio, critical_damping_wheel)
+_FOUNDATION = ["DampvizError", "Vehicle", "G_STANDARD", "c_wheel_from_damper",
+               "c_damper_from_wheel", "k_wheel_from_spring", "k_spring_from_wheel",
+               "v_wheel_from_damper", "v_damper_from_wheel", "damping_ratio",
+               "critical_damping_wheel"]
+# --- end foundation ---
+
+# --- dampers (issue: damper curves, click maps, setups) ---
+_DAMPERS = []
+# --- end dampers ---
+
+# --- rig (issue: full-car model, seven-post rig) ---
+_RIG = []
+# --- end rig ---
+
+# --- logs and histograms (issue: logs, velocity, histogram) ---
+_LOGS = []
+# --- end logs and histograms ---
+
+# --- lap (issue: track, simulated lap) ---
+_LAP = []
+# --- end lap ---
+
+__all__ = _FOUNDATION + _DAMPERS + _RIG + _LOGS + _LAP

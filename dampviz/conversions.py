@@ -1,0 +1,93 @@
+"""Conversions between values at the damper and at the wheel (eqs. 1.4-1.6), and damping ratio (eq. 1.3)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import DampvizError
+
+__all__ = [
+    "c_wheel_from_damper", "c_damper_from_wheel", "k_wheel_from_spring", "k_spring_from_wheel",
+    "v_wheel_from_damper", "v_damper_from_wheel", "damping_ratio", "critical_damping_wheel",
+]
+
+
+def _mr(mr):
+    mr = np.asarray(mr, dtype=float)
+    if np.any(~np.isfinite(mr)) or np.any(mr <= 0):
+        raise DampvizError(f"motion ratio mr must be > 0, got {mr}")
+    return mr
+
+
+def _out(x):
+    return float(x) if np.ndim(x) == 0 else x
+
+
+def c_wheel_from_damper(c_damper_ns_m, mr):
+    """Damping coefficient at the wheel from the one at the damper, eq. 1.5.
+
+    Parameters
+    ----------
+    c_damper_ns_m : float or ndarray
+        Damping coefficient at the damper [N*s/m].
+    mr : float
+        Motion ratio, damper travel per unit wheel travel [-].
+
+    Returns
+    -------
+    float or ndarray
+        c_wheel = c_damper * MR^2 [N*s/m].
+    """
+    return _out(np.asarray(c_damper_ns_m, dtype=float) * _mr(mr) ** 2)
+
+
+def c_damper_from_wheel(c_wheel_ns_m, mr):
+    """Damping coefficient at the damper from the one at the wheel, inverse of eq. 1.5 [N*s/m]."""
+    return _out(np.asarray(c_wheel_ns_m, dtype=float) / _mr(mr) ** 2)
+
+
+def k_wheel_from_spring(k_spring_n_m, mr):
+    """Wheel rate from the spring rate at the spring, eq. 1.4: k_wheel = k_spring*MR^2 [N/m]."""
+    return _out(np.asarray(k_spring_n_m, dtype=float) * _mr(mr) ** 2)
+
+
+def k_spring_from_wheel(k_wheel_n_m, mr):
+    """Spring rate at the spring from the wheel rate, inverse of eq. 1.4 [N/m]."""
+    return _out(np.asarray(k_wheel_n_m, dtype=float) / _mr(mr) ** 2)
+
+
+def v_wheel_from_damper(v_damper_m_s, mr):
+    """Velocity at the wheel from the velocity at the damper, eq. 1.6: v_wheel = v_damper/MR [m/s]."""
+    return _out(np.asarray(v_damper_m_s, dtype=float) / _mr(mr))
+
+
+def v_damper_from_wheel(v_wheel_m_s, mr):
+    """Velocity at the damper from the velocity at the wheel: v_damper = v_wheel*MR [m/s]."""
+    return _out(np.asarray(v_wheel_m_s, dtype=float) * _mr(mr))
+
+
+def critical_damping_wheel(car, axle="front"):
+    """Critical damping of one corner at the wheel, 2*sqrt(k_wheel*m_corner) [N*s/m]."""
+    return 2.0 * np.sqrt(car.k_wheel(axle) * car.corner_sprung_mass_kg(axle))
+
+
+def damping_ratio(car, c_wheel, axle="front"):
+    """Corner damping ratio, eq. 1.3: zeta = c_wheel / (2*sqrt(k_wheel*m_corner)).
+
+    Parameters
+    ----------
+    car : Vehicle
+    c_wheel : float or ndarray
+        Damping coefficient at the wheel [N*s/m].
+    axle : {"front", "rear"}
+
+    Returns
+    -------
+    float or ndarray
+        Damping ratio [-]. m_corner is the corner's sprung mass (345 kg front, 285 kg rear for
+        the thesis car), so Tables 7-1 and 7-2 reproduce.
+    """
+    c = np.asarray(c_wheel, dtype=float)
+    if np.any(c < 0) or np.any(~np.isfinite(c)):
+        raise DampvizError(f"damping coefficient c_wheel must be >= 0 N*s/m, got {c_wheel}")
+    return _out(c / critical_damping_wheel(car, axle))

@@ -1,0 +1,293 @@
+"""Vehicle parameters: the thesis' default V8 Supercar, validation, JSON I/O and derived loads.
+
+Conventions (used by every model in dampviz)
+--------------------------------------------
+* Displacements are positive **upward**.
+* Pitch is positive **nose-down**: the body's front suspension point is ``z5 - l_front*theta`` and
+  the rear point ``z5 + l_rear*theta`` (thesis eqs. 2.31-2.34).
+* Roll is positive **right side down**.
+* Spring rates and damping coefficients always say where they act: ``*_wheel_*`` at the wheel
+  centre (the "wheel rate model"), ``*_damper_*`` / ``*_spring_*`` at the unit itself. They are
+  linked by the motion ratio MR (thesis eqs. 1.4-1.6): k_wheel = k_spring*MR^2,
+  c_wheel = c_damper*MR^2, v_wheel = v_damper/MR.
+* The **static corner load** is m_total*(axle share)/2*g; a corner's sprung mass is that load / g
+  minus the unsprung mass (345 kg front, 285 kg rear for the thesis car).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import DampvizError
+
+__all__ = ["Vehicle", "SCHEMA_VERSION", "G_STANDARD"]
+
+SCHEMA_VERSION = 1
+G_STANDARD = 9.81  # [m/s^2] the project's gravity; the thesis' script writes 9.18 (a typo)
+
+# kinds of constraint, keyed by field metadata "check"
+_POSITIVE = "positive"        # > 0
+_NON_NEGATIVE = "non_negative"  # >= 0
+_FRACTION = "fraction"        # in (0, 1)
+
+
+def _f(default, unit, doc, check=_POSITIVE, required=True):
+    return field(default=default, metadata={"unit": unit, "doc": doc, "check": check,
+                                            "required": required})
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Ride-model parameters of a car, SI units, frozen.
+
+    The defaults are the thesis' "default V8 Supercar": Table 3-1, the weight distribution 0.518 of
+    Appendix B, and the roll inputs of Table 6-1. Fields added for the seven-post rig (roll inertia,
+    rear axle roll inertia, rear spring spacing, anti-roll bars, tyre damping) carry documented
+    defaults, so older JSON files without them still load.
+
+    Use :meth:`v8_supercar`, :meth:`from_json`, :meth:`to_json` and :meth:`replace`.
+    """
+
+    name: str = field(default="V8 Supercar (thesis default)",
+                      metadata={"unit": "", "doc": "display name", "check": None,
+                                "required": False})
+    # --- Table 3-1 --------------------------------------------------------------------------
+    m_half_kg: float = _f(630.0, "kg", "sprung mass of the half-car model (Table 3-1)")
+    m_u_front_kg: float = _f(50.0, "kg", "unsprung mass of one front corner (Table 3-1)")
+    m_u_rear_kg: float = _f(83.0, "kg", "unsprung mass of one rear corner (Table 3-1); the live "
+                                        "axle weighs 2*m_u_rear")
+    i_pitch_half_kg_m2: float = _f(250.0, "kg*m^2", "pitch inertia of the half car (Table 3-1). "
+                                                    "The thesis' figure: a real car is nearer 1200")
+    l_front_m: float = _f(1.3, "m", "CoG to front axle (Table 3-1)")
+    l_rear_m: float = _f(1.5, "m", "CoG to rear axle (Table 3-1)")
+    k_tyre_front_n_m: float = _f(305000.0, "N/m", "vertical tyre rate, front (Table 3-1)")
+    k_tyre_rear_n_m: float = _f(305000.0, "N/m", "vertical tyre rate, rear (Table 3-1)")
+    c_tyre_front_ns_m: float = _f(0.0, "N*s/m", "tyre damping, front (Table 3-1: 0)",
+                                  check=_NON_NEGATIVE)
+    c_tyre_rear_ns_m: float = _f(0.0, "N*s/m", "tyre damping, rear (Table 3-1: 0)",
+                                 check=_NON_NEGATIVE)
+    k_wheel_front_n_m: float = _f(55000.0, "N/m", "suspension wheel rate at the wheel, front")
+    k_wheel_rear_n_m: float = _f(55000.0, "N/m", "suspension wheel rate at the wheel, rear")
+    mr_front: float = _f(0.63, "-", "motion ratio front: damper travel per wheel travel")
+    mr_rear: float = _f(1.0, "-", "motion ratio rear (live axle: 1)")
+    # --- Appendix B ---------------------------------------------------------------------------
+    weight_dist_front: float = _f(0.518, "-", "share of the total weight on the front axle "
+                                              "(Appendix B: wdf)", check=_FRACTION)
+    # --- Table 6-1 ----------------------------------------------------------------------------
+    h_cog_m: float = _f(0.495, "m", "height of the centre of gravity (Table 6-1)")
+    h_rc_m: float = _f(0.195, "m", "roll-centre height (Table 6-1)")
+    m_total_kg: float = _f(1526.0, "kg", "total mass (Table 6-1)")
+    track_m: float = _f(1.6, "m", "track (Table 6-1)")
+    a_lat_max_g: float = _f(1.38, "g", "peak lateral acceleration in the linear range (Table 6-1)")
+    t_to_a_lat_max_s: float = _f(1.46, "s", "time from 0 to the peak lateral acceleration "
+                                            "(Table 6-1)")
+    # --- added for the full-car (seven-post rig) model, with documented defaults -------------
+    i_roll_kg_m2: float = _f(450.0, "kg*m^2", "roll inertia of the sprung mass (assumption, not "
+                                              "in the thesis)", required=False)
+    i_axle_roll_kg_m2: float | None = _f(None, "kg*m^2", "roll (tramp) inertia of the rear live "
+                                         "axle; None = 2*m_u_rear*(track/2)^2 (assumption)",
+                                         required=False)
+    rear_spring_spacing_m: float | None = _f(None, "m", "lateral spacing of the rear springs and "
+                                             "dampers on the axle; None = track, so MR = 1 in "
+                                             "roll as in the thesis", required=False)
+    k_arb_front_n_m: float = _f(0.0, "N/m", "front anti-roll bar rate at the wheel, per unit of "
+                                            "left-right wheel travel difference (thesis: 0)",
+                                check=_NON_NEGATIVE, required=False)
+    k_arb_rear_n_m: float = _f(0.0, "N/m", "rear anti-roll bar rate at the wheel (thesis: 0)",
+                               check=_NON_NEGATIVE, required=False)
+
+    # ------------------------------------------------------------------------------------------
+    def __post_init__(self):
+        for fl in dataclasses.fields(self):
+            check = fl.metadata.get("check")
+            if check is None:
+                continue
+            value = getattr(self, fl.name)
+            if value is None and not fl.metadata.get("required", True):
+                continue
+            _check_value(fl.name, value, check, fl.metadata["unit"])
+        if not isinstance(self.name, str):
+            raise DampvizError(f"vehicle field 'name' must be a string, got {self.name!r}")
+        if self.h_rc_m >= self.h_cog_m:
+            raise DampvizError(f"roll-centre height h_rc_m must be < h_cog_m ({self.h_cog_m} m), "
+                               f"got {self.h_rc_m}")
+        for axle in ("front", "rear"):
+            m_s = self.corner_sprung_mass_kg(axle)
+            if m_s <= 0:
+                raise DampvizError(
+                    f"corner sprung mass ({axle}) = m_total_kg*share/2 - m_u_{axle}_kg must be "
+                    f"> 0 kg, got {m_s:.6g}")
+
+    # --- construction ---------------------------------------------------------------------------
+    @classmethod
+    def v8_supercar(cls) -> "Vehicle":
+        """The thesis' default V8 Supercar (Table 3-1, Appendix B, Table 6-1)."""
+        return cls()
+
+    def replace(self, **changes) -> "Vehicle":
+        """Return a validated copy with ``changes`` applied (unknown names raise ValueError)."""
+        names = {fl.name for fl in dataclasses.fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise DampvizError(f"unknown vehicle field(s) {unknown}; known: {sorted(names)}")
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def fields_info(cls):
+        """List of (name, unit, doc, required) for documentation and the dashboard."""
+        return [(fl.name, fl.metadata["unit"], fl.metadata["doc"], fl.metadata["required"])
+                for fl in dataclasses.fields(cls)]
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "vehicle data") -> "Vehicle":
+        """Build a vehicle from a JSON-like dict (``schema_version``, ``notes`` and keys starting
+        with ``_`` are metadata). Raises ValueError naming ``source`` and the field."""
+        if not isinstance(data, dict):
+            raise DampvizError(f"{source}: top level must be a JSON object, got "
+                               f"{type(data).__name__}")
+        data = dict(data)
+        version = data.pop("schema_version", None)
+        if version is None:
+            raise DampvizError(f"{source}: missing required key 'schema_version'")
+        if version != SCHEMA_VERSION:
+            raise DampvizError(f"{source}: field 'schema_version' must be {SCHEMA_VERSION}, "
+                               f"got {version!r}")
+        data.pop("notes", None)
+        for key in [k for k in data if k.startswith("_")]:
+            data.pop(key)
+        flds = {fl.name: fl for fl in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - set(flds))
+        if unknown:
+            raise DampvizError(f"{source}: unknown key(s) {unknown}")
+        missing = sorted(n for n, fl in flds.items() if fl.metadata["required"] and n not in data)
+        if missing:
+            raise DampvizError(f"{source}: missing required key(s) {missing}")
+        clean = {}
+        for key, value in data.items():
+            if key == "name":
+                clean[key] = value
+                continue
+            if value is None and not flds[key].metadata["required"]:
+                clean[key] = None
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise DampvizError(f"{source}: field '{key}' must be a number "
+                                   f"[{flds[key].metadata['unit']}], got {value!r}")
+            clean[key] = float(value)
+        try:
+            return cls(**clean)
+        except DampvizError as exc:
+            raise DampvizError(f"{source}: {exc}") from None
+
+    @classmethod
+    def from_json(cls, path) -> "Vehicle":
+        """Read a vehicle JSON file (see ``data/vehicles/v8_supercar.json``)."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise DampvizError(f"{path.name}: not a UTF-8 text (JSON) file") from None
+        except OSError as exc:
+            raise DampvizError(f"{path}: cannot read vehicle file ({exc.strerror})") from None
+        return cls.from_json_text(text, source=path.name)
+
+    @classmethod
+    def from_json_text(cls, text: str, source: str = "vehicle JSON") -> "Vehicle":
+        """Parse vehicle JSON text; errors name ``source``, the line and the field."""
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise DampvizError(f"{source}: line {exc.lineno}, column {exc.colno}: invalid JSON "
+                               f"({exc.msg})") from None
+        return cls.from_dict(data, source=source)
+
+    def to_dict(self) -> dict:
+        out = {"schema_version": SCHEMA_VERSION}
+        out.update(dataclasses.asdict(self))
+        return out
+
+    def to_json(self, path=None) -> str:
+        """Write the vehicle as JSON (to ``path`` if given) and return the text."""
+        text = json.dumps(self.to_dict(), indent=2) + "\n"
+        if path is not None:
+            Path(path).write_text(text, encoding="utf-8")
+        return text
+
+    # --- derived quantities ----------------------------------------------------------------
+    @property
+    def wheelbase_m(self) -> float:
+        """Wheelbase l_front + l_rear [m]."""
+        return self.l_front_m + self.l_rear_m
+
+    def axle_share(self, axle: str) -> float:
+        """Share of the total weight on ``axle`` ("front" or "rear") [-]."""
+        _check_axle(axle)
+        return self.weight_dist_front if axle == "front" else 1.0 - self.weight_dist_front
+
+    def static_corner_load_n(self, axle: str, g: float = G_STANDARD) -> float:
+        """Static load of one tyre: m_total*(axle share)/2*g [N] (395.2 kg front, 367.8 kg rear
+        for the thesis car). The only static load in dampviz, except ``method="thesis"``."""
+        return self.m_total_kg * self.axle_share(axle) / 2.0 * g
+
+    def corner_sprung_mass_kg(self, axle: str) -> float:
+        """Sprung mass of one corner: static corner load / g - m_u [kg] (eq. 1.3's m_1/4)."""
+        return self.m_total_kg * self.axle_share(axle) / 2.0 - self.m_u(axle)
+
+    def m_u(self, axle: str) -> float:
+        """Unsprung mass of one corner of ``axle`` [kg]."""
+        _check_axle(axle)
+        return self.m_u_front_kg if axle == "front" else self.m_u_rear_kg
+
+    def k_wheel(self, axle: str) -> float:
+        """Suspension wheel rate at the wheel [N/m]."""
+        _check_axle(axle)
+        return self.k_wheel_front_n_m if axle == "front" else self.k_wheel_rear_n_m
+
+    def k_tyre(self, axle: str) -> float:
+        """Tyre vertical rate [N/m]."""
+        _check_axle(axle)
+        return self.k_tyre_front_n_m if axle == "front" else self.k_tyre_rear_n_m
+
+    def c_tyre(self, axle: str) -> float:
+        """Tyre damping [N*s/m]."""
+        _check_axle(axle)
+        return self.c_tyre_front_ns_m if axle == "front" else self.c_tyre_rear_ns_m
+
+    def mr(self, axle: str) -> float:
+        """Motion ratio of ``axle``: damper travel per unit of wheel travel [-]."""
+        _check_axle(axle)
+        return self.mr_front if axle == "front" else self.mr_rear
+
+    @property
+    def i_axle_roll_effective_kg_m2(self) -> float:
+        """Rear axle roll inertia, with its default 2*m_u_rear*(track/2)^2 [kg*m^2]."""
+        if self.i_axle_roll_kg_m2 is not None:
+            return self.i_axle_roll_kg_m2
+        return 2.0 * self.m_u_rear_kg * (self.track_m / 2.0) ** 2
+
+    @property
+    def rear_spring_spacing_effective_m(self) -> float:
+        """Lateral spacing of the rear springs/dampers on the axle, default = track [m]."""
+        return self.track_m if self.rear_spring_spacing_m is None else self.rear_spring_spacing_m
+
+
+def _check_axle(axle):
+    if axle not in ("front", "rear"):
+        raise DampvizError(f"axle must be 'front' or 'rear', got {axle!r}")
+
+
+def _check_value(name, value, check, unit):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise DampvizError(f"vehicle field '{name}' must be a number [{unit}], got {value!r}")
+    if math.isnan(value) or math.isinf(value):
+        raise DampvizError(f"vehicle field '{name}' must be finite [{unit}], got {value}")
+    if check == _POSITIVE and not value > 0:
+        raise DampvizError(f"vehicle field '{name}' must be > 0 {unit}, got {value}")
+    if check == _NON_NEGATIVE and not value >= 0:
+        raise DampvizError(f"vehicle field '{name}' must be >= 0 {unit}, got {value}")
+    if check == _FRACTION and not 0 < value < 1:
+        raise DampvizError(f"vehicle field '{name}' must be in (0, 1), got {value}")
