@@ -16,10 +16,23 @@ from .vehicle import Vehicle, G_STANDARD
 from .conversions import (c_wheel_from_damper, c_damper_from_wheel, k_wheel_from_spring,
                           k_spring_from_wheel, v_wheel_from_damper, v_damper_from_wheel,
                           damping_ratio, critical_damping_wheel)
+from .frf import (sdof_frf, quarter_car_frf, half_car_frf, half_car_matrices, half_car_modes,
+                  QuarterCarFRF, HalfCarFRF, Modes)
+from .road import RoadPSD, road_psd, iso8608_spatial_psd
+from .criterion import (CriterionResult, CriterionSweep, CriterionMap, evaluation_criterion,
+                        quarter_car_criterion, criterion_sweep, criterion_map,
+                        optimise_linear_damping)
+from .roll import RollVelocity, roll_damper_velocity, roll_gradient_rad_per_g
 _FOUNDATION = ["DampvizError", "Vehicle", "G_STANDARD", "c_wheel_from_damper",
                "c_damper_from_wheel", "k_wheel_from_spring", "k_spring_from_wheel",
                "v_wheel_from_damper", "v_damper_from_wheel", "damping_ratio",
-               "critical_damping_wheel"]
+               "critical_damping_wheel", "sdof_frf", "quarter_car_frf", "half_car_frf",
+               "half_car_matrices", "half_car_modes", "QuarterCarFRF", "HalfCarFRF", "Modes",
+               "RoadPSD", "road_psd", "iso8608_spatial_psd", "CriterionResult",
+               "CriterionSweep", "CriterionMap", "evaluation_criterion",
+               "quarter_car_criterion", "criterion_sweep", "criterion_map",
+               "optimise_linear_damping", "RollVelocity", "roll_damper_velocity",
+               "roll_gradient_rad_per_g"]
 # --- end foundation ---
 
 # --- dampers (issue: damper curves, click maps, setups) ---
