@@ -1,0 +1,149 @@
+"""Evaluation criterion R: Table 4-2, Figure 4-1, independent numpy paths, spectral physics."""
+import numpy as np
+import pytest
+
+import dampviz as dv
+from dampviz.criterion import default_f_grid, thesis_static_load_n
+
+CAR = dv.Vehicle.v8_supercar()
+ROAD = dv.road_psd("thesis-script")
+
+
+@pytest.fixture(scope="module")
+def table():
+    return dv.optimise_linear_damping(CAR, road=ROAD, method="thesis",
+                                      c_grid=np.arange(1000, 8001, 20), g=9.18)
+
+
+def test_table_4_2_reproduces(table):
+    # Table 4-2: 4000/3250 (2.25/3.9), 4250 (2.125), 3000 (3.5), 4250 (2.1)
+    assert len(table) == 4
+    r0, r1, r2, r3 = (table.iloc[i] for i in range(4))
+    assert r0.c_front_opt_ns_m == pytest.approx(4000, abs=150)
+    assert r0.c_rear_opt_ns_m == pytest.approx(3250, abs=150)
+    assert r0.r_front_min == pytest.approx(2.25, rel=0.02)
+    assert r0.r_rear_min == pytest.approx(3.9, rel=0.02)
+    assert r1.c_front_opt_ns_m == pytest.approx(4250, abs=150) and np.isnan(r1.c_rear_opt_ns_m)
+    assert r1.r_front_min == pytest.approx(2.125, rel=0.02)
+    assert r2.c_rear_opt_ns_m == pytest.approx(3000, abs=150) and np.isnan(r2.c_front_opt_ns_m)
+    assert r2.r_rear_min == pytest.approx(3.5, rel=0.02)
+    assert r3.c_front_opt_ns_m == pytest.approx(4250, abs=150)
+    assert r3.r_front_min == pytest.approx(2.1, rel=0.02)
+    # the recomputation of NOTES.md, to the grid step
+    assert list(table.c_front_wheel_ns_m) == [3900, 4260, 4260, 4260]
+    assert list(table.c_rear_wheel_ns_m) == [3280, 3280, 3000, 3000]
+    assert (table.method == "thesis").all()
+
+
+def test_optimum_does_not_depend_on_g_or_a():
+    s1 = dv.criterion_sweep(CAR, road=ROAD, g=9.18)
+    s2 = dv.criterion_sweep(CAR, road=dv.road_psd("highway"), g=9.81)
+    assert (s1.c_opt_front, s1.c_opt_rear) == (s2.c_opt_front, s2.c_opt_rear)
+    # R scales with sqrt(a) and 1/g
+    np.testing.assert_allclose(s2.front * np.sqrt(46.85 / 4.85) * 9.81 / 9.18, s1.front, rtol=1e-10)
+
+
+def test_figure_4_1_quarter_car_optimum():
+    c = np.arange(1000, 8001, 20.0)
+    r = dv.quarter_car_criterion(CAR, c, road=ROAD, method="thesis", axle="front", g=9.18)
+    assert r.shape == c.shape
+    assert 3500 <= c[np.argmin(r)] <= 4000
+    # scalar path equals array path
+    assert dv.quarter_car_criterion(CAR, c[10], road=ROAD, g=9.18) == pytest.approx(r[10], rel=1e-13)
+
+
+def _numpy_r(car, cf, cr, road, method, g, f):
+    """R from dv.half_car_frf with plain numpy: an independent path from the compiled kernel."""
+    h = dv.half_car_frf(car, cf, cr, f)
+    out = []
+    for axle in ("front", "rear"):
+        hu = h.unsprung(axle)
+        if method == "thesis":
+            step = 0.01
+            z1 = np.sqrt(-(road.a / road.b) * (np.exp(-road.b * (f + step / 2)) - np.exp(-road.b * (f - step / 2))))
+            sigma = car.k_tyre(axle) * np.sqrt(np.sum((z1 - np.abs(hu) * z1) ** 2, axis=-1))
+            out.append(sigma / thesis_static_load_n(car, axle, g))
+        else:
+            t = car.k_tyre(axle) + 2j * np.pi * f * car.c_tyre(axle)
+            sigma = np.sqrt(np.trapezoid(np.abs(t * (1 - hu)) ** 2 * road.psd(f), f, axis=-1))
+            out.append(sigma / car.static_corner_load_n(axle, g))
+    return out
+
+
+@pytest.mark.parametrize("method", ["thesis", "spectral"])
+def test_kernel_matches_numpy_path(method):
+    car = CAR.replace(c_tyre_front_ns_m=120.0, c_tyre_rear_ns_m=80.0)
+    cf = np.array([1500.0, 4250.0, 7000.0])
+    cr = np.array([3000.0, 2000.0, 5000.0])
+    f = default_f_grid()
+    res = dv.evaluation_criterion(car, cf, cr, road=ROAD, method=method, g=9.18)
+    ref_f, ref_r = _numpy_r(car, cf, cr, ROAD, method, 9.18, f)
+    np.testing.assert_allclose(res.front, ref_f, rtol=1e-10)
+    np.testing.assert_allclose(res.rear, ref_r, rtol=1e-10)
+    assert res.method == method and method in res.method_label
+    single = dv.evaluation_criterion(car, 4250.0, 2000.0, road=ROAD, method=method, g=9.18)
+    assert isinstance(single.front, float)
+    assert single.front == pytest.approx(res.front[1], rel=1e-13)
+
+
+def test_normalisations():
+    res_t = dv.evaluation_criterion(CAR, 4000.0, 3000.0, road=ROAD, method="thesis", g=9.18)
+    assert res_t.static_load_front_n == pytest.approx((630 * 0.518 + 50) * 9.18)
+    assert res_t.static_load_rear_n == pytest.approx((630 * 0.482 + 83) * 9.18)
+    res_s = dv.evaluation_criterion(CAR, 4000.0, 3000.0, road=ROAD, method="spectral")
+    assert res_s.static_load_front_n == pytest.approx(1526 * 0.518 / 2 * 9.81)
+    assert res_s.static_load_rear_n == pytest.approx(1526 * 0.482 / 2 * 9.81)
+    assert res_s.front == pytest.approx(res_s.sigma_front_n / res_s.static_load_front_n)
+
+
+def test_phase_aware_integrand_bounds_magnitude_only():
+    # |1 - H| >= |1 - |H|| (triangle inequality): dropping the phase can only lower the fluctuation
+    f = default_f_grid()
+    q = dv.quarter_car_frf(CAR, np.array([2000.0, 4000.0, 8000.0]), f)
+    g = ROAD.psd(f)
+    exact = np.trapezoid(np.abs(1 - q.unsprung) ** 2 * g, f, axis=-1)
+    mag_only = np.trapezoid((1 - np.abs(q.unsprung)) ** 2 * g, f, axis=-1)
+    assert (exact > mag_only).all()
+    r_exact = dv.quarter_car_criterion(CAR, np.array([2000.0, 4000.0, 8000.0]), road=ROAD, method="spectral")
+    np.testing.assert_allclose(r_exact, 305000 * np.sqrt(exact) / CAR.static_corner_load_n("front"), rtol=1e-12)
+
+
+def test_rear_delay_changes_rear_only_slightly_at_low_speed():
+    base = dv.evaluation_criterion(CAR, 4000.0, 3000.0, method="spectral")
+    fast = dv.evaluation_criterion(CAR, 4000.0, 3000.0, method="spectral", speed_m_s=1e9)
+    assert fast.front == pytest.approx(base.front, rel=1e-6)
+    slow = dv.evaluation_criterion(CAR, 4000.0, 3000.0, method="spectral", speed_m_s=20.0)
+    assert slow.rear != pytest.approx(base.rear, rel=1e-3)
+
+
+def test_sweep_and_map_agree():
+    m = dv.criterion_map(CAR, road=ROAD, g=9.18)
+    assert m.front.shape == (71, 71) and m.method == "thesis"
+    s = dv.criterion_sweep(CAR, c_grid=m.c_front_grid, road=ROAD, g=9.18)
+    np.testing.assert_allclose(np.diag(m.front), s.front, rtol=1e-13)
+    np.testing.assert_allclose(np.diag(m.rear), s.rear, rtol=1e-13)
+    held = dv.criterion_sweep(CAR, c_grid=m.c_front_grid, swept="front", held_c_wheel=m.c_rear_grid[10],
+                              road=ROAD, g=9.18)
+    np.testing.assert_allclose(m.front[10, :], held.front, rtol=1e-13)
+
+
+def test_iteration_respects_max_rows():
+    t = dv.optimise_linear_damping(CAR, road=ROAD, g=9.18, max_rows=2)
+    assert len(t) == 2
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="method must be 'thesis' or 'spectral'"):
+        dv.evaluation_criterion(CAR, 1000.0, 1000.0, method="exact")
+    with pytest.raises(ValueError, match="g must be > 0"):
+        dv.evaluation_criterion(CAR, 1000.0, 1000.0, g=0.0)
+    with pytest.raises(ValueError, match="c_rear_wheel must be finite and >= 0"):
+        dv.evaluation_criterion(CAR, 1000.0, -5.0)
+    with pytest.raises(ValueError, match="f_hz must be an increasing grid"):
+        dv.evaluation_criterion(CAR, 1000.0, 1000.0, f_hz=[1.0, 0.5])
+    with pytest.raises(ValueError, match="swept='front' needs held_c_wheel"):
+        dv.criterion_sweep(CAR, swept="front")
+    with pytest.raises(ValueError, match="max_rows must be an integer >= 1"):
+        dv.optimise_linear_damping(CAR, max_rows=0)
+    with pytest.raises(ValueError, match="road must be a RoadPSD"):
+        dv.evaluation_criterion(CAR, 1000.0, 1000.0, road=3.0)

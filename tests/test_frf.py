@@ -1,0 +1,175 @@
+"""FRFs against closed forms (eqs. 2.13, 2.29, 2.30), independent linear solves, limits and modes."""
+import numpy as np
+import pytest
+import scipy.linalg
+
+import dampviz as dv
+
+CAR = dv.Vehicle.v8_supercar()
+
+
+def test_sdof_matches_eq_2_13():
+    m, k = 345.0, 55000.0
+    c = np.array([500.0, 3484.0, 6098.0])
+    f = np.linspace(0, 30, 3001)
+    h = dv.sdof_frf(m, k, c, f)
+    assert h.shape == (3, 3001)
+    w = 2 * np.pi * f
+    closed = np.sqrt((k ** 2 + (w * c[:, None]) ** 2) / ((k - m * w ** 2) ** 2 + (c[:, None] * w) ** 2))
+    np.testing.assert_allclose(np.abs(h), closed, rtol=1e-12)
+    # eq. 2.7 as written, scalar path
+    assert dv.sdof_frf(m, k, 3484.0, 2.5) == pytest.approx(
+        (k + 1j * 5 * np.pi * 3484) / (k - m * (5 * np.pi) ** 2 + 1j * 5 * np.pi * 3484), rel=1e-14)
+
+
+def _quarter_solve(m_s, m_u, k_s, k_t, c_s, c_t, f):
+    w = 2 * np.pi * f
+    a = np.array([[-m_u * w ** 2 + k_t + k_s + 1j * w * (c_t + c_s), -k_s - 1j * w * c_s],
+                  [-k_s - 1j * w * c_s, -m_s * w ** 2 + k_s + 1j * w * c_s]])   # eq. 2.21
+    return np.linalg.solve(a, np.array([k_t + 1j * w * c_t, 0.0]))
+
+
+@pytest.mark.parametrize("axle", ["front", "rear"])
+def test_quarter_car_matches_eq_2_21_solve(axle):
+    car = CAR.replace(c_tyre_front_ns_m=150.0, c_tyre_rear_ns_m=90.0)
+    c = np.array([1500.0, 4000.0])
+    f = np.array([0.7, 1.9, 6.0, 11.3, 20.0])
+    q = dv.quarter_car_frf(car, c, f, axle=axle)
+    assert q.unsprung.shape == (2, 5)
+    for i, ci in enumerate(c):
+        for j, fj in enumerate(f):
+            z2, z3 = _quarter_solve(car.corner_sprung_mass_kg(axle), car.m_u(axle), car.k_wheel(axle),
+                                    car.k_tyre(axle), ci, car.c_tyre(axle), fj)
+            assert q.unsprung[i, j] == pytest.approx(z2, rel=1e-12)
+            assert q.sprung[i, j] == pytest.approx(z3, rel=1e-12)
+
+
+def test_quarter_car_matches_appendix_b1_expression():
+    # B.1's |G| expression with ms = 345.234 (the corner sprung mass), mu = 50, c = 3484
+    ms, mu, ks, ku, c = CAR.corner_sprung_mass_kg("front"), 50.0, 55000.0, 305000.0, 3484.0
+    f = np.arange(0, 1501) * 0.01
+    w = 2 * np.pi * f
+    g = np.abs(((-ms * w ** 2 + ks + c * 1j * w) * ku) /
+               ((-mu * w ** 2 + ku + ks + 1j * w * c) * (-ms * w ** 2 + ks + c * 1j * w) - (ks + c * 1j * w) ** 2))
+    np.testing.assert_allclose(np.abs(dv.quarter_car_frf(CAR, c, f).unsprung), g, rtol=1e-12)
+
+
+def _half_matrix(car, cf, cr, w):
+    """Eqs. 2.43-2.52 typed in from the thesis, independently of dampviz.frf."""
+    lf, lb = car.l_front_m, car.l_rear_m
+    k1s, k2s, k1u, k2u = car.k_wheel_front_n_m, car.k_wheel_rear_n_m, car.k_tyre_front_n_m, car.k_tyre_rear_n_m
+    c1u, c2u = car.c_tyre_front_ns_m, car.c_tyre_rear_ns_m
+    j = 1j
+    a11 = -car.m_u_front_kg * w ** 2 + k1u + k1s + j * w * (c1u + cf)
+    a22 = -car.m_u_rear_kg * w ** 2 + k2u + k2s + j * w * (c2u + cr)
+    a33 = -car.m_half_kg * w ** 2 + k1s + k2s + j * w * (cf + cr)
+    a44 = -car.i_pitch_half_kg_m2 * w ** 2 + k1s * lf ** 2 + k2s * lb ** 2 + j * w * (cf * lf ** 2 + cr * lb ** 2)
+    a13 = -k1s - j * w * cf
+    a14 = k1s * lf + j * w * cf * lf
+    a23 = -k2s - j * w * cr
+    a24 = -k2s * lb - j * w * cr * lb
+    a34 = -k1s * lf + k2s * lb + j * w * (cr * lb - cf * lf)
+    return np.array([[a11, 0, a13, a14], [0, a22, a23, a24], [a13, a23, a33, a34], [a14, a24, a34, a44]])
+
+
+@pytest.mark.parametrize("speed", [None, 40.0])
+def test_half_car_matches_independent_solve_of_eq_2_53(speed):
+    car = CAR.replace(c_tyre_front_ns_m=200.0, c_tyre_rear_ns_m=100.0)
+    pts = [(4250.0, 3000.0, 0.3), (1000.0, 8000.0, 1.8), (3000.0, 3000.0, 4.4), (6000.0, 2000.0, 12.5),
+           (2500.0, 3500.0, 23.9)]
+    for cf, cr, fr in pts:
+        w = 2 * np.pi * fr
+        a = _half_matrix(car, cf, cr, w)
+        z2 = 1.0 if speed is None else np.exp(-1j * w * car.wheelbase_m / speed)
+        rhs = np.array([car.k_tyre_front_n_m + 1j * w * 200.0, (car.k_tyre_rear_n_m + 1j * w * 100.0) * z2, 0, 0])
+        x = np.linalg.solve(a, rhs)
+        h = dv.half_car_frf(car, cf, cr, fr, speed_m_s=speed)
+        got = np.array([h.front_unsprung, h.rear_unsprung, h.heave, h.pitch])
+        np.testing.assert_allclose(got, x, rtol=1e-10)
+
+
+def test_half_car_matrices_agree_with_eq_2_53():
+    m, c, k = dv.half_car_matrices(CAR, 4250.0, 3000.0)
+    w = 2 * np.pi * 3.3
+    np.testing.assert_allclose(k - w ** 2 * m + 1j * w * c, _half_matrix(CAR, 4250.0, 3000.0, w), rtol=1e-14)
+
+
+def test_broadcasting_scalar_and_array_paths_agree():
+    f = np.arange(0, 2401) * 0.01
+    cf = np.array([2000.0, 4250.0, 7000.0])
+    cr = np.array([3000.0])
+    h = dv.half_car_frf(CAR, cf, cr, f)
+    assert h.front_unsprung.shape == (3, 2401)
+    for i, c in enumerate(cf):
+        hi = dv.half_car_frf(CAR, c, 3000.0, f)
+        np.testing.assert_allclose(h.rear_unsprung[i], hi.rear_unsprung, rtol=1e-14)
+        np.testing.assert_allclose(h.pitch[i], hi.pitch, rtol=1e-14, atol=1e-300)
+    grid = dv.half_car_frf(CAR, cf[:, None], np.array([1000.0, 3000.0])[None, :], f[:7])
+    assert grid.heave.shape == (3, 2, 7)
+
+
+def test_static_limits():
+    f = np.array([0.0, 1e-5])
+    q = dv.quarter_car_frf(CAR, 4000.0, f, axle="rear")
+    np.testing.assert_allclose(q.sprung, 1.0, atol=1e-8)
+    np.testing.assert_allclose(q.unsprung, 1.0, atol=1e-8)
+    h = dv.half_car_frf(CAR, 4250.0, 3000.0, f)
+    for arr in (h.front_unsprung, h.rear_unsprung, h.heave):
+        np.testing.assert_allclose(arr, 1.0, atol=1e-8)
+    np.testing.assert_allclose(h.pitch, 0.0, atol=1e-8)
+    np.testing.assert_allclose(dv.sdof_frf(345.0, 55000.0, 3000.0, f), 1.0, atol=1e-8)
+
+
+def test_modes_undamped_match_eig():
+    m, c, k = dv.half_car_matrices(CAR, 3000.0, 3000.0)
+    ref = np.sort(np.sqrt(np.real(scipy.linalg.eigvals(k, m)))) / (2 * np.pi)
+    modes = dv.half_car_modes(CAR, 3000.0, 3000.0)
+    np.testing.assert_allclose(modes.undamped_hz, ref, rtol=1e-10)
+    assert modes.names == ("heave", "pitch", "rear wheel hop", "front wheel hop")
+    # state-space eigenvalues, checked independently
+    n = 4
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
+    lam = np.linalg.eigvals(a)
+    pos = np.sort(lam[lam.imag > 0].imag) / (2 * np.pi)
+    np.testing.assert_allclose(np.sort(modes.damped_hz), pos, rtol=1e-9)
+
+
+def test_light_damping_peaks_sit_at_damped_modes():
+    c = 500.0
+    modes = dv.half_car_modes(CAR, c, c)
+    f = np.arange(0.2, 20.0, 0.0005)
+    h = dv.half_car_frf(CAR, c, c, f)
+    fd = dict(zip(modes.names, modes.damped_hz))
+
+    def peak_near(arr, f0):
+        sel = (f > 0.8 * f0) & (f < 1.2 * f0)
+        return f[sel][np.argmax(np.abs(arr[sel]))]
+
+    assert peak_near(h.heave, fd["heave"]) == pytest.approx(fd["heave"], rel=0.01)
+    assert peak_near(h.pitch, fd["pitch"]) == pytest.approx(fd["pitch"], rel=0.01)
+    assert peak_near(h.front_unsprung, fd["front wheel hop"]) == pytest.approx(fd["front wheel hop"], rel=0.01)
+    assert peak_near(h.rear_unsprung, fd["rear wheel hop"]) == pytest.approx(fd["rear wheel hop"], rel=0.01)
+    # light damping: the damped frequencies sit close to the undamped ones
+    np.testing.assert_allclose(modes.damped_hz, modes.undamped_hz, rtol=0.01)
+    assert not modes.overdamped.any()
+
+
+def test_overdamped_modes_have_no_frequency():
+    modes = dv.half_car_modes(CAR, 60000.0, 60000.0)
+    assert modes.overdamped.sum() == 2
+    assert np.isnan(modes.damped_hz[modes.overdamped]).all()
+    assert (modes.damping_ratio[modes.overdamped] > 1).all()
+    assert np.isfinite(modes.damped_hz[~modes.overdamped]).all()
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="damping c_front_wheel must be finite and >= 0"):
+        dv.half_car_frf(CAR, -1.0, 3000.0, [1.0])
+    with pytest.raises(ValueError, match="frequencies f_hz must be finite and >= 0"):
+        dv.quarter_car_frf(CAR, 3000.0, [-1.0])
+    with pytest.raises(ValueError, match="speed_m_s must be > 0"):
+        dv.half_car_frf(CAR, 3000.0, 3000.0, [1.0], speed_m_s=0.0)
+    with pytest.raises(ValueError, match="axle must be 'front' or 'rear'"):
+        dv.quarter_car_frf(CAR, 3000.0, [1.0], axle="left")
+    with pytest.raises(ValueError, match="sdof_frf needs m_kg > 0"):
+        dv.sdof_frf(0.0, 1.0, 1.0, 1.0)
