@@ -44,7 +44,10 @@ _RIG = []
 # --- end rig ---
 
 # --- logs and histograms (issue: logs, velocity, histogram) ---
-_LOGS = []
+from .logs import (DamperLog, LogWarning, read_log, read_log_bytes, read_log_text,
+                   write_log_b5, write_log_motec_csv)
+_LOGS = ["DamperLog", "LogWarning", "read_log", "read_log_bytes", "read_log_text",
+         "write_log_b5", "write_log_motec_csv"]
 # --- end logs and histograms ---
 
 # --- lap (issue: track, simulated lap) ---

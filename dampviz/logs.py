@@ -1,0 +1,1240 @@
+"""Damper logs: the DamperLog container, readers for B.5 / MoTeC i2 CSV / generic CSV, and writers.
+
+Every reader returns one :class:`DamperLog`: time in s and the four damper positions **at the
+damper** in m, **bump (compression) positive**. Other channels are kept in ``log.channels`` under
+SI names (``speed_m_s``, ``a_lat_g``, ``a_long_g``, ``distance_m``, ``vel_FL_m_s`` ... at the
+damper, ``tyre_load_FL_n`` ...); unrecognised channels keep their (de-duplicated) file names and
+their file units (listed in ``log.meta["channel_units"]``).
+
+Formats
+-------
+``"b5"``
+    The simulator export read by the thesis' Appendix B.5 script: whitespace-separated numbers,
+    time [s] in column 2 and the FL, FR, RL, RR damper positions [mm] in columns 7-10 (1-based).
+    Lines starting with ``%`` or ``#`` are comments (MATLAB's ``load`` skips ``%`` lines). The
+    thesis script reads FL from column 2 (a bug, see NOTES.md); dampviz reads column 7.
+``"motec"``
+    A MoTeC i2 "CSV File" export: quoted metadata block ("Format","MoTeC CSV File", "Venue",
+    "Sample Rate", "Beacon Markers", ... with further key/value pairs in later columns), blank
+    lines, the channel-name row (names may repeat, e.g. two "Time" channels, one in min), the
+    units row, blank lines, and the data with every cell quoted. Units come from the units row.
+    The beacon markers give the laps.
+``"csv"``
+    Any delimited file (``,`` ``;`` or tab) with a header row and optionally a units row. Columns
+    are found by their names, or given with ``columns="time=t, FL=pot1, FR=pot2, RL=pot3, RR=pot4"``
+    (or a dict); the position unit comes from the units row, from a ``[mm]``/``(mm)`` suffix of the
+    name, or from ``position_unit``; ``flip={"FL"}`` inverts sensors mounted the other way round.
+
+Real logs
+---------
+* Non-uniform sampling and time offsets are kept as logged (``time_s`` is not shifted to 0).
+* Rows with no time are dropped (with a warning); NaN positions are kept as NaN: they are gaps
+  that the velocity and histogram code skip, never interpolate across.
+* A time that does not strictly increase raises, naming the file line.
+* A constant or stuck channel and a position quantisation that is coarser than the histogram bin
+  (resolution / sample interval > bin, e.g. 0.01 mm at 1 kHz = 10 mm/s > 4 mm/s) give a
+  :class:`LogWarning` (also stored in ``log.warnings``).
+* Bad files raise :class:`~dampviz.errors.DampvizError` (a ValueError) naming the file, line and
+  column. Files over ``max_bytes`` (default 200 MB) are refused before they are read.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import os
+import re
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .errors import DampvizError
+
+__all__ = ["DamperLog", "LogWarning", "read_log", "read_log_bytes", "read_log_text",
+           "write_log_b5", "write_log_motec_csv", "CORNERS", "MAX_BYTES_DEFAULT",
+           "channel_corner_kind"]
+
+CORNERS = ("FL", "FR", "RL", "RR")
+MAX_BYTES_DEFAULT = 200_000_000          # [bytes] library default size limit
+_QUANT_BIN_DEFAULT = 0.004               # [m/s] the B.5 histogram bin
+_FORMATS = ("auto", "b5", "motec", "csv")
+
+
+class LogWarning(UserWarning):
+    """A log that reads but deserves a look (stuck channel, quantisation, dropped rows)."""
+
+
+# ------------------------------------------------------------------------------------------
+# DamperLog
+# ------------------------------------------------------------------------------------------
+_INTERVAL_COLUMNS = ("name", "t_start_s", "t_end_s")
+
+
+def _check_intervals(df, what):
+    if df is None:
+        return None
+    if not isinstance(df, pd.DataFrame):
+        raise DampvizError(f"DamperLog.{what} must be a DataFrame with columns name, t_start_s, "
+                           f"t_end_s, got {type(df).__name__}")
+    missing = [c for c in _INTERVAL_COLUMNS if c not in df.columns]
+    if missing:
+        raise DampvizError(f"DamperLog.{what} lacks column(s) {missing}; it needs "
+                           f"name, t_start_s, t_end_s")
+    out = df.reset_index(drop=True).copy()
+    out["t_start_s"] = out["t_start_s"].astype(float)
+    out["t_end_s"] = out["t_end_s"].astype(float)
+    bad = np.flatnonzero(~(out["t_end_s"].to_numpy() > out["t_start_s"].to_numpy()))
+    if bad.size:
+        i = int(bad[0])
+        raise DampvizError(f"DamperLog.{what} row {i} ({out['name'].iloc[i]!r}): t_end_s must be "
+                           f"> t_start_s, got {out['t_start_s'].iloc[i]} .. "
+                           f"{out['t_end_s'].iloc[i]}")
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class DamperLog:
+    """A damper log: time and the four damper positions, plus other channels.
+
+    Parameters
+    ----------
+    time_s : array_like, shape (N,)
+        Sample times [s], finite and strictly increasing (any offset; not shifted to 0).
+    position_m : DataFrame or mapping
+        Columns FL, FR, RL, RR: damper position **at the damper**, bump positive [m], length N.
+        NaN marks a dropout (skipped by the analysis, never interpolated).
+    channels : DataFrame, optional
+        Other channels aligned with ``time_s`` (``speed_m_s``, ``a_lat_g``, ``a_long_g``,
+        ``distance_m``, ``vel_FL_m_s`` (at the damper, bump +), ``tyre_load_FL_n`` ...).
+    laps, segments : DataFrame, optional
+        Columns ``name``, ``t_start_s``, ``t_end_s`` [s] (extra columns, e.g. a segment
+        ``kind`` "corner"/"straight", are kept).
+    meta : dict, optional
+        File metadata (venue, sample rate, format, units, column mapping ...).
+    warnings : tuple of str
+        Warnings raised while reading.
+    source : str
+        File name or label ("simulated lap ...").
+    lap_time_s : float, optional
+        Lap time of a single-lap (simulated) log [s].
+    """
+
+    time_s: np.ndarray
+    position_m: pd.DataFrame
+    channels: pd.DataFrame | None = None
+    laps: pd.DataFrame | None = None
+    segments: pd.DataFrame | None = None
+    meta: dict | None = None
+    warnings: tuple = ()
+    source: str = ""
+    lap_time_s: float | None = None
+
+    def __post_init__(self):
+        t = np.asarray(self.time_s, dtype=float).reshape(-1)
+        if t.size < 2:
+            raise DampvizError(f"DamperLog {self.source!r}: time_s needs >= 2 samples, got "
+                               f"{t.size}")
+        if not np.all(np.isfinite(t)):
+            i = int(np.flatnonzero(~np.isfinite(t))[0])
+            raise DampvizError(f"DamperLog {self.source!r}: time_s must be finite, sample {i} "
+                               f"is {t[i]}")
+        dt = np.diff(t)
+        if not np.all(dt > 0):
+            i = int(np.flatnonzero(~(dt > 0))[0])
+            raise DampvizError(f"DamperLog {self.source!r}: time_s must strictly increase; "
+                               f"sample {i + 1} is {t[i + 1]!r} s after {t[i]!r} s")
+        pos = self.position_m
+        if not isinstance(pos, pd.DataFrame):
+            pos = pd.DataFrame(pos)
+        missing = [c for c in CORNERS if c not in pos.columns]
+        if missing:
+            raise DampvizError(f"DamperLog {self.source!r}: position_m lacks corner column(s) "
+                               f"{missing}; it needs FL, FR, RL, RR")
+        pos = pos[list(CORNERS)].astype(float).reset_index(drop=True)
+        if len(pos) != t.size:
+            raise DampvizError(f"DamperLog {self.source!r}: position_m has {len(pos)} rows, "
+                               f"time_s has {t.size}")
+        ch = self.channels
+        if ch is not None:
+            if not isinstance(ch, pd.DataFrame):
+                ch = pd.DataFrame(ch)
+            ch = ch.reset_index(drop=True)
+            if len(ch) != t.size:
+                raise DampvizError(f"DamperLog {self.source!r}: channels has {len(ch)} rows, "
+                                   f"time_s has {t.size}")
+        t.setflags(write=False)
+        object.__setattr__(self, "time_s", t)
+        object.__setattr__(self, "position_m", pos)
+        object.__setattr__(self, "channels", ch)
+        object.__setattr__(self, "laps", _check_intervals(self.laps, "laps"))
+        object.__setattr__(self, "segments", _check_intervals(self.segments, "segments"))
+        object.__setattr__(self, "meta", dict(self.meta or {}))
+        object.__setattr__(self, "warnings", tuple(str(w) for w in self.warnings))
+        object.__setattr__(self, "source", str(self.source))
+        if self.lap_time_s is not None:
+            object.__setattr__(self, "lap_time_s", float(self.lap_time_s))
+
+    # --- convenience -------------------------------------------------------------------------
+    @property
+    def n_samples(self) -> int:
+        """Number of samples."""
+        return int(self.time_s.size)
+
+    @property
+    def duration_s(self) -> float:
+        """Last minus first sample time [s]."""
+        return float(self.time_s[-1] - self.time_s[0])
+
+    @property
+    def dt_median_s(self) -> float:
+        """Median sample interval [s]."""
+        return float(np.median(np.diff(self.time_s)))
+
+    def channel(self, name):
+        """The channel ``name`` as a float ndarray, or None when the log does not have it."""
+        if self.channels is None or name not in self.channels.columns:
+            return None
+        return self.channels[name].to_numpy(dtype=float)
+
+    def replace(self, **changes) -> "DamperLog":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def windows(self, lap=None, segment=None, t_range_s=None):
+        """Time windows [(t0, t1), ...] [s] selected by lap, segment and/or explicit range.
+
+        Parameters
+        ----------
+        lap : str, int or list, optional
+            Lap name(s) from ``log.laps`` or 0-based row index(es).
+        segment : str or list, optional
+            Segment name(s), or a value of the segments' ``kind`` column ("corner", "straight").
+        t_range_s : (float, float), optional
+            Explicit window [s].
+
+        Returns
+        -------
+        list of (float, float)
+            The intersection of the given selections (each a union of windows); the whole log
+            when nothing is selected.
+        """
+        sel = [(float(self.time_s[0]), float(self.time_s[-1]))]
+        if lap is not None:
+            sel = _intersect(sel, _pick(self.laps, lap, "laps", self.source))
+        if segment is not None:
+            sel = _intersect(sel, _pick(self.segments, segment, "segments", self.source))
+        if t_range_s is not None:
+            a, b = (float(x) for x in t_range_s)
+            if not b > a:
+                raise DampvizError(f"t_range_s must be (start, end) with end > start, got "
+                                   f"{t_range_s}")
+            sel = _intersect(sel, [(a, b)])
+        return sel
+
+    def select(self, lap=None, segment=None, t_range_s=None) -> "DamperLog":
+        """The samples inside one contiguous selection (laps/segments clipped) as a new log."""
+        win = self.windows(lap=lap, segment=segment, t_range_s=t_range_s)
+        if not win:
+            raise DampvizError(f"log {self.source!r}: the selection is empty")
+        a, b = win[0][0], win[-1][1]
+        m = (self.time_s >= a) & (self.time_s <= b)
+        if m.sum() < 2:
+            raise DampvizError(f"log {self.source!r}: fewer than 2 samples in {a}..{b} s")
+
+        def clip(df):
+            if df is None:
+                return None
+            d = df.copy()
+            d["t_start_s"] = d["t_start_s"].clip(lower=a)
+            d["t_end_s"] = d["t_end_s"].clip(upper=b)
+            return d[d["t_end_s"] > d["t_start_s"]].reset_index(drop=True)
+
+        ch = None if self.channels is None else self.channels[m]
+        return dataclasses.replace(self, time_s=self.time_s[m], position_m=self.position_m[m],
+                                   channels=ch, laps=clip(self.laps),
+                                   segments=clip(self.segments))
+
+
+def _pick(df, what, kind, source):
+    if df is None or len(df) == 0:
+        raise DampvizError(f"log {source!r} has no {kind}; cannot select {what!r}")
+    items = what if isinstance(what, (list, tuple)) else [what]
+    rows = []
+    for it in items:
+        if isinstance(it, (int, np.integer)) and not isinstance(it, bool):
+            if not -len(df) <= it < len(df):
+                raise DampvizError(f"log {source!r}: {kind} index {it} out of range "
+                                   f"0..{len(df) - 1}")
+            rows.append(df.iloc[int(it)])
+            continue
+        hit = df[df["name"].astype(str) == str(it)]
+        if len(hit) == 0 and "kind" in df.columns:
+            hit = df[df["kind"].astype(str) == str(it)]
+        if len(hit) == 0:
+            raise DampvizError(f"log {source!r}: no {kind[:-1]} named {it!r}; have "
+                               f"{list(df['name'].astype(str))}")
+        rows.extend(r for _, r in hit.iterrows())
+    win = sorted((float(r["t_start_s"]), float(r["t_end_s"])) for r in rows)
+    merged = []
+    for a, b in win:
+        if merged and a <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+        else:
+            merged.append((a, b))
+    return merged
+
+
+def _intersect(w1, w2):
+    out = []
+    for a1, b1 in w1:
+        for a2, b2 in w2:
+            a, b = max(a1, a2), min(b1, b2)
+            if b > a:
+                out.append((a, b))
+    return sorted(out)
+
+
+# ------------------------------------------------------------------------------------------
+# channel names and units
+# ------------------------------------------------------------------------------------------
+_LENGTH_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254, "inch": 0.0254, "inches": 0.0254,
+             "um": 1e-6, "µm": 1e-6}
+_VEL_M_S = {"m/s": 1.0, "mm/s": 1e-3, "in/s": 0.0254, "cm/s": 1e-2, "ips": 0.0254}
+_TIME_S = {"s": 1.0, "sec": 1.0, "secs": 1.0, "second": 1.0, "seconds": 1.0, "ms": 1e-3,
+           "min": 60.0, "mins": 60.0, "minute": 60.0, "minutes": 60.0, "h": 3600.0,
+           "us": 1e-6, "µs": 1e-6}
+_SPEED_M_S = {"m/s": 1.0, "km/h": 1 / 3.6, "kph": 1 / 3.6, "kmh": 1 / 3.6, "mph": 0.44704}
+_ACC_G = {"g": 1.0, "G": 1.0, "m/s/s": 1 / 9.80665, "m/s^2": 1 / 9.80665, "m/s2": 1 / 9.80665,
+          "m/s²": 1 / 9.80665}
+_FORCE_N = {"n": 1.0, "kn": 1e3, "kgf": 9.80665, "lbf": 4.4482216152605}
+
+_CORNER_WORDS = {
+    "FL": [("fl",), ("lf",), ("front", "left"), ("left", "front"), ("f", "l")],
+    "FR": [("fr",), ("rf",), ("front", "right"), ("right", "front"), ("f", "r")],
+    "RL": [("rl",), ("lr",), ("rear", "left"), ("left", "rear"), ("r", "l")],
+    "RR": [("rr",), ("rear", "right"), ("right", "rear"), ("r", "r")],
+}
+_DEVICE = {"damper", "dampers", "damp", "susp", "suspension", "sus", "shock", "shocks", "strut",
+           "dmp", "spring", "wheel"}
+_POS = {"pos", "position", "travel", "trav", "displacement", "disp", "deflection", "defl",
+        "stroke", "pot", "length"}
+_VEL = {"vel", "velocity", "speed", "spd", "rate"}
+_LOAD = {"load", "force"}
+_TYRE = {"tyre", "tire", "wheel"}
+
+
+def _tokens(name):
+    s = re.sub(r"\[.*?\]|\(.*?\)", " ", str(name))           # drop "[mm]" / "(mm)" suffixes
+    s = re.sub(r"([a-z])([A-Z])", r"\1 \2", s)               # DamperPosFL -> Damper Pos FL
+    s = re.sub(r"([A-Za-z])(FL|FR|RL|RR|LF|RF|LR)$", r"\1 \2", s)
+    return [t for t in re.split(r"[^0-9a-zA-Zµ]+", s.lower()) if t]
+
+
+def channel_corner_kind(name):
+    """Classify a channel name: ``(corner, kind)`` with kind "pos", "vel", "load" or None.
+
+    Case-insensitive; recognises "Damper Pos FL", "Susp Pos FL", "Damper Position Front Left",
+    "SUS_TRAVEL_FL", "FL Shock Travel", "DamperVelFR", "Tyre Load RR" and the like.
+    """
+    tok = _tokens(name)
+    corner = None
+    for c, forms in _CORNER_WORDS.items():
+        for f in forms:
+            n = len(f)
+            if len(f) == 1:
+                if f[0] in tok:
+                    corner = c
+            elif any(tuple(tok[i:i + n]) == f for i in range(len(tok) - n + 1)):
+                # single letters only as the last two tokens ("damper pos f l")
+                if f[0] in ("f", "r") and tuple(tok[-2:]) != f:
+                    continue
+                corner = c
+            if corner:
+                break
+        if corner:
+            break
+    if corner is None:
+        return None, None
+    words = set(tok)
+    if words & _LOAD and words & (_TYRE | {"vertical"}):
+        return corner, "load"
+    if not words & _DEVICE:
+        return corner, None
+    if words & _VEL:
+        return corner, "vel"
+    if words & _POS:
+        return corner, "pos"
+    return corner, None
+
+
+_TIME_NAMES = {"time", "time s", "times", "elapsed time", "session time", "t", "timestamp",
+               "log time", "seconds", "sec", "time sec"}
+_OTHER_NAMES = {
+    "speed_m_s": ({"ground speed", "speed", "vehicle speed", "gps speed", "car speed",
+                   "corr speed", "velocity", "v car", "speed m s", "speed kmh", "speed kph"},
+                  _SPEED_M_S, "km/h"),
+    "a_lat_g": ({"g force lat", "lateral g", "lat g", "g lat", "lat accel", "accel lat",
+                 "lateral acceleration", "a lat", "a lat g", "latacc", "lat acc", "g force lateral",
+                 "glat", "accel lateral", "ay"}, _ACC_G, "g"),
+    "a_long_g": ({"g force long", "longitudinal g", "long g", "g long", "long accel",
+                  "accel long", "longitudinal acceleration", "a long", "a long g", "longacc",
+                  "long acc", "g force longitudinal", "glong", "accel longitudinal", "ax"},
+                 _ACC_G, "g"),
+    "distance_m": ({"distance", "lap distance", "dist", "distance m", "odometer"},
+                   _LENGTH_M | {"km": 1e3}, "m"),
+}
+
+
+def _norm(name):
+    return " ".join(_tokens(name))
+
+
+def _unit_in_name(name):
+    m = re.search(r"[\[(]\s*([^\])]+?)\s*[\])]\s*$", str(name))
+    return m.group(1) if m else ""
+
+
+def _factor(unit, table, what, where):
+    u = (unit or "").strip()
+    for key in (u, u.lower()):
+        if key in table:
+            return table[key]
+    raise DampvizError(f"{where}: unit {unit!r} of {what} is not one of "
+                       f"{sorted(set(table))}")
+
+
+# ------------------------------------------------------------------------------------------
+# reading: bytes, checks, detection
+# ------------------------------------------------------------------------------------------
+def _load(path_or_content, source, max_bytes):
+    """Return (raw bytes, display name)."""
+    if isinstance(path_or_content, (bytes, bytearray, memoryview)):
+        raw = bytes(path_or_content)
+        name = source or "<uploaded data>"
+        if len(raw) > max_bytes:
+            raise DampvizError(f"{name}: the file is {len(raw)} bytes, over the size limit "
+                               f"max_bytes={max_bytes} (line 1, column 1 not read)")
+        return raw, name
+    if isinstance(path_or_content, str) and ("\n" in path_or_content
+                                             or "\r" in path_or_content):
+        raw = path_or_content.encode("utf-8")
+        name = source or "<text>"
+        if len(raw) > max_bytes:
+            raise DampvizError(f"{name}: the text is {len(raw)} bytes, over the size limit "
+                               f"max_bytes={max_bytes} (line 1, column 1 not read)")
+        return raw, name
+    if hasattr(path_or_content, "read"):
+        raw = path_or_content.read(max_bytes + 1)
+        if isinstance(raw, str):
+            raw = raw.encode("utf-8")
+        name = source or getattr(path_or_content, "name", "<stream>")
+        if len(raw) > max_bytes:
+            raise DampvizError(f"{name}: the stream is over the size limit max_bytes="
+                               f"{max_bytes} (line 1, column 1 not read)")
+        return raw, str(name)
+    p = Path(os.fspath(path_or_content))
+    name = source or str(p)
+    if not p.is_file():
+        raise DampvizError(f"{name}: no such file (line 0, column 0)")
+    size = p.stat().st_size
+    if size > max_bytes:
+        raise DampvizError(f"{name}: the file is {size} bytes, over the size limit "
+                           f"max_bytes={max_bytes} (line 1, column 1 not read)")
+    return p.read_bytes(), name
+
+
+def _check_content(raw, name):
+    ext = os.path.splitext(name.lower())[1]
+    if ext in (".ld", ".ldx"):
+        raise DampvizError(f"{name}: MoTeC .ld/.ldx binary logs are not read yet (line 1, "
+                           f"column 1); open the log in MoTeC i2 and export it with "
+                           f"File > Export > CSV File, then load the CSV")
+    if not raw.strip():
+        raise DampvizError(f"{name}: the file is empty (line 1, column 1)")
+    head = raw[:65536]
+    nul = head.find(b"\x00")
+    ctrl = sum(head.count(bytes([b])) for b in range(0, 32) if b not in (9, 10, 12, 13))
+    if nul >= 0 or ctrl > 0.05 * len(head):
+        pos = nul if nul >= 0 else 0
+        line = head[:pos].count(b"\n") + 1
+        col = pos - (head.rfind(b"\n", 0, pos) + 1) + 1
+        hint = (" it looks like a MoTeC .ld log: export CSV from i2 for now"
+                if head[:4] in (b"\x40\x00\x00\x00", b"\x10\x00\x00\x00") else
+                " expected a text export (B.5 whitespace numbers, MoTeC i2 CSV or CSV)")
+        raise DampvizError(f"{name}: binary file (byte {pos}: line {line}, column {col});"
+                           f"{hint}")
+
+
+def _decode(raw):
+    for enc in ("utf-8-sig", "cp1252", "latin-1"):
+        try:
+            return raw.decode(enc), enc
+        except UnicodeDecodeError:
+            continue
+    raise DampvizError("cannot decode")  # latin-1 never fails; unreachable
+
+
+def _is_num(s):
+    s = s.strip().strip('"').strip()
+    if not s:
+        return False
+    try:
+        float(s)
+    except ValueError:
+        return False
+    return True
+
+
+def _detect(lines, name):
+    """'motec', 'b5' or 'csv' from the first lines."""
+    first = next((ln for ln in lines if ln.strip() and not ln.lstrip().startswith(("%", "#"))),
+                 "")
+    cells = next(csv.reader([first])) if first else []
+    if cells and cells[0].strip().strip('"').lower() == "format" and len(cells) > 1 \
+            and "motec" in cells[1].lower():
+        return "motec"
+    toks = first.split()
+    if toks and "," not in first and ";" not in first and all(_is_num(t) for t in toks):
+        return "b5"
+    return "csv"
+
+
+# ------------------------------------------------------------------------------------------
+# parsing the table
+# ------------------------------------------------------------------------------------------
+def _read_table(raw, enc, name, skip, names, sep, quoted):
+    """Read the data rows with pandas' C parser. Row i is on file line skip + i + 1."""
+    kw = dict(header=None, skiprows=skip, skip_blank_lines=False, engine="c",
+              encoding=enc if enc != "utf-8-sig" else "utf-8-sig")
+    if sep is None:
+        kw["sep"] = r"\s+"
+    else:
+        kw["sep"] = sep
+        kw["quotechar"] = '"'
+    if names is not None:
+        kw["names"] = names
+        kw["index_col"] = False
+    try:
+        df = pd.read_csv(io.BytesIO(raw), **kw)
+    except pd.errors.ParserError as exc:
+        msg = str(exc)
+        m = re.search(r"line (\d+)", msg)
+        line = int(m.group(1)) if m else "?"
+        raise DampvizError(f"{name}: line {line}: malformed row ({msg.strip()}); column count "
+                           f"differs from the header") from None
+    except pd.errors.EmptyDataError:
+        raise DampvizError(f"{name}: line {skip + 1}: no data rows after the header "
+                           f"(empty file body)") from None
+    return df
+
+
+def _numeric(df, name, first_line, colno, cols=None, strict=True):
+    """Check the columns are numbers; raise naming line and column at the first text cell."""
+    out = {}
+    dropped = []
+    for c in (df.columns if cols is None else cols):
+        s = df[c]
+        if pd.api.types.is_numeric_dtype(s.dtype):
+            out[c] = s.to_numpy(dtype=float)
+            continue
+        txt = s.astype(str).str.strip().str.strip('"').str.strip()
+        conv = pd.to_numeric(txt.where(~s.isna(), "nan"), errors="coerce")
+        bad = conv.isna() & ~s.isna() & (txt != "") & (txt.str.lower() != "nan")
+        if not bad.any():
+            out[c] = conv.to_numpy(dtype=float)
+            continue
+        if not strict:
+            dropped.append(c)
+            continue
+        i = int(np.flatnonzero(bad.to_numpy())[0])
+        raise DampvizError(f"{name}: line {first_line + i}, column {colno[c]} ({c!r}): "
+                           f"expected a number, got text {str(s.iloc[i])!r}")
+    return out, dropped
+
+
+def _parse_b5(raw, enc, text_head, name, columns):
+    lines = text_head.splitlines()
+    skip = 0
+    meta = {"format": "b5"}
+    comment_names = None
+    for ln in lines:
+        st = ln.strip()
+        if st.startswith(("%", "#")):
+            body = st.lstrip("%#").strip()
+            if body.startswith("dampviz-json:"):
+                try:
+                    meta["dampviz"] = json.loads(body[len("dampviz-json:"):])
+                except json.JSONDecodeError as exc:
+                    raise DampvizError(f"{name}: line {skip + 1}: bad dampviz-json comment "
+                                       f"({exc})") from None
+            elif body.lower().startswith("columns:"):
+                comment_names = [c.strip() for c in body[8:].split(",")]
+            skip += 1
+        elif not st:
+            skip += 1
+        else:
+            break
+    df = _read_table(raw, enc, name, skip, None, None, False)
+    ncol = df.shape[1]
+    spec = {"time": 2, "FL": 7, "FR": 8, "RL": 9, "RR": 10}
+    for k, v in (columns or {}).items():
+        try:
+            spec[k] = int(v)
+        except (TypeError, ValueError):
+            raise DampvizError(f"{name}: B.5 columns are 1-based numbers; mapping {k}={v!r} "
+                               f"is not a number") from None
+    for k, c in spec.items():
+        if not 1 <= c <= ncol:
+            raise DampvizError(f"{name}: line {skip + 1}, column {c} ({k}) is missing: the row "
+                               f"has {ncol} columns and the B.5 format needs time in column 2 "
+                               f"and FL, FR, RL, RR damper positions [mm] in columns 7-10")
+    first_line = skip + 1
+    colno = {c: int(c) + 1 for c in df.columns}
+    num, _ = _numeric(df, name, first_line, colno)
+    data = {}
+    units = {}
+    for j in range(ncol):
+        data[f"col{j + 1}"] = num[j]
+    role = {k: f"col{c}" for k, c in spec.items()}
+    units = {role["time"]: "s"}
+    for c in CORNERS:
+        units[role[c]] = "mm"
+    extra = {}
+    if comment_names and len(comment_names) == ncol:
+        for j, cn in enumerate(comment_names):
+            if f"col{j + 1}" not in role.values():
+                extra[f"col{j + 1}"] = cn
+    return dict(data=data, units=units, role=role, first_line=first_line,
+                colno={f"col{j + 1}": j + 1 for j in range(ncol)}, meta=meta, beacons=None,
+                rename=extra, explicit_units={})
+
+
+def _csv_rows(text_head, delim):
+    return list(csv.reader(io.StringIO(text_head), delimiter=delim, quotechar='"'))
+
+
+def _blank(row):
+    return all(not c.strip() for c in row)
+
+
+def _parse_motec(raw, enc, text_head, name, columns):
+    rows = _csv_rows(text_head, ",")
+    # the data start: first row whose cells are all numbers (empty allowed) after a units row
+    data_idx = None
+    for i, r in enumerate(rows):
+        if _blank(r):
+            continue
+        cells = [c for c in r if c.strip()]
+        if cells and all(_is_num(c) for c in cells) and i > 0:
+            data_idx = i
+            break
+    nonblank = [i for i in range(data_idx if data_idx is not None else len(rows))
+                if not _blank(rows[i])]
+    if data_idx is None or len(nonblank) < 2:
+        # no data row: find header rows anyway for a useful message
+        raise DampvizError(f"{name}: line {len(rows) + 1}: no numeric data rows found after the "
+                           f"MoTeC channel-name and units rows")
+    i_units, i_names = nonblank[-1], nonblank[-2]
+    names_row, units_row = rows[i_names], rows[i_units]
+    if _norm(units_row[0]) in _TIME_NAMES:      # no units row
+        i_names, names_row, units_row = i_units, rows[i_units], [""] * len(rows[i_units])
+    meta = {"format": "motec"}
+    beacons = []
+    for r in rows[:min(i_names, i_units)]:
+        if _blank(r):
+            continue
+        key = r[0].strip()
+        if key.lower() == "beacon markers":
+            for c in r[1:]:
+                for tok in re.split(r"[\s,;]+", c.strip()):
+                    if tok:
+                        try:
+                            beacons.append(float(tok))
+                        except ValueError:
+                            raise DampvizError(f"{name}: line {rows.index(r) + 1}: beacon "
+                                               f"marker {tok!r} is not a number") from None
+            continue
+        groups, cur = [], []
+        for c in r:
+            if c.strip():
+                cur.append(c.strip())
+            elif cur:
+                groups.append(cur)
+                cur = []
+        if cur:
+            groups.append(cur)
+        for g in groups:
+            meta[g[0]] = " ".join(g[1:]) if len(g) > 1 else ""
+    raw_names = [c.strip() for c in names_row]
+    while raw_names and not raw_names[-1]:
+        raw_names.pop()
+    names = _dedupe(raw_names)
+    units = {n: (units_row[j].strip() if j < len(units_row) else "")
+             for j, n in enumerate(names)}
+    # line numbers: csv rows map 1:1 to physical lines here (no quoted newlines in exports)
+    skip = data_idx
+    df = _read_table(raw, enc, name, skip, names, ",", True)
+    first_line = skip + 1
+    colno = {n: j + 1 for j, n in enumerate(names)}
+    num, _ = _numeric(df, name, first_line, colno)
+    return dict(data=num, units=units, role=None, first_line=first_line, colno=colno, meta=meta,
+                beacons=beacons, rename={}, header_line=i_names + 1, explicit_units={})
+
+
+def _dedupe(names):
+    seen = {}
+    out = []
+    for j, n in enumerate(names):
+        n = n or f"column {j + 1}"
+        if n in seen:
+            seen[n] += 1
+            out.append(f"{n} ({seen[n]})")
+        else:
+            seen[n] = 1
+            out.append(n)
+    return out
+
+
+def _parse_csv(raw, enc, text_head, name, columns):
+    lines = text_head.splitlines()
+    hi = next((i for i, ln in enumerate(lines)
+               if ln.strip() and not ln.lstrip().startswith(("#", "%"))), None)
+    if hi is None:
+        raise DampvizError(f"{name}: line 1: no header row found (only comments)")
+    head = lines[hi]
+    delim = max([",", ";", "\t"], key=head.count)
+    if head.count(delim) == 0:
+        raise DampvizError(f"{name}: line {hi + 1}: cannot find a delimiter (',', ';' or tab) "
+                           f"in the header row {head[:80]!r}")
+    rows = _csv_rows("\n".join(lines[hi:hi + 50]), delim)
+    names = _dedupe([c.strip() for c in rows[0]])
+    units_row = None
+    k = 1
+    while k < len(rows) and _blank(rows[k]):
+        k += 1
+    if k < len(rows) and not all(_is_num(c) or not c.strip() for c in rows[k]):
+        units_row = rows[k]
+        k += 1
+    while k < len(rows) and _blank(rows[k]):
+        k += 1
+    skip = hi + k
+    units = {n: (units_row[j].strip() if units_row and j < len(units_row) else _unit_in_name(n))
+             for j, n in enumerate(names)}
+    df = _read_table(raw, enc, name, skip, names, delim, True)
+    colno = {n: j + 1 for j, n in enumerate(names)}
+    return dict(df=df, data=None, units=units, role=None, first_line=skip + 1, colno=colno,
+                meta={"format": "csv", "delimiter": delim}, beacons=None, rename={},
+                header_line=hi + 1, explicit_units={})
+
+
+# ------------------------------------------------------------------------------------------
+# assembling the DamperLog
+# ------------------------------------------------------------------------------------------
+def _parse_mapping(columns, name):
+    if columns is None:
+        return {}
+    if isinstance(columns, str):
+        out = {}
+        for part in re.split(r"[,;\n]", columns):
+            if not part.strip():
+                continue
+            if "=" not in part:
+                raise DampvizError(f"column mapping {part.strip()!r} must be key=column, e.g. "
+                                   f"'time=Time, FL=Damper Pos FL'")
+            k, v = part.split("=", 1)
+            out[k.strip()] = v.strip()
+        columns = out
+    if not isinstance(columns, dict):
+        raise DampvizError(f"columns must be a dict or 'key=column, ...' text, got "
+                           f"{type(columns).__name__}")
+    out = {}
+    for k, v in columns.items():
+        kk = str(k).strip()
+        key = {"t": "time", "time_s": "time"}.get(kk.lower(), kk)
+        if key.upper() in CORNERS:
+            key = key.upper()
+        elif key.lower() == "time":
+            key = "time"
+        out[key] = v
+    return out
+
+
+def _find_columns(names, units, mapping, name, header_line):
+    """Role -> column name for time, the 4 corners and the known other channels."""
+    role = {}
+    for k, v in mapping.items():
+        if k in ("time",) + CORNERS or k in _OTHER_NAMES or k.startswith(("vel_", "tyre_load_")):
+            col = str(v)
+            if col not in names:
+                hit = [n for n in names if n.lower() == col.lower()]
+                if not hit:
+                    raise DampvizError(f"{name}: line {header_line}: column {col!r} (mapped to "
+                                       f"{k}) not found in the header; columns are {names}")
+                col = hit[0]
+            role[k] = col
+        else:
+            raise DampvizError(f"column mapping key {k!r} is not one of time, FL, FR, RL, RR, "
+                               f"{', '.join(_OTHER_NAMES)}, vel_FL.., tyre_load_FL..")
+    if "time" not in role:
+        cands = [n for n in names if _norm(n) in _TIME_NAMES or _norm(n).startswith("time ")]
+        if not cands:
+            raise DampvizError(f"{name}: line {header_line}: missing column: no time channel "
+                               f"(looked for 'Time', 'time_s', 't'); pass columns='time=...'")
+        sec = [n for n in cands if units.get(n, "").lower() in ("s", "sec", "secs", "seconds")]
+        role["time"] = (sec or cands)[0]
+    found = {}
+    for n in names:
+        corner, kind = channel_corner_kind(n)
+        if corner and kind:
+            found.setdefault((corner, kind), []).append(n)
+    notes = []
+    for c in CORNERS:
+        if c in role:
+            continue
+        cands = found.get((c, "pos"), [])
+        if not cands:
+            raise DampvizError(f"{name}: line {header_line}: missing column: no damper position "
+                               f"channel for {c} (looked for names like 'Damper Pos {c}', "
+                               f"'Susp Pos {c}', 'SUS_TRAVEL_{c}'); columns are {names}; pass "
+                               f"columns='{c}=...'")
+        cands = sorted(cands, key=lambda n: (0 if "damper" in _norm(n) else 1))
+        role[c] = cands[0]
+        if len(cands) > 1:
+            notes.append(f"{c}: several position channels {cands}; used {cands[0]!r}")
+    for c in CORNERS:
+        for kind, key in (("vel", f"vel_{c}"), ("load", f"tyre_load_{c}")):
+            if key not in role and found.get((c, kind)):
+                role[key] = found[(c, kind)][0]
+    for key, (aliases, _, _) in _OTHER_NAMES.items():
+        if key in role:
+            continue
+        hit = [n for n in names if _norm(n) in aliases and n not in role.values()]
+        if hit:
+            role[key] = hit[0]
+    return role, notes
+
+
+def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *,
+             source=None, max_bytes=MAX_BYTES_DEFAULT, quantisation_bin_m_s=_QUANT_BIN_DEFAULT,
+             stuck_s=2.0, time_unit=None):
+    """Read a damper log (B.5 simulator export, MoTeC i2 CSV export or generic CSV).
+
+    Parameters
+    ----------
+    path : str, PathLike, bytes or file-like
+        A file path; or the file's content as bytes (an upload), as text containing a line
+        break, or a readable stream. Give ``source`` for a name to put in messages.
+    format : {"auto", "b5", "motec", "csv"}
+        "auto" detects from the first lines; the others override the detection.
+    columns : dict or str, optional
+        Column mapping ``{"time": ..., "FL": ..., "FR": ..., "RL": ..., "RR": ...}`` or the text
+        ``"time=Time, FL=Pot 1, ..."``; may also name ``speed_m_s``, ``a_lat_g``, ``a_long_g``,
+        ``distance_m``, ``vel_FL``... For B.5 the values are 1-based column numbers. Names not
+        mapped are found automatically (case-insensitive common names).
+    position_unit : {"m", "mm", "in", "cm"}, optional
+        Unit of the damper positions in the file; overrides the units row / name suffix.
+    flip : iterable of corners or dict corner->bool, optional
+        Corners whose sensor reads positive in rebound; their sign is inverted (and so is the
+        sign of their logged velocity channel).
+    source : str, optional
+        Name used in messages and ``log.source`` (default: the path).
+    max_bytes : int
+        Size limit [bytes]; larger files are refused before reading (default 200 MB).
+    quantisation_bin_m_s : float
+        Histogram bin [m/s] for the quantisation warning (default 0.004 = 4 mm/s).
+    stuck_s : float
+        A position channel that holds one exact value for longer than this [s] (and > 5 % of
+        the log) is reported as stuck.
+    time_unit : str, optional
+        Unit of the time column, overriding the file's ("s", "ms", "min").
+
+    Returns
+    -------
+    DamperLog
+        Positions at the damper in m, bump positive.
+
+    Raises
+    ------
+    DampvizError
+        Empty, binary, over-size or .ld file, missing column, text in a number cell, a time that
+        does not strictly increase; the message names the file, line and column.
+    """
+    if format not in _FORMATS:
+        raise DampvizError(f"format must be one of {_FORMATS}, got {format!r}")
+    max_bytes = int(max_bytes)
+    raw, name = _load(path, source, max_bytes)
+    _check_content(raw, name)
+    enc = "utf-8-sig"
+    head_bytes = raw[:262144]
+    try:
+        text_head = head_bytes.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        if exc.start >= len(head_bytes) - 4:          # cut inside a multi-byte character
+            text_head = head_bytes[:exc.start].decode("utf-8-sig")
+        else:
+            enc = "cp1252"
+            text_head = head_bytes.decode("cp1252", errors="replace")
+    if len(raw) > len(head_bytes):                    # drop the possibly partial last line
+        text_head = text_head[:text_head.rfind("\n") + 1] or text_head
+    lines = text_head.splitlines()
+    fmt = _detect(lines, name) if format == "auto" else format
+    mapping = _parse_mapping(columns, name)
+    parser = {"b5": _parse_b5, "motec": _parse_motec, "csv": _parse_csv}[fmt]
+    if fmt == "b5" and any(not isinstance(v, (int, np.integer)) and not str(v).isdigit()
+                           for v in mapping.values()):
+        raise DampvizError(f"{name}: B.5 column mapping needs 1-based column numbers, got "
+                           f"{mapping}")
+    p = parser(raw, enc, text_head, name, mapping if fmt == "b5" else None)
+    warn = []
+    header_line = p.get("header_line", 1)
+    if fmt == "b5":
+        role = p["role"]
+        data = p["data"]
+        notes = []
+    else:
+        names = list(p["data"].keys()) if p["data"] is not None else list(p["df"].columns)
+        role, notes = _find_columns(names, p["units"], mapping, name, header_line)
+        if p["data"] is None:                          # generic CSV: strict on used columns only
+            used = list(dict.fromkeys(role.values()))
+            data, _ = _numeric(p["df"], name, p["first_line"], p["colno"], cols=used)
+            rest = [c for c in p["df"].columns if c not in used]
+            more, dropped = _numeric(p["df"], name, p["first_line"], p["colno"], cols=rest,
+                                     strict=False)
+            data.update(more)
+            if dropped:
+                warn.append(f"{name}: non-numeric column(s) {dropped} ignored")
+        else:
+            data = p["data"]
+    units = p["units"]
+    first_line = p["first_line"]
+    # --- time ---------------------------------------------------------------------------------
+    tcol = role["time"]
+    t_unit = time_unit or units.get(tcol, "") or "s"
+    t = data[tcol] * _factor(t_unit, _TIME_S, f"time column {tcol!r}", name)
+    n_rows = t.size
+    line_no = first_line + np.arange(n_rows)
+    # blank lines / all-NaN rows, then rows with no time
+    allnan = np.ones(n_rows, dtype=bool)
+    for arr in data.values():
+        allnan &= np.isnan(arr)
+    keep = ~allnan
+    no_time = keep & np.isnan(t)
+    if no_time.any():
+        warn.append(f"{name}: {int(no_time.sum())} row(s) without a time value dropped (first at "
+                    f"line {int(line_no[no_time][0])})")
+    keep &= ~np.isnan(t)
+    if keep.sum() < 2:
+        raise DampvizError(f"{name}: line {first_line}: fewer than 2 data rows with a time value "
+                           f"(empty data block)")
+    idx = np.flatnonzero(keep)
+    t = t[idx]
+    line_no = line_no[idx]
+    dt = np.diff(t)
+    if not np.all(dt > 0):
+        i = int(np.flatnonzero(~(dt > 0))[0])
+        raise DampvizError(f"{name}: line {int(line_no[i + 1])}, column {p['colno'][tcol]} "
+                           f"({tcol!r}): time is not monotonic: {t[i + 1]!r} s follows "
+                           f"{t[i]!r} s (line {int(line_no[i])})")
+    # --- positions ----------------------------------------------------------------------------
+    flips = _parse_flip(flip)
+    pos = {}
+    for c in CORNERS:
+        col = role[c]
+        u = position_unit or units.get(col, "") or _unit_in_name(col)
+        if not u:
+            raise DampvizError(f"{name}: line {header_line}, column {p['colno'][col]} ({col!r}): "
+                               f"the position unit is not given (no units row or [mm] suffix); "
+                               f"pass position_unit='mm', 'm' or 'in'")
+        f = _factor(u, _LENGTH_M, f"position column {col!r} (for {c})", name)
+        pos[c] = data[col][idx] * f * (-1.0 if flips.get(c) else 1.0)
+    # --- other channels -----------------------------------------------------------------------
+    ch = {}
+    ch_units = {}
+    for key, col in role.items():
+        if key == "time" or key in CORNERS:
+            continue
+        u = units.get(col, "") or _unit_in_name(col)
+        if key in _OTHER_NAMES:
+            table, default = _OTHER_NAMES[key][1], _OTHER_NAMES[key][2]
+            ch[key] = data[col][idx] * _factor(u or default, table, f"channel {col!r}", name)
+            if not u:
+                warn.append(f"{name}: channel {col!r} has no unit; assumed {default}")
+        elif key.startswith("vel_"):
+            c = key[4:]
+            uu = u or (position_unit + "/s" if position_unit else "")
+            if not uu:
+                raise DampvizError(f"{name}: line {header_line}, column {p['colno'][col]} "
+                                   f"({col!r}): damper velocity channel without a unit")
+            ch[f"vel_{c}_m_s"] = (data[col][idx] * _factor(uu, _VEL_M_S, f"channel {col!r}", name)
+                                  * (-1.0 if flips.get(c) else 1.0))
+        elif key.startswith("tyre_load_"):
+            ch[f"tyre_load_{key[10:]}_n"] = data[col][idx] * _factor(u or "N", _FORCE_N,
+                                                                     f"channel {col!r}", name)
+        ch_units[col] = u
+    used_cols = set(role.values())
+    for col, arr in data.items():
+        if col in used_cols:
+            continue
+        nm = p["rename"].get(col, col)
+        if fmt == "b5" and (nm == "n" or np.all(np.isnan(arr))):
+            continue                                   # sample counter / unused B.5 column
+        if nm in ch:
+            nm = f"{nm} ({col})"
+        ch[nm] = arr[idx]
+        ch_units[nm] = units.get(col, "")
+    channels = pd.DataFrame(ch) if ch else None
+    # --- laps from beacons --------------------------------------------------------------------
+    laps = None
+    meta = dict(p["meta"])
+    segments = None
+    lap_time = None
+    if p.get("beacons"):
+        laps = _laps_from_beacons(np.asarray(p["beacons"], float), t)
+        if laps is not None and int(laps["complete"].sum()) == 1:
+            one = laps[laps["complete"]].iloc[0]
+            lap_time = float(one["t_end_s"] - one["t_start_s"])
+    dvj = meta.pop("dampviz", None)
+    if isinstance(dvj, dict):
+        if dvj.get("laps"):
+            laps = pd.DataFrame(dvj["laps"])
+        if dvj.get("segments"):
+            segments = pd.DataFrame(dvj["segments"])
+        lap_time = dvj.get("lap_time_s")
+        meta.update(dvj.get("meta", {}))
+    meta.update({"columns": {k: v for k, v in role.items()}, "channel_units": ch_units,
+                 "position_units": {c: position_unit or units.get(role[c], "") for c in CORNERS},
+                 "flipped": sorted(c for c, v in flips.items() if v), "source_format": fmt,
+                 "t_offset_s": float(t[0])})
+    for n in notes:
+        warn.append(f"{name}: {n}")
+    warn.extend(_quality_warnings(t, pos, role, name, quantisation_bin_m_s, stuck_s))
+    for w in warn:
+        warnings.warn(w, LogWarning, stacklevel=2)
+    return DamperLog(time_s=t, position_m=pd.DataFrame(pos), channels=channels, laps=laps,
+                     segments=segments, meta=meta, warnings=tuple(warn), source=name,
+                     lap_time_s=lap_time)
+
+
+def read_log_bytes(data, filename, **kwargs):
+    """:func:`read_log` on uploaded bytes; ``filename`` names the file in messages."""
+    return read_log(bytes(data), source=filename, **kwargs)
+
+
+def read_log_text(text, filename="<text>", **kwargs):
+    """:func:`read_log` on the file's text; ``filename`` names it in messages."""
+    return read_log(str(text).encode("utf-8"), source=filename, **kwargs)
+
+
+def _parse_flip(flip):
+    if flip is None:
+        return {}
+    if isinstance(flip, str):
+        flip = [s.strip() for s in re.split(r"[,\s]+", flip) if s.strip()]
+    if isinstance(flip, dict):
+        items = {str(k).upper(): bool(v) for k, v in flip.items()}
+    else:
+        items = {str(k).upper(): True for k in flip}
+    bad = [k for k in items if k not in CORNERS]
+    if bad:
+        raise DampvizError(f"flip corners must be among {CORNERS}, got {bad}")
+    return items
+
+
+def _laps_from_beacons(beacons, t):
+    """Laps between beacon crossings; "Out lap" / "In lap" before the first / after the last."""
+    dt = float(np.median(np.diff(t)))
+    b = np.unique(beacons[np.isfinite(beacons)])
+    b = b[(b >= t[0] - dt) & (b <= t[-1] + dt)]
+    if b.size == 0:
+        return None
+    rows = []
+    if b[0] > t[0] + dt:
+        rows.append(("Out lap", float(t[0]), float(b[0]), False))
+    for k in range(b.size - 1):
+        rows.append((f"Lap {k + 1}", float(b[k]), float(b[k + 1]), True))
+    if b[-1] < t[-1] - dt:
+        rows.append(("In lap", float(b[-1]), float(t[-1]), False))
+    if not rows:
+        return None
+    return pd.DataFrame(rows, columns=["name", "t_start_s", "t_end_s", "complete"])
+
+
+def _quality_warnings(t, pos, role, name, bin_m_s, stuck_s):
+    out = []
+    dt_med = float(np.median(np.diff(t)))
+    for c in CORNERS:
+        x = pos[c]
+        col = role[c]
+        fin = x[np.isfinite(x)]
+        if fin.size == 0:
+            out.append(f"{name}: channel {col!r} ({c}) has no valid samples")
+            continue
+        if np.ptp(fin) == 0:
+            out.append(f"{name}: channel {col!r} ({c}) is constant at {fin[0] * 1e3:g} mm: "
+                       f"stuck or disconnected sensor?")
+            continue
+        d = np.diff(x)
+        same = d == 0
+        if same.any():
+            # longest run of exactly repeated values, in time
+            edges = np.diff(np.concatenate([[0], same.astype(np.int8), [0]]))
+            starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+            dur = t[ends] - t[starts]
+            k = int(np.argmax(dur))
+            if dur[k] > stuck_s and dur[k] > 0.05 * (t[-1] - t[0]):
+                out.append(f"{name}: channel {col!r} ({c}) is stuck at {x[starts[k]] * 1e3:g} mm "
+                           f"for {dur[k]:.3g} s from t = {t[starts[k]]:.6g} s")
+        nz = np.abs(d[np.isfinite(d) & (d != 0)])
+        scale = np.max(np.abs(fin))
+        nz = nz[nz > 1e-9 * max(scale, 1e-12)]
+        if nz.size and bin_m_s:
+            res = float(np.min(nz))
+            step = res / dt_med
+            if step > bin_m_s:
+                out.append(f"{name}: channel {col!r} ({c}) quantisation: resolution "
+                           f"{res * 1e3:.4g} mm / sample interval {dt_med * 1e3:.4g} ms = "
+                           f"{step * 1e3:.3g} mm/s per step, coarser than the {bin_m_s * 1e3:g} "
+                           f"mm/s histogram bin (use a smoothing velocity method, e.g. savgol)")
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+# writers
+# ------------------------------------------------------------------------------------------
+_B5_EXTRA = ("distance_m", "speed_m_s", "a_lat_g", "a_long_g")   # columns 3-6
+
+
+def _json_intervals(df):
+    if df is None:
+        return None
+    d = df.copy()
+    for c in d.columns:
+        if d[c].dtype.kind in "biuf":
+            d[c] = d[c].astype(float)
+        else:
+            d[c] = d[c].astype(str)
+    return d.to_dict(orient="list")
+
+
+def _json_meta(meta):
+    out = {}
+    for k, v in (meta or {}).items():
+        try:
+            json.dumps(v)
+        except TypeError:
+            continue
+        out[k] = v
+    return out
+
+
+def write_log_b5(log, path, precision=6):
+    """Write ``log`` in the Appendix B.5 simulator layout (whitespace-separated numbers).
+
+    Columns (1-based): 1 sample number, 2 time [s], 3 distance [m], 4 speed [m/s],
+    5 a_lat [g], 6 a_long [g], 7-10 FL, FR, RL, RR damper positions at the damper [mm], bump
+    positive. Missing channels are written as NaN. Header lines start with ``%`` (skipped by
+    MATLAB's ``load`` and by :func:`read_log`); one ``% dampviz-json:`` line keeps laps,
+    segments, the lap time and the source label so that the file reads back to the same log.
+
+    Parameters
+    ----------
+    log : DamperLog
+    path : str or PathLike
+    precision : int
+        Decimals of the numbers (time and mm).
+    """
+    n = log.n_samples
+    cols = {"n": np.arange(1, n + 1), "time_s": log.time_s}
+    for k in _B5_EXTRA:
+        v = log.channel(k)
+        cols[k] = v if v is not None else np.full(n, np.nan)
+    for c in CORNERS:
+        cols[c] = log.position_m[c].to_numpy() * 1e3
+    df = pd.DataFrame(cols)
+    info = {"source": log.source, "lap_time_s": log.lap_time_s,
+            "laps": _json_intervals(log.laps), "segments": _json_intervals(log.segments),
+            "meta": {k: v for k, v in _json_meta(log.meta).items()
+                     if k in ("label", "simulated", "track", "setup", "note", "venue")}}
+    header = ["% dampviz export in the thesis Appendix B.5 layout (ChassisSim-style text)",
+              f"% source: {log.source}",
+              "% columns: n, time_s, distance_m, speed_m_s, a_lat_g, a_long_g, "
+              "FL_mm, FR_mm, RL_mm, RR_mm",
+              "% dampviz-json: " + json.dumps(info, allow_nan=True)]
+    with open(path, "w", newline="\n", encoding="utf-8") as fh:
+        fh.write("\n".join(header) + "\n")
+        df.to_csv(fh, sep=" ", header=False, index=False, float_format=f"%.{precision}f",
+                  na_rep="NaN", lineterminator="\n")
+
+
+def write_log_motec_csv(log, path, venue="", vehicle="", driver="", comment="", precision=6):
+    """Write ``log`` as a MoTeC i2 "CSV File" export.
+
+    The layout follows i2's export: a quoted metadata block ("Format","MoTeC CSV File", Venue,
+    Vehicle, Driver, Device, Comment, Log Date/Time, Sample Rate, Duration, Beacon Markers, with
+    further key/value pairs in later columns), blank lines, the channel-name row, the units row,
+    blank lines, and the data with every cell quoted. Channels: Time [s], Distance [m],
+    Ground Speed [km/h], G Force Lat / G Force Long [G], Damper Pos FL..RR [mm] (at the damper,
+    bump positive), Damper Vel FL..RR [mm/s] and Tyre Load FL..RR [N] when present. Beacon
+    markers are the lap end times of ``log.laps``.
+
+    Parameters
+    ----------
+    log : DamperLog
+    path : str or PathLike
+    venue, vehicle, driver, comment : str
+        Metadata cells (comment defaults to ``log.source``).
+    precision : int
+        Decimals of the numbers.
+    """
+    t = log.time_s
+    cols = [("Time", "s", t)]
+    conv = [("distance_m", "Distance", "m", 1.0), ("speed_m_s", "Ground Speed", "km/h", 3.6),
+            ("a_lat_g", "G Force Lat", "G", 1.0), ("a_long_g", "G Force Long", "G", 1.0)]
+    for key, nm, u, f in conv:
+        v = log.channel(key)
+        if v is not None:
+            cols.append((nm, u, v * f))
+    for c in CORNERS:
+        cols.append((f"Damper Pos {c}", "mm", log.position_m[c].to_numpy() * 1e3))
+    for c in CORNERS:
+        v = log.channel(f"vel_{c}_m_s")
+        if v is not None:
+            cols.append((f"Damper Vel {c}", "mm/s", v * 1e3))
+    for c in CORNERS:
+        v = log.channel(f"tyre_load_{c}_n")
+        if v is not None:
+            cols.append((f"Tyre Load {c}", "N", v))
+    dt = float(np.median(np.diff(t)))
+    beacons = []
+    if log.laps is not None and len(log.laps):
+        marks = np.unique(np.concatenate([log.laps["t_start_s"].to_numpy(),
+                                          log.laps["t_end_s"].to_numpy()]))
+        beacons = [f"{x:.6f}" for x in marks]
+    q = lambda *cells: ",".join('"' + str(c).replace('"', "'") + '"' for c in cells)  # noqa: E731
+    meta = [
+        q("Format", "MoTeC CSV File", "", "", "Workbook", "dampviz"),
+        q("Venue", venue or log.meta.get("venue", ""), "", "", "Worksheet", "Dampers"),
+        q("Vehicle", vehicle, "", "", "Vehicle Desc", ""),
+        q("Driver", driver, "", "", "Engine ID", ""),
+        q("Device", "dampviz"),
+        q("Comment", comment or log.source, "", "", "Session", ""),
+        q("Log Date", "", "", "", "Origin Time", f"{t[0]:.3f}", "s"),
+        q("Log Time", "", "", "", "Start Time", f"{t[0]:.3f}", "s"),
+        q("Sample Rate", f"{1.0 / dt:.3f}", "Hz", "", "End Time", f"{t[-1]:.3f}", "s"),
+        q("Duration", f"{t[-1] - t[0]:.3f}", "s", "", "Start Distance", "0", "m"),
+        q("Range", "entire outing", "", "", "End Distance", "0", "m"),
+        q("Beacon Markers", *beacons),
+    ]
+    df = pd.DataFrame({f"c{j}": v for j, (_, _, v) in enumerate(cols)})
+    with open(path, "w", newline="\n", encoding="utf-8") as fh:
+        fh.write("\n".join(meta) + "\n\n\n")
+        fh.write(q(*[c[0] for c in cols]) + "\n")
+        fh.write(q(*[c[1] for c in cols]) + "\n\n\n")
+        df.to_csv(fh, header=False, index=False, float_format=f"%.{precision}f",
+                  quoting=csv.QUOTE_ALL, na_rep="", lineterminator="\n")
