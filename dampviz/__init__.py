@@ -36,7 +36,11 @@ _FOUNDATION = ["DampvizError", "Vehicle", "G_STANDARD", "c_wheel_from_damper",
 # --- end foundation ---
 
 # --- dampers (issue: damper curves, click maps, setups) ---
-_DAMPERS = []
+from .damper import (Damper, EquivalentLinear, DamperCurves, NowlanBands, ADJUSTERS,
+                     damper_curves, nowlan_bands)
+from .clicks import DamperModel
+_DAMPERS = ["Damper", "EquivalentLinear", "DamperCurves", "NowlanBands", "ADJUSTERS",
+            "damper_curves", "nowlan_bands", "DamperModel"]
 # --- end dampers ---
 
 # --- rig (issue: full-car model, seven-post rig) ---
