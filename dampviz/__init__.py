@@ -39,8 +39,10 @@ _FOUNDATION = ["DampvizError", "Vehicle", "G_STANDARD", "c_wheel_from_damper",
 from .damper import (Damper, EquivalentLinear, DamperCurves, NowlanBands, ADJUSTERS,
                      damper_curves, nowlan_bands)
 from .clicks import DamperModel
+from .setup import Setup, CornerSetup, AdjusterReadout, SetupSheet, read_setup_sheet, CORNERS
 _DAMPERS = ["Damper", "EquivalentLinear", "DamperCurves", "NowlanBands", "ADJUSTERS",
-            "damper_curves", "nowlan_bands", "DamperModel"]
+            "damper_curves", "nowlan_bands", "DamperModel", "Setup", "CornerSetup",
+            "AdjusterReadout", "SetupSheet", "read_setup_sheet", "CORNERS"]
 # --- end dampers ---
 
 # --- rig (issue: full-car model, seven-post rig) ---

@@ -100,7 +100,8 @@ def read_csv_blocks(text, source):
     header : list of (line, key, value)
     table_header : (line, list of str)
     rows : list of (line, list of str)
-        Table rows (empty rows skipped), cells stripped of surrounding blanks.
+        Table rows (empty rows skipped), cells stripped of surrounding blanks. Header keys are
+        stripped, header values kept as written.
     """
     if not text.strip():
         raise DampvizError(f"{source}: the file is empty")
@@ -110,22 +111,22 @@ def read_csv_blocks(text, source):
     try:
         for cells in reader:
             line = reader.line_num
-            cells = [c.strip() for c in cells]
-            empty = not any(cells)
+            empty = not any(c.strip() for c in cells)
             if in_header:
                 if empty:
                     if header:
                         in_header = False
                     continue
-                if len(cells) < 2 or any(cells[2:]):
+                if len(cells) < 2 or any(c.strip() for c in cells[2:]):
                     raise DampvizError(
                         f"{source}: line {line}: the header block needs 'key,value' rows "
                         f"(2 comma-separated fields), got {len(cells)} field(s): "
                         f"{','.join(cells)[:60]!r}; is this a CSV file?")
-                header.append((line, cells[0], cells[1]))
+                header.append((line, cells[0].strip(), cells[1]))
                 continue
             if empty:
                 continue
+            cells = [c.strip() for c in cells]
             if table_header is None:
                 table_header = (line, cells)
             else:
@@ -509,7 +510,7 @@ def _parse_header(header, source):
     if first_key != "dampviz_damper_model":
         raise DampvizError(f"{source}: line {first_line}: a damper model file starts with "
                            f"'dampviz_damper_model,{FORMAT_VERSION}', got {first_key!r}")
-    if first_value != str(FORMAT_VERSION):
+    if first_value.strip() != str(FORMAT_VERSION):
         raise DampvizError(f"{source}: line {first_line}, field 'dampviz_damper_model': version "
                            f"must be {FORMAT_VERSION}, got {first_value!r}")
     seen, notes = {}, []
@@ -529,6 +530,7 @@ def _parse_header(header, source):
         if key not in seen or not seen[key][1]:
             raise DampvizError(f"{source}: missing header field {key!r}")
     line, form = seen["form"]
+    form = form.strip()
     if form not in ("coefficients", "dyno"):
         raise DampvizError(f"{source}: line {line}, field 'form': must be 'coefficients' or "
                            f"'dyno', got {form!r}")
@@ -536,12 +538,13 @@ def _parse_header(header, source):
     meta["maker"] = seen["maker"][1]
     meta["model"] = seen["model"][1]
     line, ex = seen.get("example", (None, "no"))
+    ex = ex.strip()
     if ex.lower() not in _YES:
         raise DampvizError(f"{source}: line {line}, field 'example': must be yes or no, got "
                            f"{ex!r}")
     meta["example"] = _YES[ex.lower()]
     for key in _KNEE_KEYS:
-        if key not in seen or seen[key][1] == "":
+        if key not in seen or seen[key][1].strip() == "":
             if form == "coefficients":
                 raise DampvizError(f"{source}: missing header field {key!r} (knee velocity at "
                                    f"the damper [m/s])")
