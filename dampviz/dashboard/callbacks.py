@@ -1,0 +1,1054 @@
+"""Callbacks of the dashboard: thin glue from inputs to the numeric core to figures.
+
+Heavy work is chained through ``dcc.Store``s so that quick views never wait for slow ones:
+
+    controls ──► store-setup ──► store-metrics (R, CPL, c_eq) ──► FRF, R, rig, summary
+                              ├─► damper curves, readouts, setup table           (fast)
+                              ├─► store-lap (simulated lap + histogram)          (≤ 250 ms)
+                              └─► time-domain CPL                                (button-free, chained)
+
+Every callback raises :class:`dampviz.errors.DampvizError` on bad input; the app-wide
+:func:`handle_error` turns any exception into a message in ``alert-error`` and keeps every output
+unchanged (``no_update``), so a value sent by hand to ``/_dash-update-component`` never gives a
+500 or a traceback.
+"""
+
+from __future__ import annotations
+
+import copy
+import datetime as _dt
+import functools
+import logging
+import re
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from dash import ALL, Input, Output, State, ctx, dcc, html, no_update, set_props
+from dash.exceptions import PreventUpdate
+
+import dampviz as dv
+from dampviz.errors import DampvizError
+
+from . import cache, figures, ids, state
+
+log = logging.getLogger("dampviz.dashboard")
+
+AXLE_SLIDERS = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
+CORNER_SLIDERS = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
+AXLE_READOUTS = {"type": ids.READOUT, "axle": ALL, "adjuster": ALL}
+CORNER_READOUTS = {"type": ids.READOUT, "corner": ALL, "adjuster": ALL}
+DIRECT_INPUTS = {"type": ids.DIRECT, "axle": ALL, "param": ALL}
+VEHICLE_INPUTS = {"type": ids.VEH, "field": ALL}
+STORE_PENDING = ids.STORE_PENDING       # intent written by uploads, applied by the state callback
+
+F_LOG = np.geomspace(0.3, 30.0, 500)
+F_LIN = np.linspace(0.05, 25.0, 500)
+
+
+# ------------------------------------------------------------------------------------------------
+# errors
+# ------------------------------------------------------------------------------------------------
+def error_message(err: Exception) -> str:
+    """One line for the user: the core's message for bad input, a short note otherwise."""
+    if isinstance(err, ValueError):
+        return str(err)
+    return f"internal error ({type(err).__name__}): {err}"
+
+
+def handle_error(err: Exception):
+    """App-wide ``on_error``: show the message in ``alert-error``, keep all outputs."""
+    if isinstance(err, (ValueError, KeyError, TypeError, IndexError)):
+        log.warning("callback rejected input: %s", err)
+    else:
+        log.exception("callback failed")
+    try:
+        set_props(ids.ALERT_ERROR, {"children": error_message(err)})
+    except Exception:  # noqa: BLE001 - no callback context (called outside a request)
+        log.debug("set_props unavailable")
+    return None                                     # -> no_update for every output
+
+
+def _ok():
+    """Clear a stale error message after a successful user action."""
+    set_props(ids.ALERT_ERROR, {"children": ""})
+
+
+def _need(part):
+    if not state.core_status()[part]:
+        raise DampvizError(state.core_missing_text(part))
+
+
+def _id_key(i):
+    return tuple(sorted(i.items())) if isinstance(i, dict) else i
+
+
+# ------------------------------------------------------------------------------------------------
+# derived numbers (JSON-safe) of one state
+# ------------------------------------------------------------------------------------------------
+def compute_metrics(st, rig_mode="heave") -> dict:
+    """Fast derived numbers of a state: equivalent linear c at the wheel, R, linear CPL."""
+    state.check_state(st)
+    car = state.vehicle_of(st)
+    road = state.road_of(st)
+    eq = state.equivalent_linear(st, car)
+    out = {"vehicle": st["vehicle"], "road": st["road"], "road_speed_kmh": st["road_speed_kmh"],
+           "road_label": road.label, "r_method": st["r_method"],
+           "c_eq": {"front": eq["front"], "rear": eq["rear"]}, "eq_info": eq["info"],
+           "mode": st["mode"], "cpl": None}
+    r = dv.evaluation_criterion(car, eq["front"], eq["rear"], road=road, method=st["r_method"])
+    out["r"] = {"front": float(r.front), "rear": float(r.rear), "method": r.method,
+                "method_label": r.method_label}
+    if state.core_status()["rig"]:
+        rig = dv.seven_post_cpl(car, c_front_wheel=eq["front"], c_rear_wheel=eq["rear"],
+                                mode="heave", method="linear")
+        out["cpl"] = {"front": float(rig.cpl_front_n), "rear": float(rig.cpl_rear_n),
+                      "front_pct": float(rig.cpl_front_pct), "rear_pct": float(rig.cpl_rear_pct)}
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def _track(path: str):
+    return dv.Track.from_file(path)
+
+
+def track_files():
+    d = state.DATA / "tracks"
+    return sorted(p for p in d.glob("*") if p.is_file() and not p.name.startswith(".")) \
+        if d.is_dir() else []
+
+
+def histogram_summary(hist, source, extra=None) -> dict:
+    """JSON-ready summary of ``dv.damper_histogram``'s mapping corner -> result."""
+    out = {"source": source, "corners": {}, "zones": {}}
+    for corner in ids.CORNERS:
+        h = hist[corner]
+        shares = {"ls_bump": float(h.ls_bump_pct), "ls_rebound": float(h.ls_rebound_pct),
+                  "hs_bump": float(h.hs_bump_pct), "hs_rebound": float(h.hs_rebound_pct)}
+        fit = None
+        mean = getattr(h, "fit_mean_m_s", getattr(h, "mean_m_s", None))
+        std = getattr(h, "fit_std_m_s", getattr(h, "std_m_s", None))
+        if mean is not None and std is not None:
+            fit = {"mean_m_s": float(mean), "std_m_s": float(std)}
+        out["corners"][corner] = {
+            "centres_m_s": np.round(np.asarray(h.centres_m_s, float), 6).tolist(),
+            "percent": np.round(np.asarray(h.percent, float), 5).tolist(),
+            "shares": shares, "fit": fit,
+            "skewness": float(getattr(h, "skewness", np.nan)),
+            "verdict": _verdict_text(h)}
+        zone = getattr(h, "zone_m_s", getattr(h, "v_zone_m_s", None))
+        if zone is not None:
+            out["zones"][corner] = float(zone)
+    out.update(extra or {})
+    return out
+
+
+def _verdict_text(h):
+    v = getattr(h, "verdict", None)
+    if v is None:
+        return None
+    if isinstance(v, str):
+        return v
+    for attr in ("text", "summary", "message"):
+        if hasattr(v, attr):
+            return str(getattr(v, attr))
+    return str(v)
+
+
+def compute_lap(st) -> dict:
+    """Simulate the built-in lap with the state's setup and summarise its histograms."""
+    _need("dampers")
+    _need("lap")
+    _need("logs")
+    files = track_files()
+    if not files:
+        raise DampvizError("no track file in data/tracks/ for the simulated lap")
+    setup = state.build_setup(st)
+    t0 = time.perf_counter()
+    lap = dv.simulate_lap(setup, track=_track(str(files[0])))
+    hist = dv.damper_histogram(lap)
+    return histogram_summary(hist, f"simulated lap on {files[0].stem}", {
+        "lap_time_s": None if lap.lap_time_s is None else float(lap.lap_time_s),
+        "compute_ms": 1000.0 * (time.perf_counter() - t0),
+        "segments": _segments(lap)})
+
+
+def _segments(log_obj):
+    out = []
+    for table in (log_obj.laps, log_obj.segments):
+        if table is None:
+            continue
+        for _, row in table.iterrows():
+            out.append({"name": str(row["name"]), "t0": float(row["t_start_s"]),
+                        "t1": float(row["t_end_s"])})
+    return out
+
+
+def load_log(key):
+    """The parsed log of an upload key (parsed once, then served from the disk cache)."""
+    obj = cache.get_object(key)
+    if obj is None:
+        path = cache.materialise(key)
+        obj = dv.read_log(path)
+        cache.put_object(key, obj)
+    return obj
+
+
+def log_summary(key, pick="all") -> dict:
+    _need("logs")
+    lg = load_log(key)
+    name = cache.get_bytes(key)[1]
+    if pick not in (None, "all"):
+        segs = {s["name"]: s for s in _segments(lg)}
+        if pick not in segs:
+            raise DampvizError(f"unknown lap/segment {pick!r} in {name}")
+        s = segs[pick]
+        lg = _slice_log(lg, s["t0"], s["t1"])
+    hist = dv.damper_histogram(lg)
+    return histogram_summary(hist, f"uploaded log {name}" + ("" if pick in (None, "all")
+                                                            else f", {pick}"),
+                             {"segments": _segments(load_log(key)),
+                              "warnings": list(getattr(lg, "warnings", ()))})
+
+
+def _slice_log(lg, t0, t1):
+    mask = (lg.time_s >= t0) & (lg.time_s <= t1)
+    if mask.sum() < 3:
+        raise DampvizError(f"segment {t0:.1f}-{t1:.1f} s holds fewer than 3 samples")
+    chans = None if lg.channels is None else lg.channels.loc[mask].reset_index(drop=True)
+    return dv.DamperLog(time_s=lg.time_s[mask], position_m=lg.position_m.loc[mask].reset_index(
+        drop=True), channels=chans, source=lg.source, meta=lg.meta)
+
+
+# ------------------------------------------------------------------------------------------------
+# registration
+# ------------------------------------------------------------------------------------------------
+def register(app):
+    """Attach every callback to ``app``."""
+    status = state.core_status()
+    clicks_ok = status["dampers"]
+
+    # ---- the state callback: every control in, the store and every control out --------------
+    slider_outputs = [Output(AXLE_SLIDERS, p) for p in ("value", "min", "max", "marks")] + \
+                     [Output(CORNER_SLIDERS, p) for p in ("value", "min", "max", "marks")] \
+        if clicks_ok else []
+    slider_inputs = [Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value")] \
+        if clicks_ok else []
+
+    @app.callback(
+        Output(ids.STORE_SETUP, "data"),
+        *slider_outputs,
+        Output(DIRECT_INPUTS, "value"),
+        Output(VEHICLE_INPUTS, "value"),
+        Output(ids.RADIO_MODE, "value"),
+        Output(ids.CHECK_PER_CORNER, "value"),
+        Output(ids.SELECT_MODEL_FRONT, "value"),
+        Output(ids.SELECT_MODEL_REAR, "value"),
+        Output(ids.SELECT_VEHICLE, "value"),
+        Output(ids.RADIO_DIRECT_AT, "value"),
+        *slider_inputs,
+        Input(DIRECT_INPUTS, "value"),
+        Input(VEHICLE_INPUTS, "value"),
+        Input(ids.RADIO_MODE, "value"),
+        Input(ids.CHECK_PER_CORNER, "value"),
+        Input(ids.RADIO_DIRECT_AT, "value"),
+        Input(ids.SELECT_ROAD, "value"),
+        Input(ids.INPUT_ROAD_SPEED, "value"),
+        Input(ids.RADIO_R_METHOD, "value"),
+        Input(ids.INPUT_V_RMS, "value"),
+        Input(ids.BUTTON_RESET, "n_clicks"),
+        Input(ids.SELECT_MODEL_FRONT, "value"),
+        Input(ids.SELECT_MODEL_REAR, "value"),
+        Input(ids.SELECT_VEHICLE, "value"),
+        Input(STORE_PENDING, "data"),
+        State(ids.STORE_SETUP, "data"),
+        prevent_initial_call=True,
+    )
+    def update_state(*args):
+        st = state.check_state(copy.deepcopy(args[-1]))
+        trig = ctx.triggered_id
+        props = {p["prop_id"] for p in ctx.triggered}
+        inputs = {(_id_key(x["id"]), x["property"]): x.get("value")
+                  for group in ctx.inputs_list for x in (group if isinstance(group, list)
+                                                         else [group])}
+
+        def value_of(cid, prop="value"):
+            return inputs.get((_id_key(cid), prop))
+
+        sync_sliders = sync_direct = sync_vehicle = False
+        new = st
+        if isinstance(trig, dict) and trig.get("type") == ids.CLICK:
+            target = trig.get("axle") or trig.get("corner")
+            if target not in ids.AXLES + ids.CORNERS or trig.get("adjuster") not in ids.ADJUSTERS:
+                raise DampvizError(f"unknown click slider {dict(trig)}")
+            new = state.with_clicks(st, target, trig["adjuster"], value_of(trig))
+            sync_sliders = True                       # keep axle and corner sliders in step
+        elif isinstance(trig, dict) and trig.get("type") == ids.DIRECT:
+            axle, p = trig.get("axle"), trig.get("param")
+            if axle not in ids.AXLES or p not in state.DAMPER_PARAMS:
+                raise DampvizError(f"unknown direct-mode input {dict(trig)}")
+            v = state._num(value_of(trig), f"direct {axle} {p}", 1e-6, 1e7)
+            new = copy.deepcopy(st)
+            new["direct"][axle][p] = v / 1000.0 if p.startswith("v_") else v
+            state.check_state(new)
+        elif isinstance(trig, dict) and trig.get("type") == ids.VEH:
+            new = state.with_vehicle_field(st, trig.get("field"), value_of(trig))
+        elif trig == ids.RADIO_MODE:
+            mode = value_of(ids.RADIO_MODE)
+            if mode == "clicks" and not clicks_ok:
+                raise DampvizError(state.core_missing_text("dampers"))
+            new = dict(st, mode=mode)
+        elif trig == ids.CHECK_PER_CORNER:
+            new = dict(st, per_corner="on" in (value_of(ids.CHECK_PER_CORNER) or []))
+        elif trig == ids.RADIO_DIRECT_AT:
+            new = _convert_direct(st, value_of(ids.RADIO_DIRECT_AT))
+            sync_direct = True
+        elif trig == ids.SELECT_ROAD:
+            new = dict(st, road=value_of(ids.SELECT_ROAD))
+        elif trig == ids.INPUT_ROAD_SPEED:
+            new = dict(st, road_speed_kmh=state._num(value_of(ids.INPUT_ROAD_SPEED),
+                                                     "road speed [km/h]", 1, 400))
+        elif trig == ids.RADIO_R_METHOD:
+            new = dict(st, r_method=value_of(ids.RADIO_R_METHOD))
+        elif trig == ids.INPUT_V_RMS:
+            new = dict(st, v_rms_mm_s=state._num(value_of(ids.INPUT_V_RMS),
+                                                 "RMS damper velocity [mm/s]", 1, 1000))
+        elif trig == ids.BUTTON_RESET:
+            new = state.reset_clicks(st) if clicks_ok else dict(
+                st, direct=state.default_direct(state.vehicle_of(st)))
+            sync_sliders = sync_direct = True
+        elif trig in (ids.SELECT_MODEL_FRONT, ids.SELECT_MODEL_REAR):
+            axle = "front" if trig == ids.SELECT_MODEL_FRONT else "rear"
+            key = value_of(trig)
+            if key == st["models"][axle]:
+                raise PreventUpdate
+            new = state.with_model(st, axle, key)
+            sync_sliders = True
+        elif trig == ids.SELECT_VEHICLE:
+            key = value_of(ids.SELECT_VEHICLE)
+            if key == st.get("vehicle_key"):
+                raise PreventUpdate
+            car = state.load_vehicle(key)
+            new = dict(copy.deepcopy(st), vehicle=car.to_dict(), vehicle_key=key)
+            sync_vehicle = True
+        elif trig == STORE_PENDING:
+            pending = value_of(STORE_PENDING)
+            if not pending or "state" not in pending:
+                raise PreventUpdate
+            new = pending["state"]
+            sync_sliders = sync_direct = sync_vehicle = True
+        else:
+            raise PreventUpdate
+        state.check_state(new)
+        if new.get("mode") == "clicks" or sync_sliders:
+            state.vehicle_of(new)
+        log.debug("state change by %s", props)
+        return _state_outputs(new, st, sync_sliders, sync_direct, sync_vehicle, clicks_ok)
+
+    # ---- readouts and panel visibility -------------------------------------------------------
+    readout_outputs = [Output(AXLE_READOUTS, "children"), Output(CORNER_READOUTS, "children")] \
+        if clicks_ok else []
+
+    @app.callback(
+        *readout_outputs,
+        Output(ids.PANEL_DIRECT, "style"),
+        Output(ids.PANEL_CLICKS, "style"),
+        *( [Output(ids.PANEL_CORNERS, "style")] if clicks_ok else []),
+        Input(ids.STORE_SETUP, "data"),
+    )
+    def update_readouts(st):
+        state.check_state(st)
+        car = state.vehicle_of(st)
+        direct = st["mode"] == "direct"
+        out = []
+        if clicks_ok:
+            axle_txt = [state.readout_text(st, car, ids.AXLE_CORNERS[o["id"]["axle"]][0],
+                                           o["id"]["adjuster"]) for o in ctx.outputs_list[0]]
+            corner_txt = [state.readout_text(st, car, o["id"]["corner"], o["id"]["adjuster"])
+                          for o in ctx.outputs_list[1]]
+            out += [axle_txt, corner_txt]
+        out += [{"display": "block" if direct else "none"},
+                {"display": "none" if direct else "block"}]
+        if clicks_ok:
+            out.append({"display": "grid" if st["per_corner"] else "none"})
+        return tuple(out)
+
+    # ---- fast metrics -------------------------------------------------------------------------
+    @app.callback(Output(ids.STORE_METRICS, "data"), Input(ids.STORE_SETUP, "data"))
+    def update_metrics(st):
+        return compute_metrics(st)
+
+    @app.callback(Output(ids.STORE_BASELINE, "data"), Output(ids.STORE_BASELINE_LAP, "data"),
+                  Output(ids.BASELINE_LABEL, "children"),
+                  Input(ids.BUTTON_PIN, "n_clicks"), Input(ids.BUTTON_CLEAR_PIN, "n_clicks"),
+                  State(ids.STORE_SETUP, "data"), State(ids.STORE_LAP, "data"),
+                  prevent_initial_call=True)
+    def pin_baseline(_pin, _clear, st, lap):
+        if ctx.triggered_id == ids.BUTTON_CLEAR_PIN:
+            return None, None, "no baseline pinned"
+        state.check_state(st)
+        return copy.deepcopy(st), lap, f"baseline pinned {_dt.datetime.now():%H:%M:%S} " \
+                                       f"({_setup_label(st)})"
+
+    @app.callback(Output(ids.STORE_BASELINE_METRICS, "data"), Input(ids.STORE_BASELINE, "data"))
+    def update_baseline_metrics(base):
+        return None if not base else compute_metrics(base)
+
+    # ---- summary strip ----------------------------------------------------------------------
+    @app.callback(Output(ids.SUMMARY_STRIP, "children"),
+                  Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"),
+                  Input(ids.STORE_LAP, "data"), Input(ids.STORE_BASELINE_LAP, "data"))
+    def update_summary(m, bm, lap, blap):
+        return summary_children(m, bm, lap, blap)
+
+    # ---- FRF ----------------------------------------------------------------------------------
+    @app.callback(Output(ids.GRAPH_FRF, "figure"), Output(ids.FRF_INFO, "children"),
+                  Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"),
+                  Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value"))
+    def update_frf(m, bm, dofs, xscale):
+        if not m:
+            raise PreventUpdate
+        if xscale not in ("log", "linear"):
+            raise DampvizError(f"frequency scale must be 'log' or 'linear', got {xscale!r}")
+        dofs = [d for d in (dofs or []) if d in state.FRF_DOF_LABELS]
+        f = F_LOG if xscale == "log" else F_LIN
+        cur, modes = frf_of(m, f)
+        base = frf_of(bm, f)[0] if bm else None
+        fig = figures.frf_figure(f, cur, base, dofs, xscale, modes,
+                                 subtitle=f"c_eq front {m['c_eq']['front']:.0f} · rear "
+                                          f"{m['c_eq']['rear']:.0f} N·s/m at the wheel")
+        return fig, eq_info_text(m)
+
+    # ---- evaluation criterion --------------------------------------------------------------
+    @app.callback(Output(ids.GRAPH_CRITERION, "figure"),
+                  Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"))
+    def update_criterion(m, bm):
+        if not m:
+            raise PreventUpdate
+        fs, rs = sweeps_of(m)
+        base = (*sweeps_of(bm), bm["c_eq"]) if bm else None
+        return figures.criterion_figure(fs, rs, m["c_eq"], base, _method_title(m))
+
+    @app.callback(Output(ids.STORE_RMAP, "data"), Input(ids.CRIT_MAP_BUTTON, "n_clicks"),
+                  State(ids.STORE_METRICS, "data"), prevent_initial_call=True)
+    def compute_rmap(_n, m):
+        car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
+        cmap = dv.criterion_map(car, road=_road_of_metrics(m), method=m["r_method"], n=71)
+        return {"signature": _signature(m), "c_front": cmap.c_front_grid.tolist(),
+                "c_rear": cmap.c_rear_grid.tolist(), "front": np.round(cmap.front, 6).tolist(),
+                "rear": np.round(cmap.rear, 6).tolist(), "method": cmap.method,
+                "method_label": cmap.method_label}
+
+    @app.callback(Output(ids.GRAPH_RMAP, "figure"), Input(ids.STORE_RMAP, "data"),
+                  Input(ids.STORE_METRICS, "data"))
+    def update_rmap(rm, m):
+        if not rm or not m:
+            return figures.empty_figure("press “Compute R map 71 × 71”")
+        cmap = dv.CriterionMap(c_front_grid=np.asarray(rm["c_front"]),
+                               c_rear_grid=np.asarray(rm["c_rear"]), front=np.asarray(rm["front"]),
+                               rear=np.asarray(rm["rear"]), method=rm["method"],
+                               method_label=rm["method_label"]) \
+            if hasattr(dv, "CriterionMap") else _SimpleMap(rm)
+        fig = figures.rmap_figure(cmap, m["c_eq"])
+        if rm["signature"] != _signature(m):
+            fig.add_annotation(text="map computed for another vehicle/road/method: recompute",
+                               x=0.5, y=1.0, xref="paper", yref="paper", showarrow=False,
+                               bgcolor="#fff3cd", font=dict(color="#7a4d00"))
+        return fig
+
+    @app.callback(Output(ids.TABLE_ITERATION, "children"), Input(ids.CRIT_ITER_BUTTON, "n_clicks"),
+                  State(ids.STORE_METRICS, "data"), prevent_initial_call=True)
+    def run_iteration(_n, m):
+        car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
+        table = dv.optimise_linear_damping(car, road=_road_of_metrics(m), method=m["r_method"])
+        return iteration_table(table, m)
+
+    # ---- rig ---------------------------------------------------------------------------------
+    @app.callback(Output(ids.GRAPH_RIG, "figure"), Output(ids.GRAPH_RIG_SWEEP, "figure"),
+                  Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"),
+                  Input(ids.RIG_MODE, "value"))
+    def update_rig(m, bm, mode):
+        if not m:
+            raise PreventUpdate
+        if not state.core_status()["rig"]:
+            msg = state.core_missing_text("rig")
+            return figures.empty_figure(msg), figures.empty_figure(msg)
+        if mode not in ("heave", "pitch", "roll", "warp"):
+            raise DampvizError(f"rig mode must be heave, pitch, roll or warp, got {mode!r}")
+        car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
+        rig = dv.seven_post_cpl(car, c_front_wheel=m["c_eq"]["front"],
+                                c_rear_wheel=m["c_eq"]["rear"], mode=mode, method="linear")
+        brig = None
+        if bm:
+            bcar = dv.Vehicle.from_dict(bm["vehicle"], "vehicle")
+            brig = dv.seven_post_cpl(bcar, c_front_wheel=bm["c_eq"]["front"],
+                                     c_rear_wheel=bm["c_eq"]["rear"], mode=mode, method="linear")
+        grid = np.arange(500.0, 8001.0, 100.0)
+        sweep = dv.seven_post_cpl(car, c_front_wheel=grid, c_rear_wheel=grid, mode=mode,
+                                  method="linear")
+        return (figures.rig_figure(rig, brig, mode),
+                figures.rig_sweep_figure(grid, sweep.cpl_front_n, sweep.cpl_rear_n, m["c_eq"],
+                                         bm["c_eq"] if bm else None, mode))
+
+    @app.callback(Output(ids.RIG_TIME_OUT, "children"), Input(ids.STORE_SETUP, "data"),
+                  Input(ids.RIG_MODE, "value"))
+    def update_rig_time(st, mode):
+        if not (state.core_status()["rig"] and clicks_ok):
+            return html.Div(className="core-missing", children=state.core_missing_text(
+                "rig" if not state.core_status()["rig"] else "dampers"))
+        state.check_state(st)
+        setup = state.build_setup(st)
+        t0 = time.perf_counter()
+        rig = dv.seven_post_cpl(setup.vehicle, setup=setup, mode=mode, method="time")
+        return rig_time_table(rig, mode, 1000.0 * (time.perf_counter() - t0))
+
+    # ---- damper curves -----------------------------------------------------------------------
+    @app.callback(Output(ids.GRAPH_DAMPER_CURVES, "figure"),
+                  Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
+                  Input(ids.CURVES_AT, "value"), Input(ids.CURVES_UNITS, "value"))
+    def update_curves(st, base, at, units):
+        if not clicks_ok:
+            return figures.empty_figure(state.core_missing_text("dampers"))
+        if at not in ("damper", "wheel") or units not in ("si", "imperial"):
+            raise DampvizError(f"curves: place must be damper|wheel and units si|imperial, "
+                               f"got {at!r}, {units!r}")
+        return curves_figure(st, base, at, units)
+
+    # ---- histograms ----------------------------------------------------------------------------
+    @app.callback(Output(ids.STORE_LAP, "data"), Input(ids.STORE_SETUP, "data"),
+                  Input(ids.HIST_SOURCE, "value"), Input(ids.STORE_LOG_KEY, "data"),
+                  Input(ids.HIST_PICK, "value"))
+    def update_lap(st, source, log_key, pick):
+        trig = ctx.triggered_id
+        if source == "log":
+            if not log_key:
+                return {"source": "none", "message": "no log uploaded yet: use “upload log”"}
+            if trig == ids.STORE_SETUP:
+                raise PreventUpdate                  # a log does not change with the clicks
+            return log_summary(log_key, pick)
+        if source != "lap":
+            raise DampvizError(f"histogram source must be 'lap' or 'log', got {source!r}")
+        missing = [p for p in ("dampers", "lap", "logs") if not state.core_status()[p]]
+        if missing:
+            return {"source": "none", "message": state.core_missing_text(missing[0])}
+        state.check_state(st)
+        return compute_lap(st)
+
+    @app.callback(Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
+                  Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
+                  Input(ids.STORE_LAP, "data"), Input(ids.STORE_BASELINE_LAP, "data"))
+    def update_histogram(lap, blap):
+        if not lap:
+            raise PreventUpdate
+        if "corners" not in lap:
+            return (figures.empty_figure(lap.get("message", "no histogram")), [],
+                    lap.get("message", ""), no_update)
+        base = blap["corners"] if blap and "corners" in blap else None
+        fig = figures.histogram_figure(lap["corners"], base, lap.get("zones"),
+                                       title=f"Damper velocity histograms — {lap['source']}")
+        opts = [{"label": "whole log / lap", "value": "all"}] + [
+            {"label": s["name"], "value": s["name"]} for s in lap.get("segments", [])]
+        return fig, verdict_children(lap), hist_info_text(lap), opts
+
+    # ---- setup sheet ---------------------------------------------------------------------------
+    @app.callback(Output(ids.TABLE_SETUP, "children"), Input(ids.STORE_SETUP, "data"))
+    def update_table(st):
+        if not clicks_ok:
+            return html.Div(className="core-missing", children=state.core_missing_text("dampers"))
+        state.check_state(st)
+        return setup_table(state.build_setup(st), st)
+
+    @app.callback(Output(ids.DOWNLOAD_SETUP, "data"), Input(ids.BUTTON_EXPORT_CSV, "n_clicks"),
+                  State(ids.STORE_SETUP, "data"), State(ids.STORE_METRICS, "data"),
+                  State(ids.STORE_LAP, "data"), State(ids.SHEET_NOTES, "value"),
+                  prevent_initial_call=True)
+    def export_csv(_n, st, m, lap, notes):
+        _need("dampers")
+        state.check_state(st)
+        setup = state.build_setup(st)
+        text = setup_csv_text(setup, m, lap, notes or "")
+        return dcc.send_string(text, sheet_filename(setup))
+
+    @app.callback(Output(STORE_PENDING, "data", allow_duplicate=True),
+                  Input(ids.UPLOAD_SETUP, "contents"), State(ids.UPLOAD_SETUP, "filename"),
+                  State(ids.STORE_SETUP, "data"), State(ids.STORE_MODELS, "data"),
+                  prevent_initial_call=True)
+    def import_csv(contents, filename, st, uploaded):
+        _need("dampers")
+        if contents is None:
+            raise PreventUpdate
+        raw = cache.decode_upload(contents, filename)
+        key = cache.put_bytes("upload", raw, filename or "setup.csv")
+        path = cache.materialise(key)
+        available = _available_models(uploaded)
+        setup = dv.Setup.from_csv(path, models=list(available.values()))
+        keys = {}
+        for axle, corner in (("front", "FL"), ("rear", "RL")):
+            model = _setup_model(setup, axle)
+            keys[axle] = next((k for k, mm in available.items() if mm == model), None) \
+                if model is not None else None
+            if model is not None and keys[axle] is None:
+                raise DampvizError(f"{filename}: damper model {model.name!r} is not available; "
+                                   f"upload it first")
+        new = state.state_from_setup(setup, state.check_state(st), keys)
+        state.check_state(new)
+        _ok()
+        return {"state": new, "nonce": time.time()}
+
+    # ---- uploads of vehicles and damper models -------------------------------------------------
+    @app.callback(Output(ids.STORE_MODELS, "data"), Output(ids.SELECT_VEHICLE, "options"),
+                  Output(ids.SELECT_MODEL_FRONT, "options"), Output(ids.SELECT_MODEL_REAR, "options"),
+                  Output(STORE_PENDING, "data", allow_duplicate=True),
+                  Input(ids.UPLOAD_VEHICLE, "contents"), Input(ids.UPLOAD_MODEL_FRONT, "contents"),
+                  Input(ids.UPLOAD_MODEL_REAR, "contents"),
+                  State(ids.UPLOAD_VEHICLE, "filename"), State(ids.UPLOAD_MODEL_FRONT, "filename"),
+                  State(ids.UPLOAD_MODEL_REAR, "filename"), State(ids.STORE_MODELS, "data"),
+                  State(ids.STORE_SETUP, "data"), prevent_initial_call=True)
+    def upload_file(cv, cf, cr, nv, nf, nr, uploaded, st):
+        trig = ctx.triggered_id
+        uploaded = copy.deepcopy(uploaded or {})
+        uploaded.setdefault("vehicles", {})
+        uploaded.setdefault("models", {})
+        st = state.check_state(st)
+        if trig == ids.UPLOAD_VEHICLE:
+            raw = cache.decode_upload(cv, nv)
+            car = dv.Vehicle.from_json_text(raw.decode("utf-8", errors="replace"), nv or "vehicle")
+            key = cache.put_bytes("vehicle", raw, nv or "vehicle.json")
+            uploaded["vehicles"][key] = Path(nv or "vehicle").stem
+            new = dict(copy.deepcopy(st), vehicle=car.to_dict(), vehicle_key=key)
+        else:
+            _need("dampers")
+            axle = "front" if trig == ids.UPLOAD_MODEL_FRONT else "rear"
+            contents, name = (cf, nf) if axle == "front" else (cr, nr)
+            raw = cache.decode_upload(contents, name)
+            model = dv.DamperModel.from_csv_text(raw, source=name or "model.csv")   # validates
+            key = cache.put_bytes("model", raw, name or "model.csv")
+            uploaded["models"][key] = f"{model.name} ({Path(name or 'model').stem})"
+            new = state.with_model(st, axle, key)
+        opts = state.file_options(uploaded)
+        _ok()
+        return (uploaded, opts["vehicles"], opts["models"], opts["models"],
+                {"state": new, "nonce": time.time()})
+
+    @app.callback(Output(ids.STORE_LOG_KEY, "data"), Output(ids.HIST_SOURCE, "value"),
+                  Output(ids.HIST_PICK, "value"),
+                  Input(ids.UPLOAD_LOG, "contents"), State(ids.UPLOAD_LOG, "filename"),
+                  prevent_initial_call=True)
+    def upload_log(contents, filename):
+        _need("logs")
+        raw = cache.decode_upload(contents, filename)
+        key = cache.put_bytes("upload", raw, filename or "log.csv")
+        load_log(key)                                # parse now: errors show before anything moves
+        _ok()
+        return key, "log", "all"
+
+    # ---- error banner --------------------------------------------------------------------------
+    @app.callback(Output(ids.ALERT_ERROR, "children"), Input(ids.ALERT_ERROR, "n_clicks"),
+                  prevent_initial_call=True)
+    def dismiss_error(_n):
+        return ""
+
+
+# ------------------------------------------------------------------------------------------------
+# helpers used by the callbacks (pure)
+# ------------------------------------------------------------------------------------------------
+def _convert_direct(st, at):
+    if at not in ("damper", "wheel"):
+        raise DampvizError(f"direct values must be 'at the damper' or 'at the wheel', got {at!r}")
+    if at == st["direct"]["at"]:
+        raise PreventUpdate
+    car = state.vehicle_of(st)
+    new = copy.deepcopy(st)
+    for axle in ids.AXLES:
+        mr = car.mr(axle)
+        for p in state.DAMPER_PARAMS:
+            v = new["direct"][axle][p]
+            if p.startswith("c_"):
+                new["direct"][axle][p] = v * mr * mr if at == "wheel" else v / (mr * mr)
+            else:
+                new["direct"][axle][p] = v / mr if at == "wheel" else v * mr
+    new["direct"]["at"] = at
+    return new
+
+
+def _marks(lo, hi):
+    span = max(hi - lo, 1)
+    step = 1 if span <= 12 else (2 if span <= 24 else 5)
+    marks = {str(i): str(i) for i in range(lo, hi + 1, step)}
+    marks[str(hi)] = str(hi)
+    return marks
+
+
+def _state_outputs(new, old, sync_sliders, sync_direct, sync_vehicle, clicks_ok):
+    out = [new]
+    if clicks_ok:
+        axle_ids = [o["id"] for o in ctx.outputs_list[1]]
+        corner_ids = [o["id"] for o in ctx.outputs_list[5]]
+        if sync_sliders:
+            def rng(i):
+                axle = i.get("axle") or ids.CORNER_AXLE[i["corner"]]
+                return new["ranges"][axle][i["adjuster"]]
+
+            def val(i):
+                corner = ids.AXLE_CORNERS[i["axle"]][0] if "axle" in i else i["corner"]
+                return new["clicks"][corner][i["adjuster"]]
+            for group in (axle_ids, corner_ids):
+                out += [[val(i) for i in group], [rng(i)[0] for i in group],
+                        [rng(i)[1] for i in group], [_marks(*rng(i)) for i in group]]
+        else:
+            for group in (axle_ids, corner_ids):
+                out += [[no_update] * len(group)] * 4
+    n_direct = len(ctx.outputs_list[9 if clicks_ok else 1])
+    n_veh = len(ctx.outputs_list[10 if clicks_ok else 2])
+    if sync_direct:
+        d_ids = [o["id"] for o in ctx.outputs_list[9 if clicks_ok else 1]]
+        out.append([round(new["direct"][i["axle"]][i["param"]] *
+                          (1000.0 if i["param"].startswith("v_") else 1.0), 6) for i in d_ids])
+    else:
+        out.append([no_update] * n_direct)
+    if sync_vehicle:
+        v_ids = [o["id"] for o in ctx.outputs_list[10 if clicks_ok else 2]]
+        out.append([state.vehicle_display_value(new["vehicle"], i["field"]) for i in v_ids])
+    else:
+        out.append([no_update] * n_veh)
+    full = sync_sliders and sync_direct and sync_vehicle
+    out.append(new["mode"] if full or new["mode"] != old["mode"] else no_update)
+    out.append((["on"] if new["per_corner"] else []) if full else no_update)
+    out.append(new["models"]["front"] if new["models"]["front"] != old["models"]["front"]
+               else no_update)
+    out.append(new["models"]["rear"] if new["models"]["rear"] != old["models"]["rear"]
+               else no_update)
+    out.append(new.get("vehicle_key") if new.get("vehicle_key") != old.get("vehicle_key")
+               else no_update)
+    out.append(new["direct"]["at"] if new["direct"]["at"] != old["direct"]["at"] else no_update)
+    return tuple(out)
+
+
+def _setup_label(st):
+    if st["mode"] == "direct":
+        return "direct mode"
+    c = st["clicks"]
+    return "front " + "/".join(str(c["FL"][a]) for a in ids.ADJUSTERS) + \
+        ", rear " + "/".join(str(c["RL"][a]) for a in ids.ADJUSTERS)
+
+
+def _road_of_metrics(m):
+    return state.road_of({"road": m["road"], "road_speed_kmh": m["road_speed_kmh"]})
+
+
+def _signature(m):
+    return [m["vehicle"], m["road"], m["road_speed_kmh"], m["r_method"]]
+
+
+class _SimpleMap:
+    def __init__(self, rm):
+        self.c_front_grid = np.asarray(rm["c_front"])
+        self.c_rear_grid = np.asarray(rm["c_rear"])
+        self.front = np.asarray(rm["front"])
+        self.rear = np.asarray(rm["rear"])
+        self.method = rm["method"]
+
+
+def _method_title(m):
+    return f"method “{m['r_method']}” ({m['r']['method_label']}), road {m['road_label']}"
+
+
+@functools.lru_cache(maxsize=32)
+def _frf_cached(vehicle_json, c_f, c_r, xscale_key):
+    import json
+    car = dv.Vehicle.from_dict(json.loads(vehicle_json), "vehicle")
+    f = F_LOG if xscale_key == "log" else F_LIN
+    half = dv.half_car_frf(car, c_f, c_r, f)
+    quarter = {"front": dv.quarter_car_frf(car, c_f, f, axle="front"),
+               "rear": dv.quarter_car_frf(car, c_r, f, axle="rear")}
+    modes = dv.half_car_modes(car, c_f, c_r)
+    return figures.frf_series(half, quarter), modes
+
+
+def frf_of(m, f):
+    """({dof: complex FRF}, Modes) of the metrics' vehicle and equivalent coefficients."""
+    import json
+    key = "log" if f is F_LOG else "linear"
+    return _frf_cached(json.dumps(m["vehicle"], sort_keys=True), float(m["c_eq"]["front"]),
+                       float(m["c_eq"]["rear"]), key)
+
+
+def sweeps_of(m):
+    """(front sweep with the rear held, rear sweep with the front held)."""
+    car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
+    road = _road_of_metrics(m)
+    grid = np.arange(1000.0, 8001.0, 20.0)
+    fs = dv.criterion_sweep(car, grid, road=road, method=m["r_method"], swept="front",
+                            held_c_wheel=m["c_eq"]["rear"])
+    rs = dv.criterion_sweep(car, grid, road=road, method=m["r_method"], swept="rear",
+                            held_c_wheel=m["c_eq"]["front"])
+    return fs, rs
+
+
+def eq_info_text(m):
+    info = m.get("eq_info") or {}
+    src = info.get("source", "?")
+    v = info.get("v_rms_m_s")
+    vtxt = f" at {v * 1000:.1f} mm/s RMS at the damper" if v else ""
+    return (f"Linear models use the equivalent linear coefficient of the clicked dampers "
+            f"(source: {src}{vtxt}): front {m['c_eq']['front']:.0f} N·s/m, rear "
+            f"{m['c_eq']['rear']:.0f} N·s/m at the wheel (mean of left and right).") \
+        if m.get("mode") == "clicks" else (
+            f"Direct mode: front {m['c_eq']['front']:.0f} N·s/m, rear {m['c_eq']['rear']:.0f} "
+            f"N·s/m at the wheel (equivalent linear, source: {src}{vtxt}).")
+
+
+def _delta(cur, base, fmt, unit="", better_low=True):
+    txt = [html.Span(f"{cur:{fmt}}{unit}", className="val")]
+    if base is not None:
+        d = cur - base
+        cls = "delta zero" if abs(d) < 1e-12 else (
+            "delta good" if (d < 0) == better_low else "delta bad")
+        txt.append(html.Span(f" Δ {d:+{fmt}}{unit}", className=cls))
+    return txt
+
+
+def summary_children(m, bm, lap, blap):
+    """Children of the always-visible summary strip."""
+    if not m:
+        return "…"
+    items = []
+
+    def item(label, cur, base, fmt, unit="", colour="", better_low=True):
+        items.append(html.Div(className=f"sum-item {colour}", children=[
+            html.Span(label, className="lab"), *_delta(cur, base, fmt, unit, better_low)]))
+
+    items.append(html.Div(className="sum-item", children=[
+        html.Span("R method", className="lab"), html.Span(m["r_method"], className="val")]))
+    item("R front", m["r"]["front"], bm["r"]["front"] if bm else None, ".4f", "", "front")
+    item("R rear", m["r"]["rear"], bm["r"]["rear"] if bm else None, ".4f", "", "rear")
+    if m.get("cpl"):
+        item("CPL front (linear, heave)", m["cpl"]["front"],
+             bm["cpl"]["front"] if bm and bm.get("cpl") else None, ".0f", " N", "front")
+        item("CPL rear (linear, heave)", m["cpl"]["rear"],
+             bm["cpl"]["rear"] if bm and bm.get("cpl") else None, ".0f", " N", "rear")
+    else:
+        items.append(html.Div(className="sum-item missing", children=[
+            html.Span("CPL", className="lab"), html.Span("rig core not installed",
+                                                         className="val")]))
+    if lap and "corners" in lap:
+        for corner in ("FL", "FR"):
+            s = lap["corners"][corner]["shares"]
+            bs = blap["corners"][corner]["shares"] if blap and "corners" in blap else None
+            item(f"{corner} LS bump", s["ls_bump"], bs["ls_bump"] if bs else None, ".1f", " %",
+                 "front", better_low=False)
+            item(f"{corner} LS reb", s["ls_rebound"], bs["ls_rebound"] if bs else None, ".1f",
+                 " %", "front", better_low=False)
+    else:
+        items.append(html.Div(className="sum-item missing", children=[
+            html.Span("front LS shares", className="lab"),
+            html.Span((lap or {}).get("message", "computing…"), className="val small")]))
+    items.append(html.Div(className="sum-item", children=[
+        html.Span("c_eq at wheel", className="lab"),
+        html.Span(f"F {m['c_eq']['front']:.0f} · R {m['c_eq']['rear']:.0f} N·s/m",
+                  className="val")]))
+    return items
+
+
+def iteration_table(table, m):
+    cols = [("analysis", "analysis", None), ("c_front_opt_ns_m", "c front opt [N·s/m]", ".0f"),
+            ("c_rear_opt_ns_m", "c rear opt [N·s/m]", ".0f"), ("r_front_min", "R front min", ".4f"),
+            ("r_rear_min", "R rear min", ".4f")]
+    head = html.Tr([html.Th(t) for _, t, _ in cols])
+    rows = []
+    for _, r in table.iterrows():
+        cells = []
+        for c, _, fmt in cols:
+            v = r[c]
+            cells.append(html.Td("—" if fmt and (v is None or (isinstance(v, float) and
+                                                                np.isnan(v)))
+                                 else (f"{v:{fmt}}" if fmt else str(v))))
+        rows.append(html.Tr(cells))
+    return html.Div([
+        html.Div(className="table-title", children=f"Section 4.3 iteration (Table 4-2 shape) — "
+                 f"{_method_title(m)}; c at the wheel"),
+        html.Table(className="data-table", children=[html.Thead(head), html.Tbody(rows)])])
+
+
+def rig_time_table(rig, mode, ms):
+    pt = rig.per_tyre
+    cols = list(pt.columns)
+    head = html.Tr([html.Th("tyre")] + [html.Th(c) for c in cols])
+    rows = []
+    for idx, r in pt.iterrows():
+        rows.append(html.Tr([html.Td(str(idx))] + [
+            html.Td(f"{r[c]:.4g}" if isinstance(r[c], (float, np.floating)) else str(r[c]))
+            for c in cols]))
+    return html.Div([
+        html.Div(className="table-title", children=(
+            f"Time-domain CPL of the clicked non-linear dampers, {mode} sweep — CPL_rms front "
+            f"{rig.cpl_front_n:.0f} N ({rig.cpl_front_pct:.1f} %), rear {rig.cpl_rear_n:.0f} N "
+            f"({rig.cpl_rear_pct:.1f} %) · {ms:.0f} ms. dampviz's rig is not the thesis' "
+            f"commercial one: its optima need not equal Table 5-1.")),
+        html.Table(className="data-table", children=[html.Thead(head), html.Tbody(rows)])])
+
+
+def _curve_dict(st, at):
+    car = state.vehicle_of(st)
+    dampers = state.corner_dampers(st, car)
+    curves, dyno = {}, {}
+    corners = ids.CORNERS if st["per_corner"] or st["mode"] == "clicks" and (
+        st["clicks"]["FL"] != st["clicks"]["FR"] or st["clicks"]["RL"] != st["clicks"]["RR"]) \
+        else ("FL", "RL")
+    for k in corners:
+        axle = ids.CORNER_AXLE[k]
+        mr = car.mr(axle)
+        dyno_pts = None
+        if st["mode"] == "clicks":
+            dyno_pts = state.load_model(st["models"][axle]).dyno_points_at(st["clicks"][k])
+        c = dv.damper_curves(dampers[k], mr, v_max_m_s=0.3, dyno_points=dyno_pts) \
+            if hasattr(dv, "damper_curves") else _curves_mod().damper_curves(
+                dampers[k], mr, v_max_m_s=0.3, dyno_points=dyno_pts)
+        label = k if len(corners) == 4 else f"{axle} (L = R)"
+        colour = figures.CORNER_COLOURS[k] if len(corners) == 4 else figures.AXLE_COLOURS[axle]
+        if at == "damper":
+            v, f, kv, kf = c.v_damper_m_s, c.force_damper_n, c.knees_damper_m_s, c.knees_damper_n
+            dv_, df_ = c.dyno_v_damper_m_s, c.dyno_f_damper_n
+        else:
+            v, f, kv, kf = c.v_wheel_m_s, c.force_wheel_n, c.knees_wheel_m_s, c.knees_wheel_n
+            dv_, df_ = c.dyno_v_wheel_m_s, c.dyno_f_wheel_n
+        curves[label] = {"v": v, "f": f, "knees": list(zip(kv, kf)), "colour": colour}
+        if len(dv_):
+            dyno[label] = (dv_, df_, colour)
+    return car, curves, dyno
+
+
+def _curves_mod():
+    import dampviz.damper as dmod
+    return dmod
+
+
+def curves_figure(st, base, at, units):
+    state.check_state(st)
+    car, curves, dyno = _curve_dict(st, at)
+    bcurves = None
+    if base:
+        state.check_state(base)
+        bcurves = _curve_dict(base, at)[1]
+    nb = getattr(dv, "nowlan_bands", None) or _curves_mod().nowlan_bands
+    bands = {}
+    for axle, corner in (("front", "FL"), ("rear", "RL")):
+        d = state.corner_dampers(st, car)[corner]
+        b = nb(car, axle=axle, v_knee_bump_m_s=d.v_knee_bump, v_knee_rebound_m_s=d.v_knee_rebound,
+               v_max_m_s=0.3)
+        if at == "damper":
+            v, lo, hi = b.v_damper_m_s, b.force_lo_damper_n, b.force_hi_damper_n
+        else:
+            v, lo, hi = b.v_wheel_m_s, b.force_lo_wheel_n, b.force_hi_wheel_n
+        pos, neg = v >= 0, v <= 0
+        label = axle if axle == "front" else "rear (front ranges applied, assumption)"
+        bands[label] = ({"bump": (v[pos], lo[pos], hi[pos]), "rebound": (v[neg], lo[neg], hi[neg])},
+                        figures.AXLE_COLOURS[axle])
+    return figures.damper_curves_figure(curves, bcurves, dyno, bands, at, units)
+
+
+def verdict_children(lap):
+    out = []
+    for corner in ids.CORNERS:
+        c = lap["corners"][corner]
+        v = c.get("verdict")
+        if v is None:
+            v = ("no verdict from the core" if corner[0] == "F"
+                 else "no published rule for the rear (section 6.3)")
+        out.append(html.Div(className=f"verdict {'front' if corner[0] == 'F' else 'rear'}",
+                            children=[html.B(corner + ": "), html.Span(v)]))
+    return out
+
+
+def hist_info_text(lap):
+    parts = [lap["source"]]
+    if lap.get("lap_time_s"):
+        parts.append(f"lap time {lap['lap_time_s']:.2f} s")
+    if lap.get("zones"):
+        parts.append("v_zone " + ", ".join(f"{k} {v * 1000:.1f} mm/s"
+                                           for k, v in lap["zones"].items()))
+    if lap.get("compute_ms"):
+        parts.append(f"lap + histogram {lap['compute_ms']:.0f} ms")
+    for w in lap.get("warnings", []):
+        parts.append(f"⚠ {w}")
+    return " · ".join(parts)
+
+
+def setup_table(setup, st):
+    rows = []
+    head = ["corner", "clicks LSB/HSB/LSR/HSR", "c LSB/HSB/LSR/HSR at damper [N·s/m]",
+            "c LSB/HSB/LSR/HSR at wheel [N·s/m]", "knees bump/reb at damper [mm/s]", "MR [-]",
+            "wheel rate [N/mm]", "ζ LSB/HSB/LSR/HSR [-]"]
+    for k in ids.CORNERS:
+        c = setup.corner(k)
+        d, w = c.damper_at_damper, c.damper_at_wheel
+        coef = lambda x: " / ".join(f"{getattr(x, p):.0f}" for p in state.DAMPER_PARAMS[:4])  # noqa: E731
+        clicks = " / ".join(str(c.clicks[a]) for a in ids.ADJUSTERS) if c.clicks else "direct"
+        zr = c.damping_ratios or {}
+        zeta = " / ".join(f"{float(zr[a]):.2f}" for a in ids.ADJUSTERS if a in zr) or "—"
+        rows.append(html.Tr([html.Td(k), html.Td(clicks), html.Td(coef(d)), html.Td(coef(w)),
+                             html.Td(f"{d.v_knee_bump * 1000:.0f} / {d.v_knee_rebound * 1000:.0f}"),
+                             html.Td(f"{c.mr:.3f}"), html.Td(f"{c.k_wheel_n_m / 1000:.1f}"),
+                             html.Td(zeta)]))
+    car = setup.vehicle
+    return html.Div([
+        html.Div(className="table-title", children=f"Setup sheet — {car.name}; models front "
+                 f"{_model_name(setup, 'front')}, rear {_model_name(setup, 'rear')}"),
+        html.Table(className="data-table", children=[html.Thead(html.Tr([html.Th(h) for h in head])),
+                                                     html.Tbody(rows)])])
+
+
+def _setup_model(setup, axle):
+    for attr in (f"{axle}_model", f"model_{axle}"):
+        if hasattr(setup, attr):
+            return getattr(setup, attr)
+    models = getattr(setup, "models", None)
+    if isinstance(models, dict):
+        return models.get(axle)
+    return None
+
+
+def _model_name(setup, axle):
+    m = _setup_model(setup, axle)
+    return "direct" if m is None else m.name
+
+
+def _available_models(uploaded):
+    out = {}
+    for p in state.model_files():
+        out[f"file:{p.name}"] = state.load_model(f"file:{p.name}")
+    for key in (uploaded or {}).get("models", {}):
+        try:
+            out[key] = state.load_model(key)
+        except DampvizError:
+            continue                                 # expired from the cache: not offered
+    return out
+
+
+def sheet_filename(setup):
+    slug = re.sub(r"[^A-Za-z0-9]+", "_", setup.vehicle.name).strip("_") or "vehicle"
+    return f"setup_{slug}_{_dt.datetime.now():%Y-%m-%d_%H%M}.csv"
+
+
+def setup_csv_text(setup, m, lap, notes):
+    """The setup sheet CSV text, with the analysis results of the views."""
+    results = {}
+    if m:
+        results[f"R_front_{m['r_method']}"] = m["r"]["front"]
+        results[f"R_rear_{m['r_method']}"] = m["r"]["rear"]
+        if m.get("cpl"):
+            results["CPL_linear_heave_front_n"] = m["cpl"]["front"]
+            results["CPL_linear_heave_rear_n"] = m["cpl"]["rear"]
+    if lap and "corners" in lap:
+        for k, c in lap["corners"].items():
+            for z, v in c["shares"].items():
+                results[f"{z}_pct_{k}"] = v
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "sheet.csv"
+        try:
+            setup.to_csv(path, results=results or None, notes=notes)
+        except (TypeError, ValueError) as err:
+            log.warning("setup sheet without results (%s)", err)
+            setup.to_csv(path, notes=notes)
+        return path.read_text(encoding="utf-8")

@@ -1,0 +1,408 @@
+"""Figure builders: pure functions from the core's result objects to ``plotly.graph_objects.Figure``.
+
+Colours are consistent everywhere: front in blue, rear in orange, body modes in green/purple; the
+pinned baseline is the same hue, dashed. Every axis carries its unit; every trace hovers its value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+FRONT = "#1565c0"
+REAR = "#e65100"
+HEAVE = "#2e7d32"
+PITCH = "#7b1fa2"
+GREY = "#607080"
+CORNER_COLOURS = {"FL": FRONT, "FR": "#42a5f5", "RL": REAR, "RR": "#ffa040"}
+AXLE_COLOURS = {"front": FRONT, "rear": REAR}
+BASE_DASH = "dash"
+N_PER_LBF = 4.4482216152605
+MM_PER_IN = 25.4
+
+_FONT = dict(family="Inter, 'Segoe UI', Roboto, Helvetica, Arial, sans-serif", size=12,
+             color="#1d2733")
+
+
+def _base_layout(fig, title=None, **kw):
+    fig.update_layout(template="plotly_white", font=_FONT, margin=dict(l=64, r=20, t=44, b=48),
+                      legend=dict(orientation="h", yanchor="bottom", y=1.01, xanchor="left", x=0,
+                                  font=dict(size=11)),
+                      hovermode="x unified", uirevision="keep", **kw)
+    if title:
+        fig.update_layout(title=dict(text=title, x=0.01, y=0.995, yanchor="top",
+                                     font=dict(size=13)))
+    fig.update_xaxes(showline=True, linecolor="#9aa5b1", mirror=True, gridcolor="#e8ecf0",
+                     zeroline=False)
+    fig.update_yaxes(showline=True, linecolor="#9aa5b1", mirror=True, gridcolor="#e8ecf0",
+                     zeroline=False)
+    return fig
+
+
+def empty_figure(message="computing…"):
+    """A blank figure carrying a message (used while computing or when a core is missing)."""
+    fig = go.Figure()
+    fig.add_annotation(text=message, x=0.5, y=0.5, xref="paper", yref="paper", showarrow=False,
+                       font=dict(size=14, color=GREY))
+    fig.update_xaxes(visible=False)
+    fig.update_yaxes(visible=False)
+    fig.update_layout(template="plotly_white", margin=dict(l=10, r=10, t=10, b=10))
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
+# FRF
+# ------------------------------------------------------------------------------------------------
+_DOF_STYLE = {
+    "front_unsprung": ("front unsprung (half car)", FRONT, "solid", "m/m"),
+    "rear_unsprung": ("rear unsprung (half car)", REAR, "solid", "m/m"),
+    "heave": ("heave (half car)", HEAVE, "solid", "m/m"),
+    "pitch": ("pitch (half car)", PITCH, "solid", "rad/m"),
+    "qc_front_sprung": ("¼-car front sprung", FRONT, "dot", "m/m"),
+    "qc_front_unsprung": ("¼-car front unsprung", FRONT, "dashdot", "m/m"),
+    "qc_rear_sprung": ("¼-car rear sprung", REAR, "dot", "m/m"),
+    "qc_rear_unsprung": ("¼-car rear unsprung", REAR, "dashdot", "m/m"),
+}
+
+
+def frf_series(half, quarter):
+    """{dof: complex ndarray} from a HalfCarFRF and {axle: QuarterCarFRF}."""
+    out = {"front_unsprung": half.front_unsprung, "rear_unsprung": half.rear_unsprung,
+           "heave": half.heave, "pitch": half.pitch}
+    for axle, q in quarter.items():
+        out[f"qc_{axle}_sprung"] = q.sprung
+        out[f"qc_{axle}_unsprung"] = q.unsprung
+    return out
+
+
+def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None,
+               subtitle=""):
+    """Bode plot: |H| over phase, current solid and baseline dashed, modal frequencies marked.
+
+    Parameters
+    ----------
+    f_hz : ndarray
+        Frequency grid [Hz].
+    current, baseline : dict
+        {dof: complex FRF} as :func:`frf_series` (baseline optional).
+    modes : Modes, optional
+        Half-car modes of the current setup (damped frequencies are marked).
+    """
+    dofs = [d for d in (dofs or list(_DOF_STYLE)) if d in current]
+    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.05,
+                        row_heights=[0.64, 0.36])
+    for label_suffix, series, dash_override, opacity in (
+            ("", current, None, 1.0), (" · baseline", baseline, BASE_DASH, 0.75)):
+        if not series:
+            continue
+        for d in dofs:
+            name, colour, dash, unit = _DOF_STYLE[d]
+            h = series[d]
+            dash = dash_override or dash
+            mag = np.abs(h)
+            ph = np.degrees(np.angle(h))
+            group = d + label_suffix
+            fig.add_trace(go.Scatter(
+                x=f_hz, y=mag, name=name + label_suffix, legendgroup=group, opacity=opacity,
+                line=dict(color=colour, dash=dash, width=2 if not label_suffix else 1.6),
+                hovertemplate=f"%{{y:.3g}} {unit}<extra>{name}{label_suffix}</extra>"),
+                row=1, col=1)
+            fig.add_trace(go.Scatter(
+                x=f_hz, y=ph, name=name + label_suffix, legendgroup=group, showlegend=False,
+                opacity=opacity, line=dict(color=colour, dash=dash, width=1.4),
+                hovertemplate=f"%{{y:.1f}}°<extra>{name}{label_suffix}</extra>"), row=2, col=1)
+    if modes is not None:
+        top = max([float(np.max(np.abs(current[d]))) for d in dofs] or [1.0]) * 1.05
+        xs, ys, texts = [], [], []
+        for name, fd, od in zip(modes.names, modes.damped_hz, modes.overdamped):
+            if od or not np.isfinite(fd) or fd <= 0:
+                continue
+            xs += [float(fd), float(fd), None]
+            ys += [0.0, top, None]
+            texts += ["", f"{name} {fd:.2f} Hz", ""]
+        if xs:
+            fig.add_trace(go.Scatter(x=xs, y=ys, mode="lines+text", text=texts,
+                                     textposition="top left", textfont=dict(size=10, color=GREY),
+                                     line=dict(color=GREY, dash="dot", width=1),
+                                     name="damped modal frequencies", hoverinfo="skip"),
+                          row=1, col=1)
+    _base_layout(fig, "Frequency response to road displacement" + (f" — {subtitle}" if subtitle
+                                                                    else ""))
+    fig.update_xaxes(type=xscale, row=1, col=1)
+    fig.update_xaxes(type=xscale, title_text="frequency [Hz]", row=2, col=1)
+    fig.update_yaxes(title_text="|H| [m/m]; pitch [rad/m]", rangemode="tozero", row=1, col=1)
+    fig.update_yaxes(title_text="phase [deg]", range=[-200, 20], dtick=45, row=2, col=1)
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
+# evaluation criterion
+# ------------------------------------------------------------------------------------------------
+def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label=""):
+    """R against damping at the wheel for the front and rear tyres.
+
+    ``front_sweep`` sweeps the front with the rear held at its current value (a CriterionSweep
+    with swept="front"), ``rear_sweep`` the other way round. ``c_now`` = {"front": c, "rear": c}
+    at the wheel marks the current equivalent coefficients; optima are marked with stars.
+    ``base`` = (front_sweep, rear_sweep, c_base) of the pinned baseline.
+    """
+    fig = go.Figure()
+    for label, fs, rs, cn, dash, opac in (
+            ("", front_sweep, rear_sweep, c_now, "solid", 1.0),
+            (" · baseline", *(base or (None, None, None)), BASE_DASH, 0.75)):
+        if fs is None:
+            continue
+        for axle, sw, colour in (("front", fs, FRONT), ("rear", rs, REAR)):
+            r = sw.front if axle == "front" else sw.rear
+            c_opt = sw.c_opt_front if axle == "front" else sw.c_opt_rear
+            r_min = sw.r_min_front if axle == "front" else sw.r_min_rear
+            other = "rear" if axle == "front" else "front"
+            fig.add_trace(go.Scatter(
+                x=sw.c_grid, y=r, mode="lines", opacity=opac,
+                name=f"{axle} tyre R (c_{other} held {sw.held_c_wheel:.0f}){label}",
+                line=dict(color=colour, dash=dash, width=2),
+                hovertemplate="c = %{x:.0f} N·s/m<br>R = %{y:.4g}<extra>" + axle + label +
+                              "</extra>"))
+            fig.add_trace(go.Scatter(
+                x=[c_opt], y=[r_min], mode="markers", opacity=opac, showlegend=not label,
+                name=f"{axle} optimum", legendgroup=f"opt{axle}",
+                marker=dict(symbol="star", size=13, color=colour, line=dict(color="white", width=1)),
+                hovertemplate=f"{axle} optimum{label}: c = %{{x:.0f}} N·s/m, R = %{{y:.4g}}"
+                              "<extra></extra>"))
+            c = float(cn[axle])
+            r_c = float(np.interp(c, sw.c_grid, r))
+            inside = sw.c_grid[0] <= c <= sw.c_grid[-1]
+            fig.add_trace(go.Scatter(
+                x=[c] if inside else [], y=[r_c] if inside else [], mode="markers", opacity=opac,
+                name=f"{axle} current{label}",
+                marker=dict(symbol="circle-open" if label else "circle", size=11, color=colour,
+                            line=dict(width=2, color=colour)),
+                hovertemplate=f"{axle} current{label}: c_eq = %{{x:.0f}} N·s/m at the wheel, "
+                              "R = %{y:.4g}<extra></extra>"))
+    _base_layout(fig, f"Evaluation criterion R per tyre — {method_label}")
+    fig.update_layout(hovermode="closest")
+    fig.update_xaxes(title_text="damping at the wheel of the swept axle [N·s/m]")
+    fig.update_yaxes(title_text="R = σ_F / static corner load [-]")
+    return fig
+
+
+def rmap_figure(cmap, c_now, which="total"):
+    """Contour map of R over (c_front, c_rear) at the wheel with the current point and optima."""
+    z = {"front": cmap.front, "rear": cmap.rear, "total": cmap.front + cmap.rear}[which]
+    fig = go.Figure(go.Contour(
+        x=cmap.c_front_grid, y=cmap.c_rear_grid, z=z, colorscale="Viridis", ncontours=24,
+        colorbar=dict(title=dict(text=f"R {which} [-]", side="right"), thickness=12),
+        hovertemplate="c_front = %{x:.0f} N·s/m<br>c_rear = %{y:.0f} N·s/m<br>R = %{z:.4g}"
+                      "<extra></extra>", name=f"R {which}"))
+    for label, arr, colour in (("front-tyre optimum", cmap.front, FRONT),
+                               ("rear-tyre optimum", cmap.rear, REAR),
+                               ("sum optimum", cmap.front + cmap.rear, "white")):
+        i, j = np.unravel_index(np.argmin(arr), arr.shape)
+        fig.add_trace(go.Scatter(x=[cmap.c_front_grid[j]], y=[cmap.c_rear_grid[i]],
+                                 mode="markers", name=label,
+                                 marker=dict(symbol="star", size=14, color=colour,
+                                             line=dict(color="black", width=1)),
+                                 hovertemplate=label + ": c_front %{x:.0f}, c_rear %{y:.0f} "
+                                               "N·s/m<extra></extra>"))
+    fig.add_trace(go.Scatter(x=[c_now["front"]], y=[c_now["rear"]], mode="markers",
+                             name="current setup",
+                             marker=dict(symbol="x", size=13, color="#ff1744",
+                                         line=dict(color="white", width=1)),
+                             hovertemplate="current: c_front %{x:.0f}, c_rear %{y:.0f} N·s/m"
+                                           "<extra></extra>"))
+    n_f, n_r = len(cmap.c_front_grid), len(cmap.c_rear_grid)
+    _base_layout(fig, f"R map {n_f} × {n_r} (front + rear tyres) — {cmap.method}")
+    fig.update_layout(hovermode="closest", legend=dict(y=-0.22, yanchor="top"))
+    fig.update_xaxes(title_text="front damping at the wheel [N·s/m]")
+    fig.update_yaxes(title_text="rear damping at the wheel [N·s/m]")
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
+# seven-post rig
+# ------------------------------------------------------------------------------------------------
+def rig_figure(rig, base=None, mode="heave"):
+    """CPL amplitude against frequency, per tyre (linear method)."""
+    fig = go.Figure()
+    for label, r, dash, opac in (("", rig, "solid", 1.0), (" · baseline", base, BASE_DASH, 0.75)):
+        if r is None:
+            continue
+        for axle, amp, colour in (("front", r.amplitude_front_n, FRONT),
+                                  ("rear", r.amplitude_rear_n, REAR)):
+            amp = np.asarray(amp)
+            if amp.ndim == 2:          # (tyre pair, f): one trace per tyre
+                amp = amp[0]
+            fig.add_trace(go.Scatter(x=r.f_hz, y=amp, mode="lines", opacity=opac,
+                                     name=f"{axle} tyres{label}",
+                                     line=dict(color=colour, dash=dash, width=2),
+                                     hovertemplate="%{y:.0f} N<extra>" + axle + label +
+                                                   "</extra>"))
+    _base_layout(fig, f"Contact patch load amplitude, {mode} sweep (linear method)")
+    fig.update_xaxes(title_text="frequency [Hz]")
+    fig.update_yaxes(title_text="CPL amplitude [N]", rangemode="tozero")
+    return fig
+
+
+def rig_sweep_figure(c_grid, cpl_front_n, cpl_rear_n, c_now, base_c=None, mode="heave"):
+    """Linear CPL_rms against damping at the wheel (equal front and rear), current marked."""
+    fig = go.Figure()
+    for axle, y, colour in (("front", cpl_front_n, FRONT), ("rear", cpl_rear_n, REAR)):
+        y = np.asarray(y)
+        fig.add_trace(go.Scatter(x=c_grid, y=y, mode="lines", name=f"{axle} CPL_rms",
+                                 line=dict(color=colour, width=2),
+                                 hovertemplate="c = %{x:.0f} N·s/m<br>CPL_rms = %{y:.0f} N"
+                                               "<extra>" + axle + "</extra>"))
+        i = int(np.argmin(y))
+        fig.add_trace(go.Scatter(x=[c_grid[i]], y=[y[i]], mode="markers",
+                                 name=f"{axle} minimum",
+                                 marker=dict(symbol="star", size=13, color=colour),
+                                 hovertemplate=f"{axle} minimum: %{{x:.0f}} N·s/m, %{{y:.0f}} N"
+                                               "<extra></extra>"))
+        for cval, sym, lab in ((c_now, "circle", "current"), (base_c, "circle-open", "baseline")):
+            if cval is None:
+                continue
+            c = float(cval[axle])
+            fig.add_trace(go.Scatter(x=[c], y=[float(np.interp(c, c_grid, y))], mode="markers",
+                                     name=f"{axle} {lab}",
+                                     marker=dict(symbol=sym, size=11, color=colour,
+                                                 line=dict(width=2, color=colour)),
+                                     hovertemplate=f"{axle} {lab}: c_eq %{{x:.0f}} N·s/m, "
+                                                   "%{y:.0f} N<extra></extra>"))
+    _base_layout(fig, f"CPL_rms against damping, {mode} (equal front = rear, linear)")
+    fig.update_layout(hovermode="closest")
+    fig.update_xaxes(title_text="damping at the wheel, front = rear [N·s/m]")
+    fig.update_yaxes(title_text="CPL_rms [N]")
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
+# damper curves
+# ------------------------------------------------------------------------------------------------
+def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="damper", units="si"):
+    """Force against velocity, bump (+) and rebound (−), knees marked.
+
+    Parameters
+    ----------
+    curves, baseline : dict
+        {label: {"v": v [m/s], "f": F [N], "knees": [(v, F), ...], "colour": str}}.
+    dyno : dict, optional
+        {label: (v [m/s], F [N], colour)} measured points.
+    bands : dict, optional
+        {label: nowlan_band(...) output, colour} shaded.
+    """
+    vs = 1000.0 if units == "si" else 1.0 / 0.0254
+    fs = 1.0 if units == "si" else 1.0 / N_PER_LBF
+    vu, fu = ("mm/s", "N") if units == "si" else ("in/s", "lbf")
+    fig = go.Figure()
+    for label, (band, colour) in (bands or {}).items():
+        for side in ("bump", "rebound"):
+            v, lo, hi = band[side]
+            fig.add_trace(go.Scatter(x=np.concatenate([v, v[::-1]]) * vs,
+                                     y=np.concatenate([lo, hi[::-1]]) * fs, fill="toself",
+                                     fillcolor=colour, line=dict(width=0), hoverinfo="skip",
+                                     opacity=0.13, name=f"Nowlan ζ band {label} (Table 7-2)",
+                                     legendgroup=f"band{label}", showlegend=side == "bump"))
+    for suffix, group, dash, opac in (("", curves, "solid", 1.0),
+                                      (" · baseline", baseline, BASE_DASH, 0.8)):
+        for label, c in (group or {}).items():
+            fig.add_trace(go.Scatter(x=c["v"] * vs, y=c["f"] * fs, mode="lines",
+                                     name=label + suffix, opacity=opac,
+                                     line=dict(color=c["colour"], dash=dash, width=2),
+                                     hovertemplate=f"v = %{{x:.1f}} {vu}<br>F = %{{y:.0f}} {fu}"
+                                                   f"<extra>{label}{suffix}</extra>"))
+            if not suffix and c.get("knees"):
+                kv, kf = zip(*c["knees"])
+                fig.add_trace(go.Scatter(x=np.array(kv) * vs, y=np.array(kf) * fs,
+                                         mode="markers", name=f"{label} knees",
+                                         marker=dict(symbol="diamond", size=9, color=c["colour"],
+                                                     line=dict(color="white", width=1)),
+                                         hovertemplate=f"knee: %{{x:.1f}} {vu}, %{{y:.0f}} {fu}"
+                                                       "<extra></extra>"))
+    for label, (v, f, colour) in (dyno or {}).items():
+        fig.add_trace(go.Scatter(x=np.asarray(v) * vs, y=np.asarray(f) * fs, mode="markers",
+                                 name=f"{label} dyno points",
+                                 marker=dict(symbol="x", size=7, color=colour),
+                                 hovertemplate=f"dyno: %{{x:.1f}} {vu}, %{{y:.0f}} {fu}"
+                                               "<extra></extra>"))
+    where = "at the damper" if at == "damper" else "at the wheel"
+    _base_layout(fig, f"Damper force against velocity {where} (bump +, rebound −)")
+    fig.update_layout(hovermode="closest")
+    fig.add_hline(y=0, line=dict(color="#9aa5b1", width=1))
+    fig.add_vline(x=0, line=dict(color="#9aa5b1", width=1))
+    fig.update_xaxes(title_text=f"velocity {where} [{vu}]")
+    fig.update_yaxes(title_text=f"force {where} [{fu}]")
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
+# histograms
+# ------------------------------------------------------------------------------------------------
+def histogram_figure(hist, base=None, zones=None, title="", fit=True):
+    """Damper-velocity histograms of the four corners, zone shading and shares.
+
+    Parameters
+    ----------
+    hist, base : dict
+        {corner: {"centres_m_s": [...], "percent": [...], "shares": {ls_bump: %, ...},
+        "fit": {"mean_m_s", "std_m_s"} or None}} (JSON-ready summaries of the core's results).
+    zones : dict
+        {corner: v_zone [m/s]}.
+    """
+    fig = make_subplots(rows=2, cols=2, shared_xaxes=True, horizontal_spacing=0.06,
+                        vertical_spacing=0.12, subplot_titles=[
+                            _hist_title(k, hist.get(k)) for k in ("FL", "FR", "RL", "RR")])
+    for n, corner in enumerate(("FL", "FR", "RL", "RR")):
+        row, col = n // 2 + 1, n % 2 + 1
+        h = hist.get(corner)
+        if h is None:
+            continue
+        colour = FRONT if corner[0] == "F" else REAR
+        x = np.asarray(h["centres_m_s"]) * 1000.0
+        y = np.asarray(h["percent"])
+        width = float(x[1] - x[0]) if x.size > 1 else 4.0
+        vz = (zones or {}).get(corner)
+        if vz:
+            vzmm = vz * 1000.0
+            for x0, x1, shade in ((-vzmm, 0, "rgba(0,0,0,0.06)"), (0, vzmm, "rgba(0,0,0,0.10)")):
+                fig.add_vrect(x0=x0, x1=x1, fillcolor=shade, line_width=0, row=row, col=col)
+            for xv in (-vzmm, vzmm):
+                fig.add_vline(x=xv, line=dict(color=GREY, width=1, dash="dot"), row=row, col=col)
+        fig.add_trace(go.Bar(x=x, y=y, width=width * 0.95, marker_color=colour,
+                             marker_line_width=0, name=f"{corner}", showlegend=n in (0, 2),
+                             legendgroup=corner[0],
+                             hovertemplate="%{x:.0f} mm/s: %{y:.2f} % of time<extra>" + corner +
+                                           "</extra>"), row=row, col=col)
+        if base and base.get(corner):
+            b = base[corner]
+            fig.add_trace(go.Scatter(x=np.asarray(b["centres_m_s"]) * 1000.0, y=b["percent"],
+                                     mode="lines", line=dict(color="#222", dash=BASE_DASH,
+                                                             width=1.2, shape="hvh"),
+                                     name="baseline", legendgroup="base", showlegend=n == 0,
+                                     hovertemplate="baseline %{x:.0f} mm/s: %{y:.2f} %"
+                                                   "<extra></extra>"), row=row, col=col)
+        ft = h.get("fit") if fit else None
+        if ft and ft.get("std_m_s"):
+            mu, sd = ft["mean_m_s"] * 1000.0, ft["std_m_s"] * 1000.0
+            xx = np.linspace(x.min(), x.max(), 300)
+            pdf = np.exp(-0.5 * ((xx - mu) / sd) ** 2) / (sd * np.sqrt(2 * np.pi)) * width * 100
+            fig.add_trace(go.Scatter(x=xx, y=pdf, mode="lines", name="normal fit",
+                                     legendgroup="fit", showlegend=n == 0,
+                                     line=dict(color="#111", width=1.2),
+                                     hovertemplate="normal fit %{x:.0f} mm/s: %{y:.2f} %"
+                                                   "<extra></extra>"), row=row, col=col)
+        fig.update_xaxes(title_text="damper velocity at the damper [mm/s] (end bins: beyond)"
+                         if row == 2 else None, row=row, col=col)
+        fig.update_yaxes(title_text="time [%]" if col == 1 else None, row=row, col=col)
+    _base_layout(fig, title)
+    fig.update_layout(hovermode="closest", bargap=0)
+    fig.update_annotations(font=dict(size=11))
+    return fig
+
+
+def _hist_title(corner, h):
+    if not h:
+        return corner
+    s = h["shares"]
+    return (f"{corner}: LS bump {s['ls_bump']:.1f} % · LS reb {s['ls_rebound']:.1f} % · "
+            f"HS bump {s['hs_bump']:.1f} % · HS reb {s['hs_rebound']:.1f} %")

@@ -1,0 +1,131 @@
+"""Component ids of the dashboard: string constants and pattern-matching id builders.
+
+Automation (browser tests, the callback benchmark) relies on these exact ids; change them only
+together with issue 6's list.
+"""
+
+from __future__ import annotations
+
+AXLES = ("front", "rear")
+CORNERS = ("FL", "FR", "RL", "RR")
+ADJUSTERS = ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound")
+ADJUSTER_LABELS = {"ls_bump": "LS bump", "hs_bump": "HS bump",
+                   "ls_rebound": "LS rebound", "hs_rebound": "HS rebound"}
+CORNER_AXLE = {"FL": "front", "FR": "front", "RL": "rear", "RR": "rear"}
+AXLE_CORNERS = {"front": ("FL", "FR"), "rear": ("RL", "RR")}
+
+# --- ids that automation relies on (issue 6) ------------------------------------------------------
+CLICK = "click"                       # pattern type of the click sliders
+GRAPH_FRF = "graph-frf"
+GRAPH_CRITERION = "graph-criterion"
+GRAPH_RIG = "graph-rig"
+GRAPH_DAMPER_CURVES = "graph-damper-curves"
+GRAPH_HISTOGRAM = "graph-histogram"
+SUMMARY_STRIP = "summary-strip"
+BUTTON_EXPORT_CSV = "button-export-csv"
+DOWNLOAD_SETUP = "download-setup"
+UPLOAD_SETUP = "upload-setup"
+UPLOAD_LOG = "upload-log"
+ALERT_ERROR = "alert-error"
+
+
+def click_axle(axle: str, adjuster: str) -> dict:
+    """Id of an axle click slider (left and right linked)."""
+    return {"type": CLICK, "axle": axle, "adjuster": adjuster}
+
+
+def click_corner(corner: str, adjuster: str) -> dict:
+    """Id of a per-corner click slider."""
+    return {"type": CLICK, "corner": corner, "adjuster": adjuster}
+
+
+READOUT = "click-readout"             # pattern type of the live text under each slider
+
+
+def readout_axle(axle: str, adjuster: str) -> dict:
+    return {"type": READOUT, "axle": axle, "adjuster": adjuster}
+
+
+def readout_corner(corner: str, adjuster: str) -> dict:
+    return {"type": READOUT, "corner": corner, "adjuster": adjuster}
+
+
+DIRECT = "direct-coef"                # pattern type of the direct-mode inputs
+
+
+def direct_input(axle: str, param: str) -> dict:
+    """Id of a direct-mode numeric input; ``param`` is a Damper field name."""
+    return {"type": DIRECT, "axle": axle, "param": param}
+
+
+VEH = "vehicle-field"                 # pattern type of the vehicle panel inputs
+
+
+def vehicle_input(field: str) -> dict:
+    return {"type": VEH, "field": field}
+
+
+# --- stores (per-user state lives only here) ------------------------------------------------------
+STORE_SETUP = "store-setup"           # the current setup (UI state: vehicle, models, clicks, ...)
+STORE_BASELINE = "store-baseline"     # the pinned setup or None
+STORE_METRICS = "store-metrics"       # fast derived numbers of the current setup (R, CPL, c_eq)
+STORE_BASELINE_METRICS = "store-baseline-metrics"
+STORE_LAP = "store-lap"               # histogram summary of the current setup (lap or log)
+STORE_BASELINE_LAP = "store-baseline-lap"
+STORE_LOG_KEY = "store-log-key"       # cache key of the uploaded log (the browser holds only it)
+STORE_MODELS = "store-models"         # uploaded damper models / vehicles: {label: cache key}
+STORE_RMAP = "store-rmap"             # R map result (71 x 71)
+STORE_ITERATION = "store-iteration"   # section 4.3 table
+STORE_RIG_TIME = "store-rig-time"     # time-domain CPL of the clicked setup
+STORE_PENDING = "store-pending"       # a whole new state proposed by an upload (import, model)
+
+# --- top selectors -----------------------------------------------------------------------------------
+SELECT_VEHICLE = "select-vehicle"
+UPLOAD_VEHICLE = "upload-vehicle"
+SELECT_MODEL_FRONT = "select-model-front"
+SELECT_MODEL_REAR = "select-model-rear"
+UPLOAD_MODEL_FRONT = "upload-model-front"
+UPLOAD_MODEL_REAR = "upload-model-rear"
+SELECT_ROAD = "select-road"
+INPUT_ROAD_SPEED = "input-road-speed"
+RADIO_R_METHOD = "radio-r-method"
+INPUT_V_RMS = "input-v-rms"           # RMS damper velocity for the equivalent linear coefficient
+
+# --- damper controls ---------------------------------------------------------------------------------
+RADIO_MODE = "radio-mode"             # "clicks" | "direct"
+CHECK_PER_CORNER = "check-per-corner"
+PANEL_CLICKS = "panel-clicks"
+PANEL_CORNERS = "panel-corners"
+PANEL_DIRECT = "panel-direct"
+RADIO_DIRECT_AT = "radio-direct-at"   # "damper" | "wheel"
+BUTTON_PIN = "button-pin-baseline"
+BUTTON_CLEAR_PIN = "button-clear-baseline"
+BUTTON_RESET = "button-reset"
+BASELINE_LABEL = "baseline-label"
+DETAILS_VEHICLE = "details-vehicle"
+BUTTON_APPLY_VEHICLE = "button-apply-vehicle"
+
+# --- views ----------------------------------------------------------------------------------------------
+TABS = "tabs-views"
+TAB_FRF, TAB_CRITERION, TAB_RIG, TAB_CURVES, TAB_HIST, TAB_SHEET = (
+    "tab-frf", "tab-criterion", "tab-rig", "tab-curves", "tab-hist", "tab-sheet")
+FRF_DOFS = "check-frf-dofs"
+FRF_XSCALE = "radio-frf-xscale"
+FRF_INFO = "frf-info"
+CRIT_MAP_BUTTON = "button-r-map"
+GRAPH_RMAP = "graph-r-map"
+CRIT_ITER_BUTTON = "button-iteration"
+TABLE_ITERATION = "table-iteration"
+RIG_MODE = "radio-rig-mode"
+RIG_TIME_BUTTON = "button-rig-time"
+RIG_TIME_OUT = "rig-time-result"
+GRAPH_RIG_SWEEP = "graph-rig-sweep"
+CURVES_AT = "radio-curves-at"         # "damper" | "wheel"
+CURVES_UNITS = "radio-curves-units"   # "si" | "imperial"
+HIST_SOURCE = "radio-hist-source"     # "lap" | "log"
+HIST_PICK = "select-hist-segment"
+HIST_VERDICT = "hist-verdict"
+HIST_INFO = "hist-info"
+TABLE_SETUP = "table-setup"
+SHEET_NOTES = "input-sheet-notes"
+STATUS_CORE = "status-core"
