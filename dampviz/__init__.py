@@ -39,10 +39,10 @@ _FOUNDATION = ["DampvizError", "Vehicle", "G_STANDARD", "c_wheel_from_damper",
 from .damper import (Damper, EquivalentLinear, DamperCurves, NowlanBands, ADJUSTERS,
                      damper_curves, nowlan_bands)
 from .clicks import DamperModel
-from .setup import Setup, CornerSetup, AdjusterReadout, SetupSheet, read_setup_sheet, CORNERS
+from .setup import Setup, CornerSetup, AdjusterReadout, SetupSheet, read_setup_sheet
 _DAMPERS = ["Damper", "EquivalentLinear", "DamperCurves", "NowlanBands", "ADJUSTERS",
             "damper_curves", "nowlan_bands", "DamperModel", "Setup", "CornerSetup",
-            "AdjusterReadout", "SetupSheet", "read_setup_sheet", "CORNERS"]
+            "AdjusterReadout", "SetupSheet", "read_setup_sheet"]
 # --- end dampers ---
 
 # --- rig (issue: full-car model, seven-post rig) ---
@@ -52,8 +52,17 @@ _RIG = []
 # --- logs and histograms (issue: logs, velocity, histogram) ---
 from .logs import (DamperLog, LogWarning, read_log, read_log_bytes, read_log_text,
                    write_log_b5, write_log_motec_csv)
+from .velocity import damper_velocity
+from .histogram import (damper_histogram, damper_histograms_by_lap, damper_histograms_by_segment,
+                        histogram_verdict, compare_histograms, compare_logs, HistogramTargets,
+                        HistogramSet, CornerHistogram, CornerVerdict, resolve_zones,
+                        default_zone_m_s, zone_from_a_lat, a_lat_rise, histogram_bins)
 _LOGS = ["DamperLog", "LogWarning", "read_log", "read_log_bytes", "read_log_text",
-         "write_log_b5", "write_log_motec_csv"]
+         "write_log_b5", "write_log_motec_csv", "damper_velocity", "damper_histogram",
+         "damper_histograms_by_lap", "damper_histograms_by_segment", "histogram_verdict",
+         "compare_histograms", "compare_logs", "HistogramTargets", "HistogramSet",
+         "CornerHistogram", "CornerVerdict", "resolve_zones", "default_zone_m_s",
+         "zone_from_a_lat", "a_lat_rise", "histogram_bins"]
 # --- end logs and histograms ---
 
 # --- lap (issue: track, simulated lap) ---

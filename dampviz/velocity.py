@@ -1,0 +1,280 @@
+"""Damper velocity from a damper log: forward, central, Savitzky-Golay or logged, with time weights.
+
+Every method is correct on **uneven** sample intervals without resampling:
+
+``"forward"``
+    The thesis' forward difference (Appendix B.5): v_i = (x_{i+1} - x_i) / (t_{i+1} - t_i). On
+    any spacing this is exactly the mean velocity over [t_i, t_{i+1}], so the value covers that
+    interval and its time weight is t_{i+1} - t_i. The last sample has no interval (NaN,
+    weight 0); the thesis sets it to 0 (see ``counting="thesis"`` in
+    :func:`dampviz.histogram.damper_histogram`).
+``"central"``
+    The three-point derivative of the parabola through (t_{i-1}, t_i, t_{i+1}) for unequal steps
+    h1, h2: v_i = [-h2/(h1(h1+h2)) x_{i-1} + (h2-h1)/(h1 h2) x_i + h1/(h2(h1+h2)) x_{i+1}],
+    second-order accurate on any spacing (it reduces to (x_{i+1}-x_{i-1})/2h on a uniform grid).
+    One-sided differences at the ends of a run.
+``"savgol"``
+    A Savitzky-Golay derivative over a window of ``window_ms``. On a uniform run it is
+    :func:`scipy.signal.savgol_filter` (``deriv=1``, ``mode="interp"``). On an uneven run it is
+    the same least-squares polynomial fit done in time: for each sample a polynomial of order
+    ``polyorder`` is fitted to the samples within +-window/2 and differentiated at that sample
+    (a compiled numba loop). The two agree on uniform data.
+``"logged"``
+    The log's own damper-velocity channels ``vel_FL_m_s`` ... (at the damper, bump positive).
+
+For the sample-based methods (central, savgol, logged) a value stands for the time from the
+midpoint of its previous interval to the midpoint of its next (its Voronoi cell), so the
+weights of a log sum to its duration.
+
+Gaps: an interval longer than ``max_gap_s`` (default 5 x the median interval) and NaN positions
+split the log into runs; no value is differenced or fitted across a gap, and the gap's time has
+no weight. Nothing is interpolated.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pandas as pd
+from scipy.signal import savgol_filter
+
+from .errors import DampvizError
+from .logs import CORNERS
+
+__all__ = ["damper_velocity", "VELOCITY_METHODS", "gap_mask"]
+
+VELOCITY_METHODS = ("forward", "central", "savgol", "logged")
+_UNIFORM_RTOL = 1e-3
+
+
+def gap_mask(time_s, max_gap_s=None):
+    """Boolean mask of the intervals (length N-1) that are dropouts (longer than ``max_gap_s``).
+
+    Parameters
+    ----------
+    time_s : ndarray
+        Sample times [s], strictly increasing.
+    max_gap_s : float, optional
+        Longest interval that is still a sample interval [s]; default 5 x the median interval.
+    """
+    dt = np.diff(np.asarray(time_s, dtype=float))
+    if max_gap_s is None:
+        max_gap_s = 5.0 * float(np.median(dt))
+    if not max_gap_s > 0:
+        raise DampvizError(f"max_gap_s must be > 0 s, got {max_gap_s}")
+    return dt > max_gap_s
+
+
+def _cells(t, gap):
+    """Voronoi cell [a_i, b_i] of each sample, not extending into gaps."""
+    dt = np.diff(t)
+    half = np.where(gap, 0.0, dt / 2.0)
+    a = t.copy()
+    b = t.copy()
+    a[1:] -= half
+    b[:-1] += half
+    return a, b
+
+
+def _forward(t, x, gap):
+    v = np.full(x.shape, np.nan)
+    v[:-1] = np.diff(x) / np.diff(t)
+    v[:-1][gap] = np.nan
+    return v
+
+
+def _central(t, x, gap):
+    n = x.size
+    v = np.full(n, np.nan)
+    h = np.diff(t)
+    fwd = np.diff(x) / h                          # (n-1,) forward slopes
+    fwd[gap] = np.nan
+    # interior three-point formula
+    h1, h2 = h[:-1], h[1:]
+    xm, x0, xp = x[:-2], x[1:-1], x[2:]
+    c = (-h2 / (h1 * (h1 + h2)) * xm + (h2 - h1) / (h1 * h2) * x0
+         + h1 / (h2 * (h1 + h2)) * xp)
+    ok = np.isfinite(fwd[:-1]) & np.isfinite(fwd[1:])
+    v[1:-1] = np.where(ok, c, np.nan)
+    # one-sided at run ends: backward slope if only the left interval is usable, else forward
+    left = np.concatenate([[np.nan], fwd])        # slope of interval ending at i
+    right = np.concatenate([fwd, [np.nan]])       # slope of interval starting at i
+    miss = ~np.isfinite(v)
+    v = np.where(miss & np.isfinite(right) & ~np.isfinite(left), right, v)
+    v = np.where(miss & np.isfinite(left) & ~np.isfinite(right), left, v)
+    return v
+
+
+@numba.njit(cache=True)
+def _local_poly_derivative(t, x, run_start, run_end, half_w, order):
+    """Derivative at each sample of a least-squares polynomial fitted in time (+-half_w)."""
+    n = x.size
+    out = np.full(n, np.nan)
+    m = order + 1
+    for r in range(run_start.size):
+        s = run_start[r]
+        e = run_end[r]                      # exclusive
+        if e - s < m + 1:
+            continue
+        j0 = s
+        j1 = s
+        for i in range(s, e):
+            while t[i] - t[j0] > half_w:
+                j0 += 1
+            while j1 < e and t[j1] - t[i] <= half_w:
+                j1 += 1
+            lo = j0
+            hi = j1
+            # at least order+2 points: widen inside the run
+            while hi - lo < m + 1:
+                if lo > s and (hi >= e or t[i] - t[lo - 1] <= t[hi] - t[i]):
+                    lo -= 1
+                elif hi < e:
+                    hi += 1
+                else:
+                    break
+            if hi - lo < m + 1:
+                continue
+            scale = max(t[hi - 1] - t[i], t[i] - t[lo])
+            if scale <= 0.0:
+                continue
+            a = np.zeros((m, m))
+            b = np.zeros(m)
+            for j in range(lo, hi):
+                tau = (t[j] - t[i]) / scale
+                p = np.empty(m)
+                p[0] = 1.0
+                for k in range(1, m):
+                    p[k] = p[k - 1] * tau
+                for k in range(m):
+                    b[k] += p[k] * x[j]
+                    for q in range(m):
+                        a[k, q] += p[k] * p[q]
+            coef = np.linalg.solve(a, b)
+            out[i] = coef[1] / scale
+    return out
+
+
+def _runs(valid_pairs):
+    """Start/end (exclusive) sample indices of runs joined by usable intervals."""
+    n = valid_pairs.size + 1
+    brk = np.flatnonzero(~valid_pairs) + 1
+    starts = np.concatenate([[0], brk])
+    ends = np.concatenate([brk, [n]])
+    return starts.astype(np.int64), ends.astype(np.int64)
+
+
+def _savgol(t, x, gap, window_s, order, uniform_dt):
+    n = x.size
+    fin = np.isfinite(x)
+    usable = ~gap & fin[:-1] & fin[1:]
+    starts, ends = _runs(usable)
+    keep = fin[starts] & (ends - starts >= 1)
+    starts, ends = starts[keep], ends[keep]
+    if uniform_dt is not None:
+        w = int(round(window_s / uniform_dt))
+        w = max(w + (1 - w % 2), order + 2 + (order % 2))   # odd, > order
+        v = np.full(n, np.nan)
+        short_s, short_e = [], []
+        for s, e in zip(starts, ends):
+            if e - s >= w:
+                v[s:e] = savgol_filter(x[s:e], w, order, deriv=1, delta=uniform_dt,
+                                       mode="interp")
+            else:
+                short_s.append(s)
+                short_e.append(e)
+        if short_s:
+            vs = _local_poly_derivative(t, np.where(fin, x, 0.0), np.array(short_s, np.int64),
+                                        np.array(short_e, np.int64), window_s / 2.0, order)
+            for s, e in zip(short_s, short_e):
+                v[s:e] = vs[s:e]
+        return v
+    return _local_poly_derivative(t, np.where(fin, x, 0.0), starts, ends, window_s / 2.0, order)
+
+
+def damper_velocity(log, method="forward", window_ms=25.0, polyorder=2, max_gap_s=None,
+                    corners=CORNERS):
+    """Damper velocity of each corner, at the damper, bump positive, with time weights.
+
+    Parameters
+    ----------
+    log : DamperLog
+        Positions at the damper [m], bump positive.
+    method : {"forward", "central", "savgol", "logged"}
+        See the module docstring; "forward" is the thesis' (Appendix B.5).
+    window_ms : float
+        Savitzky-Golay window [ms] (``method="savgol"`` only).
+    polyorder : int
+        Savitzky-Golay polynomial order (``method="savgol"`` only).
+    max_gap_s : float, optional
+        Intervals longer than this are dropouts [s]; default 5 x the median interval.
+    corners : sequence of str
+        Corners to compute.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``time_s`` (the sample time; for "forward", the start of the interval the value
+        covers). Columns: one per corner, velocity at the damper [m/s], bump positive, NaN where
+        there is no value (dropouts, run ends); ``weight_s``: the time each value stands for
+        [s]; ``t_start_s``, ``t_end_s``: the span it covers [s]. ``attrs["method"]`` names the
+        method and ``attrs["approach"]`` how uneven sampling was handled.
+    """
+    if method not in VELOCITY_METHODS:
+        raise DampvizError(f"method must be one of {VELOCITY_METHODS}, got {method!r}")
+    bad = [c for c in corners if c not in CORNERS]
+    if bad:
+        raise DampvizError(f"corners must be among {CORNERS}, got {bad}")
+    t = np.asarray(log.time_s, dtype=float)
+    gap = gap_mask(t, max_gap_s)
+    dt = np.diff(t)
+    cols = {}
+    if method == "forward":
+        for c in corners:
+            cols[c] = _forward(t, log.position_m[c].to_numpy(dtype=float), gap)
+        a = t.copy()
+        b = np.concatenate([t[1:], t[-1:]])
+        b[:-1][gap] = a[:-1][gap]
+        approach = "forward difference: exact interval-mean velocity on any spacing"
+    else:
+        a, b = _cells(t, gap)
+        if method == "central":
+            for c in corners:
+                cols[c] = _central(t, log.position_m[c].to_numpy(dtype=float), gap)
+            approach = "three-point derivative for unequal steps"
+        elif method == "savgol":
+            if not (window_ms is not None and window_ms > 0):
+                raise DampvizError(f"window_ms must be > 0 ms for method='savgol', got "
+                                   f"{window_ms}")
+            polyorder = int(polyorder)
+            if not 1 <= polyorder <= 5:
+                raise DampvizError(f"polyorder must be 1..5, got {polyorder}")
+            med = float(np.median(dt))
+            ok = dt[~gap]
+            uniform = ok.size > 0 and np.max(np.abs(ok - med)) <= _UNIFORM_RTOL * med
+            window_s = window_ms * 1e-3
+            if window_s < 2 * med:
+                raise DampvizError(f"window_ms={window_ms} is shorter than two sample intervals "
+                                   f"({2 * med * 1e3:.3g} ms)")
+            for c in corners:
+                cols[c] = _savgol(t, log.position_m[c].to_numpy(dtype=float), gap, window_s,
+                                  polyorder, med if uniform else None)
+            approach = ("scipy.signal.savgol_filter on uniform runs" if uniform else
+                        "least-squares polynomial in time (uneven Savitzky-Golay)")
+        else:
+            missing = [f"vel_{c}_m_s" for c in corners if log.channel(f"vel_{c}_m_s") is None]
+            if missing:
+                have = [] if log.channels is None else list(log.channels.columns)
+                raise DampvizError(f"method='logged' needs the damper velocity channels "
+                                   f"{missing} in log {log.source!r}; it has {have}")
+            for c in corners:
+                cols[c] = log.channel(f"vel_{c}_m_s").copy()
+            approach = "logged channels, Voronoi-cell weights"
+    df = pd.DataFrame(cols, index=pd.Index(t, name="time_s"))
+    df["weight_s"] = b - a
+    df["t_start_s"] = a
+    df["t_end_s"] = b
+    df.attrs["method"] = method
+    df.attrs["approach"] = approach
+    df.attrs["source"] = log.source
+    return df
