@@ -46,7 +46,15 @@ _DAMPERS = ["Damper", "EquivalentLinear", "DamperCurves", "NowlanBands", "ADJUST
 # --- end dampers ---
 
 # --- rig (issue: full-car model, seven-post rig) ---
-_RIG = []
+from .fullcar import (FullCarModel, FullCarFrf, full_car_model, full_car_frf,
+                      damper_params_at_wheel, simulate_full_car)
+from .rig import (RIG_MODES, CPL_DEFINITION, TABLE_5_1_NOTE, RigResult, CplSweep, CplIteration,
+                  CplClickSteps, seven_post_cpl, cpl_sweep, cpl_iteration, cpl_click_steps,
+                  thesis_table_5_1, rig_posts)
+_RIG = ["FullCarModel", "FullCarFrf", "full_car_model", "full_car_frf", "damper_params_at_wheel",
+        "simulate_full_car", "RIG_MODES", "CPL_DEFINITION", "TABLE_5_1_NOTE", "RigResult",
+        "CplSweep", "CplIteration", "CplClickSteps", "seven_post_cpl", "cpl_sweep",
+        "cpl_iteration", "cpl_click_steps", "thesis_table_5_1", "rig_posts"]
 # --- end rig ---
 
 # --- logs and histograms (issue: logs, velocity, histogram) ---
