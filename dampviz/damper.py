@@ -284,31 +284,30 @@ class Damper:
 
 
 # --- equivalent linear: the three sources ---------------------------------------------------------
-def _gaussian_moments(damper, sigma):
-    """E[F(v)*v] and E[F(v)^2] for v ~ N(0, sigma^2), closed form, sigma an ndarray > 0."""
-    phi = lambda z: np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)  # noqa: E731
-    efv = np.zeros_like(sigma)
-    eff = np.zeros_like(sigma)
+def _gaussian_sides(damper, sigma):
+    """Per side (bump, rebound): c_ls, c_hs, offset and the Gaussian partial moments of |v|.
+
+    For v ~ N(0, sigma^2) and a knee a: E[v^2 1{0<=v<=a}], E[1{v>a}], E[v 1{v>a}], E[v^2 1{v>a}]
+    (closed form; the rebound side is the mirror image).
+    """
+    out = []
     for c_ls, c_hs, a in ((damper.c_ls_bump, damper.c_hs_bump, damper.v_knee_bump),
                           (damper.c_ls_rebound, damper.c_hs_rebound, damper.v_knee_rebound)):
         z = a / sigma
-        q = 0.5 * special.erfc(z / math.sqrt(2.0))      # P(v > a)
-        pz = phi(z)
-        m0_hi = q                                       # E[1{v>a}]
-        m1_hi = sigma * pz                              # E[v 1{v>a}]
-        m2_hi = sigma ** 2 * (z * pz + q)               # E[v^2 1{v>a}]
-        m2_lo = 0.5 * sigma ** 2 - m2_hi                # E[v^2 1{0<=v<=a}]
-        off = (c_ls - c_hs) * a                         # F = c_hs*v + off above the knee
-        efv += c_ls * m2_lo + c_hs * m2_hi + off * m1_hi
-        eff += c_ls ** 2 * m2_lo + c_hs ** 2 * m2_hi + 2 * c_hs * off * m1_hi + off ** 2 * m0_hi
-    return efv, eff
+        q = 0.5 * special.erfc(z / math.sqrt(2.0))              # P(v > a)
+        pz = np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)    # standard normal pdf at z
+        m1_hi = sigma * pz
+        m2_hi = sigma ** 2 * (z * pz + q)
+        m2_lo = 0.5 * sigma ** 2 - m2_hi
+        out.append((c_ls, c_hs, (c_ls - c_hs) * a, m2_lo, q, m1_hi, m2_hi))
+    return out
 
 
 def gaussian_equivalent_linear(damper, v_rms_m_s):
     """Equivalent linear coefficient for a zero-mean Gaussian velocity, closed form.
 
     c = E[F(v) v] / E[v^2] minimises E[(F(v) - c v)^2]; for a piecewise-linear F the expectations
-    are Gaussian partial moments (no quadrature).
+    are Gaussian partial moments (no quadrature). Above a knee F = c_hs*v + (c_ls - c_hs)*v_knee.
 
     Parameters
     ----------
@@ -324,9 +323,15 @@ def gaussian_equivalent_linear(damper, v_rms_m_s):
     sigma = np.asarray(v_rms_m_s, dtype=float)
     if np.any(~np.isfinite(sigma)) or np.any(sigma <= 0):
         raise DampvizError(f"v_rms_m_s must be finite and > 0 m/s, got {v_rms_m_s!r}")
-    efv, eff = _gaussian_moments(damper, sigma)
+    sides = _gaussian_sides(damper, sigma)
+    efv = sum(c_ls * m2_lo + c_hs * m2_hi + off * m1_hi
+              for c_ls, c_hs, off, m2_lo, m0_hi, m1_hi, m2_hi in sides)
     c = efv / sigma ** 2
-    err = np.sqrt(np.maximum(eff - c * efv, 0.0))      # E[(F-cv)^2] = E[F^2] - c E[Fv]
+    # E[(F - c v)^2] term by term (no cancellation): (c_ls-c)^2 v^2 below the knee,
+    # ((c_hs-c) v + off)^2 above it
+    err2 = sum((c_ls - c) ** 2 * m2_lo + (c_hs - c) ** 2 * m2_hi + 2 * (c_hs - c) * off * m1_hi
+               + off ** 2 * m0_hi for c_ls, c_hs, off, m2_lo, m0_hi, m1_hi, m2_hi in sides)
+    err = np.sqrt(np.maximum(err2, 0.0))
     return EquivalentLinear(c_ns_m=_out(c), source="gaussian", v_rms_m_s=_out(sigma),
                             rms_force_error_n=_out(err))
 
