@@ -53,6 +53,7 @@ import pandas as pd
 
 from .errors import DampvizError
 from .fullcar import simulate_full_car
+from .histogram import damper_histogram
 from .logs import DamperLog
 from .road import iso8608_spatial_psd
 from .track import ROAD_CLASSES, Track
@@ -60,7 +61,7 @@ from .vehicle import G_STANDARD, Vehicle
 
 __all__ = ["LapParameters", "PointMassLap", "RoadProfile", "LapInputs", "ClickSensitivity",
            "point_mass_lap", "track_road_profile", "lap_inputs", "simulate_lap",
-           "click_sensitivity", "roll_gradient_eq_6_7", "default_track", "DEFAULT_TRACK_PATH",
+           "click_sensitivity", "click_sensitivities", "roll_gradient_eq_6_7", "default_track", "DEFAULT_TRACK_PATH",
            "CORNERS"]
 
 CORNERS = ("FL", "FR", "RL", "RR")
@@ -751,14 +752,17 @@ def simulate_lap(setup, track: Track | None = None, sample_rate_hz: float = 500.
 # ------------------------------------------------------------------------------------------
 # click sensitivity by re-simulation
 # ------------------------------------------------------------------------------------------
-_ZONES = ("ls_bump", "ls_rebound", "hs_bump", "hs_rebound")
+_ADJUSTERS = ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound")
+_METRIC_NAMES = ("ls_bump_pct", "ls_rebound_pct", "hs_bump_pct", "hs_rebound_pct",
+                 "ls_difference_pct", "skewness")
+_VERDICT_METRICS = ("ls_bump_pct", "ls_rebound_pct", "ls_difference_pct", "skewness")
 _TARGET_CORNERS = {"front": ("FL", "FR"), "rear": ("RL", "RR"), "FL": ("FL",), "FR": ("FR",),
                    "RL": ("RL",), "RR": ("RR",)}
 
 
 @dataclass(frozen=True)
 class ClickSensitivity:
-    """How the histogram zone shares move with one click harder, found by re-simulation.
+    """How the histogram of section 6.3 moves with one click harder, found by re-simulation.
 
     Attributes
     ----------
@@ -767,37 +771,110 @@ class ClickSensitivity:
     adjuster : str
         "ls_bump", "hs_bump", "ls_rebound" or "hs_rebound".
     click_from, click_to : int
-        The clicks compared (click_to = click_from - 1, harder, unless the adjuster is already
-        at 0 = fully closed; then click_to = click_from + 1 and the change is reversed).
-    base_pct, moved_pct : dict
-        Zone -> share [%] on ``click_from`` and on ``click_to``, averaged over the target's
-        corners.
-    per_click_harder_pct : dict
-        Zone -> change of the share per click harder [percentage points].
+        The clicks compared. click_to = click_from - 1 (harder; click 0 = fully closed =
+        hardest), unless the adjuster is already at 0: then click_to = 1 (softer) and the
+        change is reversed in sign.
+    base, moved : dict
+        Metric -> value on ``click_from`` and on ``click_to``, averaged over the target's
+        corners. Metrics: ls_bump_pct, ls_rebound_pct, hs_bump_pct, hs_rebound_pct [%],
+        ls_difference_pct = LS bump - LS rebound [percentage points], skewness [-].
+    per_click_harder : dict
+        Metric -> change per click harder (percentage points; skewness in its own unit).
     per_corner : dict
-        Corner -> zone -> change per click harder [percentage points].
+        Corner -> metric -> change per click harder.
     """
 
     target: str
     adjuster: str
     click_from: int
     click_to: int
-    base_pct: dict
-    moved_pct: dict
-    per_click_harder_pct: dict
+    base: dict
+    moved: dict
+    per_click_harder: dict
     per_corner: dict
 
-    def direction(self, zone: str, want: str) -> str:
-        """Click direction that moves ``zone``'s share ``want`` ("up"/"down"):
-        "harder", "softer" or "none" (no measurable change)."""
-        if zone not in _ZONES:
-            raise DampvizError(f"zone must be one of {list(_ZONES)}, got {zone!r}")
+    def for_verdict(self) -> dict:
+        """Metric -> change per click harder, in the form
+        :func:`dampviz.histogram.histogram_verdict` takes per adjuster (finite values of
+        ls_bump_pct, ls_rebound_pct, ls_difference_pct, skewness)."""
+        return {m: float(self.per_click_harder[m]) for m in _VERDICT_METRICS
+                if math.isfinite(self.per_click_harder[m])}
+
+    def direction(self, metric: str, want: str) -> str:
+        """Click direction that moves ``metric`` ``want`` ("up"/"down"): "harder", "softer"
+        or "none" (no change)."""
+        if metric not in _METRIC_NAMES:
+            raise DampvizError(f"metric must be one of {list(_METRIC_NAMES)}, got {metric!r}")
         if want not in ("up", "down"):
             raise DampvizError(f"want must be 'up' or 'down', got {want!r}")
-        d = self.per_click_harder_pct[zone]
-        if abs(d) < 1e-9:
+        d = self.per_click_harder[metric]
+        if not math.isfinite(d) or d == 0.0:
             return "none"
         return "harder" if (d > 0) == (want == "up") else "softer"
+
+
+def _metrics_of(hc) -> dict:
+    out = {m: float(getattr(hc, m)) for m in ("ls_bump_pct", "ls_rebound_pct", "hs_bump_pct",
+                                              "hs_rebound_pct", "skewness")}
+    out["ls_difference_pct"] = out["ls_bump_pct"] - out["ls_rebound_pct"]
+    return out
+
+
+def _check_sensitivity_args(setup, target, adjusters):
+    if target not in _TARGET_CORNERS:
+        raise DampvizError(f"target must be one of {list(_TARGET_CORNERS)}, got {target!r}")
+    for adj in adjusters:
+        if adj not in _ADJUSTERS:
+            raise DampvizError(f"adjuster must be one of {list(_ADJUSTERS)}, got {adj!r}")
+    if not (hasattr(setup, "with_clicks") and hasattr(setup, "corner")):
+        raise DampvizError("click sensitivity needs a dampviz Setup built from clicks, got "
+                           f"{type(setup).__name__}")
+    clicks = setup.corner(_TARGET_CORNERS[target][0]).clicks
+    if clicks is None:
+        raise DampvizError("click sensitivity needs a setup built from clicks "
+                           "(Setup.from_clicks); this one was built directly from Dampers")
+    return clicks
+
+
+def click_sensitivities(setup, track: Track | None = None, target: str = "front",
+                        adjusters=_ADJUSTERS, zone_m_s=None, sample_rate_hz: float = 500.0,
+                        seed: int = 0, params: LapParameters | None = None, **hist_kwargs
+                        ) -> dict:
+    """:func:`click_sensitivity` for several adjusters, sharing the base lap.
+
+    Returns
+    -------
+    dict
+        Adjuster -> :class:`ClickSensitivity`. The histogram verdict takes
+        ``{adj: s.for_verdict() for adj, s in result.items()}`` as its ``sensitivity``.
+    """
+    adjusters = tuple(adjusters)
+    clicks = _check_sensitivity_args(setup, target, adjusters)
+    corners = _TARGET_CORNERS[target]
+    kw = dict(hist_kwargs)
+    if zone_m_s is not None:
+        kw["zone_m_s"] = zone_m_s
+    log0 = simulate_lap(setup, track, sample_rate_hz=sample_rate_hz, seed=seed, params=params)
+    h0 = damper_histogram(log0, **kw)
+    out = {}
+    for adj in adjusters:
+        c0 = int(clicks[adj])
+        c1 = c0 - 1 if c0 > 0 else c0 + 1
+        moved = setup.with_clicks(target, adj, c1)
+        log1 = simulate_lap(moved, track, sample_rate_hz=sample_rate_hz, seed=seed,
+                            params=params)
+        h1 = damper_histogram(log1, **kw)
+        sign = 1.0 if c1 < c0 else -1.0
+        m0 = {c: _metrics_of(h0[c]) for c in corners}
+        m1 = {c: _metrics_of(h1[c]) for c in corners}
+        base = {m: float(np.mean([m0[c][m] for c in corners])) for m in _METRIC_NAMES}
+        new = {m: float(np.mean([m1[c][m] for c in corners])) for m in _METRIC_NAMES}
+        out[adj] = ClickSensitivity(
+            target=target, adjuster=adj, click_from=c0, click_to=c1, base=base, moved=new,
+            per_click_harder={m: sign * (new[m] - base[m]) for m in _METRIC_NAMES},
+            per_corner={c: {m: sign * (m1[c][m] - m0[c][m]) for m in _METRIC_NAMES}
+                        for c in corners})
+    return out
 
 
 def click_sensitivity(setup, track: Track | None = None, target: str = "front",
@@ -807,9 +884,10 @@ def click_sensitivity(setup, track: Track | None = None, target: str = "front",
     """Change of the damper-histogram zone shares per click harder, by re-simulating the lap.
 
     The lap is simulated with ``setup`` and with ``setup.with_clicks(target, adjuster, c - 1)``
-    (one click harder; click 0 = fully closed = hardest). At click 0 it compares with one click
-    softer instead and reverses the sign. The histogram verdict of section 6.3 takes its
-    suggested direction from this.
+    (one click harder; click 0 = fully closed = hardest); at click 0 it compares with one click
+    softer instead and reverses the sign. Same road seed for both, so the difference is the
+    dampers' alone. The histogram verdict of section 6.3 takes its suggested direction from
+    this (:meth:`ClickSensitivity.for_verdict`).
 
     Parameters
     ----------
@@ -821,49 +899,13 @@ def click_sensitivity(setup, track: Track | None = None, target: str = "front",
         "front", "rear", "FL", "FR", "RL" or "RR".
     adjuster : str
         "ls_bump", "hs_bump", "ls_rebound" or "hs_rebound".
-    zone_m_s : dict or float, optional
+    zone_m_s : optional
         LS/HS zone boundary at the damper [m/s], passed to
-        :func:`dampviz.histogram.damper_histogram` (default there: 15.2 / 24.1 mm/s).
+        :func:`dampviz.histogram.damper_histogram` (its default: 15.2 / 24.1 mm/s, section 6.1).
     sample_rate_hz, seed, params
         As :func:`simulate_lap`.
     **hist_kwargs
         Passed on to :func:`dampviz.histogram.damper_histogram` (method, bin_m_s, ...).
     """
-    if target not in _TARGET_CORNERS:
-        raise DampvizError(f"target must be one of {list(_TARGET_CORNERS)}, got {target!r}")
-    if adjuster not in _ZONES:
-        raise DampvizError(f"adjuster must be one of {list(_ZONES)}, got {adjuster!r}")
-    if not (hasattr(setup, "with_clicks") and hasattr(setup, "corner")):
-        raise DampvizError("click_sensitivity needs a dampviz Setup built from clicks, got "
-                           f"{type(setup).__name__}")
-    corners = _TARGET_CORNERS[target]
-    clicks = setup.corner(corners[0]).clicks
-    if clicks is None:
-        raise DampvizError("click_sensitivity needs a setup built from clicks "
-                           "(Setup.from_clicks); this one was built directly from Dampers")
-    c0 = int(clicks[adjuster])
-    harder = c0 - 1 if c0 > 0 else c0 + 1
-    moved = setup.with_clicks(target, adjuster, harder)
-    kw = {} if zone_m_s is None else {"zone_m_s": zone_m_s}
-    log0 = simulate_lap(setup, track, sample_rate_hz=sample_rate_hz, seed=seed, params=params)
-    log1 = simulate_lap(moved, track, sample_rate_hz=sample_rate_hz, seed=seed, params=params)
-    from .histogram import damper_histogram
-
-    h0 = damper_histogram(log0, **kw, **hist_kwargs)
-    h1 = damper_histogram(log1, **kw, **hist_kwargs)
-    sign = 1.0 if harder < c0 else -1.0
-    per_corner = {}
-    base = {z: 0.0 for z in _ZONES}
-    new = {z: 0.0 for z in _ZONES}
-    for c in corners:
-        per_corner[c] = {}
-        for z in _ZONES:
-            p0 = float(getattr(h0[c], f"{z}_pct"))
-            p1 = float(getattr(h1[c], f"{z}_pct"))
-            per_corner[c][z] = sign * (p1 - p0)
-            base[z] += p0 / len(corners)
-            new[z] += p1 / len(corners)
-    per_click = {z: sign * (new[z] - base[z]) for z in _ZONES}
-    return ClickSensitivity(target=target, adjuster=adjuster, click_from=c0, click_to=harder,
-                            base_pct=base, moved_pct=new, per_click_harder_pct=per_click,
-                            per_corner=per_corner)
+    return click_sensitivities(setup, track, target, (adjuster,), zone_m_s, sample_rate_hz,
+                               seed, params, **hist_kwargs)[adjuster]
