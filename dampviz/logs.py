@@ -148,7 +148,7 @@ class DamperLog:
         if not np.all(dt > 0):
             i = int(np.flatnonzero(~(dt > 0))[0])
             raise DampvizError(f"DamperLog {self.source!r}: time_s must strictly increase; "
-                               f"sample {i + 1} is {t[i + 1]!r} s after {t[i]!r} s")
+                               f"sample {i + 1} is {float(t[i + 1])!r} s after {float(t[i])!r} s")
         pos = self.position_m
         if not isinstance(pos, pd.DataFrame):
             pos = pd.DataFrame(pos)
@@ -580,6 +580,11 @@ def _parse_b5(raw, enc, text_head, name, columns):
             skip += 1
         else:
             break
+    first = lines[skip] if skip < len(lines) else ""
+    for j, tok in enumerate(first.split()):
+        if not _is_num(tok):
+            raise DampvizError(f"{name}: line {skip + 1}, column {j + 1}: expected a number (B.5 "
+                               f"format: whitespace-separated numbers), got text {tok[:40]!r}")
     df = _read_table(raw, enc, name, skip, None, None, False)
     ncol = df.shape[1]
     spec = {"time": 2, "FL": 7, "FR": 8, "RL": 9, "RR": 10}
@@ -595,12 +600,9 @@ def _parse_b5(raw, enc, text_head, name, columns):
                                f"has {ncol} columns and the B.5 format needs time in column 2 "
                                f"and FL, FR, RL, RR damper positions [mm] in columns 7-10")
     first_line = skip + 1
-    colno = {c: int(c) + 1 for c in df.columns}
-    num, _ = _numeric(df, name, first_line, colno)
-    data = {}
-    units = {}
-    for j in range(ncol):
-        data[f"col{j + 1}"] = num[j]
+    df.columns = [f"col{j + 1}" for j in range(ncol)]
+    colno = {f"col{j + 1}": j + 1 for j in range(ncol)}
+    data, _ = _numeric(df, name, first_line, colno)
     role = {k: f"col{c}" for k, c in spec.items()}
     units = {role["time"]: "s"}
     for c in CORNERS:
@@ -718,7 +720,7 @@ def _parse_csv(raw, enc, text_head, name, columns):
     k = 1
     while k < len(rows) and _blank(rows[k]):
         k += 1
-    if k < len(rows) and not all(_is_num(c) or not c.strip() for c in rows[k]):
+    if k < len(rows) and not any(_is_num(c) for c in rows[k]):
         units_row = rows[k]
         k += 1
     while k < len(rows) and _blank(rows[k]):
@@ -939,8 +941,8 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
     if not np.all(dt > 0):
         i = int(np.flatnonzero(~(dt > 0))[0])
         raise DampvizError(f"{name}: line {int(line_no[i + 1])}, column {p['colno'][tcol]} "
-                           f"({tcol!r}): time is not monotonic: {t[i + 1]!r} s follows "
-                           f"{t[i]!r} s (line {int(line_no[i])})")
+                           f"({tcol!r}): time is not monotonic: {float(t[i + 1])!r} s follows "
+                           f"{float(t[i])!r} s (line {int(line_no[i])})")
     # --- positions ----------------------------------------------------------------------------
     flips = _parse_flip(flip)
     pos = {}
