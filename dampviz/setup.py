@@ -988,7 +988,8 @@ def read_setup_sheet_text(text, source="setup.csv", models=None, allow_model_mis
             except DampvizError as exc:
                 raise DampvizError(f"{source}: line {line}: {exc}") from None
         dampers[c] = d
-        _check_derived(source, line, row, d, car, axle)
+        if not mismatch:           # after an accepted model change the sheet's values are stale
+            _check_derived(source, line, row, d, car, axle)
     if mode == "clicks":
         setup = Setup.from_clicks(car, resolved["front"], resolved["rear"], corners=clicks)
     else:
