@@ -60,7 +60,7 @@ from .track import ROAD_CLASSES, Track
 from .vehicle import G_STANDARD, Vehicle
 
 __all__ = ["LapParameters", "PointMassLap", "RoadProfile", "LapInputs", "ClickSensitivity",
-           "point_mass_lap", "track_road_profile", "lap_inputs", "simulate_lap",
+           "point_mass_lap", "track_road_profile", "lap_inputs", "load_transfer", "simulate_lap",
            "click_sensitivity", "click_sensitivities", "roll_gradient_eq_6_7", "default_track", "DEFAULT_TRACK_PATH",
            "CORNERS"]
 
@@ -556,6 +556,78 @@ def lap_inputs(car: Vehicle, track: Track, params: LapParameters | None = None, 
                               float(road_scale), float(run_in_s), float(g))
 
 
+def load_transfer(car: Vehicle, params: LapParameters, a_lat_m_s2, a_long_m_s2, v_m_s):
+    """Loads on the full car from the point-mass accelerations, split the physical way.
+
+    * roll: the sprung mass's moment m_s*a_lat*(h_CoG - h_RC) through the springs and dampers
+      (``roll_nm``, right side down +; a_lat > 0 in a left-hand corner);
+    * the geometric part m_s,axle*a_lat*h_RC/track and the unsprung masses' own transfer
+      m_u,axle*a_lat*h_u/track (both wheels of the axle) straight to the tyres (``tyre_n``, +
+      on the right tyres, - on the left ones);
+    * pitch: -(m_s*a_long + drag)*(h_CoG - h_PC) through the springs (``pitch_nm``, nose-down +;
+      the drag acts on the body at CoG height), the pitch-centre part
+      (m_s*a_long + drag)*h_PC/wheelbase and the unsprung part m_u,total*a_long*h_u/wheelbase
+      straight to the tyres (front gains under braking);
+    * downforce on the body: ``heave_n`` = -(DF_front + DF_rear) and its pitch moment
+      DF_front*l_front - DF_rear*l_rear.
+
+    m_s,axle = 2 * corner sprung mass of the axle (345.2 / 284.8 kg each for the thesis car);
+    m_s = 1260 kg.
+
+    Parameters
+    ----------
+    car : Vehicle
+    params : LapParameters
+        h_unsprung_m, h_pitch_centre_m, aero.
+    a_lat_m_s2, a_long_m_s2, v_m_s : ndarray
+        Lateral (+ left) and longitudinal (+ forward) acceleration [m/s^2], speed [m/s].
+
+    Returns
+    -------
+    loads : dict
+        ``heave_n``, ``pitch_nm``, ``roll_nm`` [N, N*m] and ``tyre_n`` (T, 4) [N] (FL, FR, RL, RR)
+        for :func:`dampviz.fullcar.simulate_full_car`.
+    downforce_front_n, downforce_rear_n : ndarray
+        [N]
+    """
+    a_lat = np.asarray(a_lat_m_s2, dtype=float)
+    a_long = np.asarray(a_long_m_s2, dtype=float)
+    v = np.asarray(v_m_s, dtype=float)
+    m_s_front = 2.0 * car.corner_sprung_mass_kg("front")
+    m_s_rear = 2.0 * car.corner_sprung_mass_kg("rear")
+    m_s = m_s_front + m_s_rear
+    m_u_front = 2.0 * car.m_u_front_kg
+    m_u_rear = 2.0 * car.m_u_rear_kg
+    T = car.track_m
+    L = car.wheelbase_m
+    h_s = car.h_cog_m
+    h_rc = car.h_rc_m
+    h_u = params.h_unsprung_m
+    h_pc = params.h_pitch_centre_m
+    drag = params.drag_n(v)
+    down = params.downforce_n(v)
+    df_front = params.aero_balance_front * down
+    df_rear = down - df_front
+    # lateral: roll moment through springs, geometric and unsprung straight to the tyres
+    roll_nm = m_s * a_lat * (h_s - h_rc)
+    d_lat_front = (m_s_front * h_rc + m_u_front * h_u) * a_lat / T     # + on the right tyre
+    d_lat_rear = (m_s_rear * h_rc + m_u_rear * h_u) * a_lat / T
+    # longitudinal: tyre force on the sprung mass = m_s*a_long + drag (drag at CoG height)
+    fx_sprung = m_s * a_long + drag
+    pitch_nm = -fx_sprung * (h_s - h_pc) + df_front * car.l_front_m - df_rear * car.l_rear_m
+    d_long_front_axle = -(fx_sprung * h_pc + (m_u_front + m_u_rear) * a_long * h_u) / L
+    heave_n = -(df_front + df_rear)
+    tyre = np.column_stack([
+        -d_lat_front + 0.5 * d_long_front_axle,
+        d_lat_front + 0.5 * d_long_front_axle,
+        -d_lat_rear - 0.5 * d_long_front_axle,
+        d_lat_rear - 0.5 * d_long_front_axle,
+    ])
+    loads = {"heave_n": np.ascontiguousarray(heave_n), "pitch_nm": np.ascontiguousarray(pitch_nm),
+             "roll_nm": np.ascontiguousarray(roll_nm), "tyre_n": np.ascontiguousarray(tyre)}
+    return loads, df_front, df_rear
+
+
 @functools.lru_cache(maxsize=8)
 def _lap_inputs_cached(car, track, params, lap, road, fs, road_scale, run_in_s, g):
     dt = 1.0 / fs
@@ -597,39 +669,7 @@ def _lap_inputs_cached(car, track, params, lap, road, fs, road_scale, run_in_s, 
             z(s_rear, "left"), z(s_rear, "right")
     posts = np.ascontiguousarray(np.column_stack([zl_f, zr_f, zl_r, zr_r]))
 
-    # --- load transfer -----------------------------------------------------------------------
-    m_s_front = 2.0 * car.corner_sprung_mass_kg("front")
-    m_s_rear = 2.0 * car.corner_sprung_mass_kg("rear")
-    m_s = m_s_front + m_s_rear
-    m_u_front = 2.0 * car.m_u_front_kg
-    m_u_rear = 2.0 * car.m_u_rear_kg
-    T = car.track_m
-    L = car.wheelbase_m
-    h_s = car.h_cog_m
-    h_rc = car.h_rc_m
-    h_u = params.h_unsprung_m
-    h_pc = params.h_pitch_centre_m
-    drag = params.drag_n(v)
-    down = params.downforce_n(v)
-    df_front = params.aero_balance_front * down
-    df_rear = down - df_front
-    # lateral: roll moment through springs, geometric and unsprung straight to the tyres
-    roll_nm = m_s * a_lat * (h_s - h_rc)
-    d_lat_front = (m_s_front * h_rc + m_u_front * h_u) * a_lat / T     # + on the right tyre
-    d_lat_rear = (m_s_rear * h_rc + m_u_rear * h_u) * a_lat / T
-    # longitudinal: tyre force on the sprung mass = m_s*a_long + drag (drag at CoG height)
-    fx_sprung = m_s * a_long + drag
-    pitch_nm = -fx_sprung * (h_s - h_pc) + df_front * car.l_front_m - df_rear * car.l_rear_m
-    d_long_front_axle = -(fx_sprung * h_pc + (m_u_front + m_u_rear) * a_long * h_u) / L
-    heave_n = -(df_front + df_rear)
-    tyre = np.column_stack([
-        -d_lat_front + 0.5 * d_long_front_axle,
-        d_lat_front + 0.5 * d_long_front_axle,
-        -d_lat_rear - 0.5 * d_long_front_axle,
-        d_lat_rear - 0.5 * d_long_front_axle,
-    ])
-    loads = {"heave_n": np.ascontiguousarray(heave_n), "pitch_nm": np.ascontiguousarray(pitch_nm),
-             "roll_nm": np.ascontiguousarray(roll_nm), "tyre_n": np.ascontiguousarray(tyre)}
+    loads, df_front, df_rear = load_transfer(car, params, a_lat, a_long, v)
     for arr in (t, s, v, a_lat, a_long, posts, df_front, df_rear, *loads.values()):
         arr.setflags(write=False)
     return LapInputs(time_s=t, dt_s=dt, n_run_in=n_run, distance_m=np.mod(s, length),

@@ -450,6 +450,8 @@ class Track:
             elif profile in _KERB_SHAPES:
                 shape = profile
                 if shape == "ridged":
+                    if "pitch_m" not in kb:
+                        r.fail(kb, f"{where}.pitch_m", "is required with profile 'ridged'")
                     pitch = r.positive(kb, "pitch_m", where)
                     if pitch > klen:
                         r.fail(kb, f"{where}.pitch_m", f"must be <= length_m ({klen:g} m), "
@@ -542,6 +544,18 @@ def _loads_with_lines(text):
     return obj
 
 
+def _json_type(value):
+    if isinstance(value, list):
+        return "list"
+    if isinstance(value, str):
+        return "string"
+    if isinstance(value, bool):
+        return "boolean"
+    if isinstance(value, (int, float)):
+        return "number"
+    return "null" if value is None else type(value).__name__
+
+
 class _Reader:
     """Validation helpers that raise DampvizError naming source, line and field."""
 
@@ -559,7 +573,7 @@ class _Reader:
     def obj(self, value, where, parent=None):
         if not isinstance(value, dict):
             raise DampvizError(f"{self.source}: line {self._line(value, parent)}: {where} must "
-                               f"be a JSON object, got {type(value).__name__}")
+                               f"be a JSON object, got {_json_type(value)}")
         return value
 
     def keys(self, obj, where, required, optional):
