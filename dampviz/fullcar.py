@@ -30,8 +30,9 @@ v_knee_wheel = v_knee_damper/MR (eqs. 1.5, 1.6).  Anti-roll bars add
 travels taken at the wheels.
 
 Tyres.  Point-follower springs (and dampers) under each wheel.  A tyre's total load is the static
-corner load ``car.static_corner_load_n(axle)`` plus its deflection force; it cannot pull: when the
-load would go below zero it is zero and the tyre is airborne.
+corner load ``car.static_corner_load_n(axle)`` plus its deflection force plus any load transfer put
+straight into it (``loads["tyre_n"]``); it cannot pull: when the load would go below zero it is
+zero and the tyre is airborne.
 
 The time-domain integrator is a classical fixed-step RK4 compiled with numba (``cache=True``, so the
 compiled code is stored on disk in ``dampviz/__pycache__``).  Inputs sampled at ``dt_s`` are linearly
@@ -563,7 +564,9 @@ def _eval(q, qd, p, pd, fb, ft, m_inv, js, jt, ks, karb, kt, ct, f0, dp, f_const
         for j in range(7):
             zw += jt[i, j] * q[j]
             vw += jt[i, j] * qd[j]
-        tl = f0[i] + kt[i] * (p[i] - zw) + ct[i] * (pd[i] - vw)
+        # ft: load put straight into the tyre by the links; the same force pushes the wheel down,
+        # so it cancels in the wheel's balance until the tyre would have to pull
+        tl = f0[i] + kt[i] * (p[i] - zw) + ct[i] * (pd[i] - vw) + ft[i]
         if tl < 0.0:
             tl = 0.0
         load[i] = tl
@@ -774,10 +777,11 @@ def simulate_full_car(car, dampers, posts_m, dt_s, loads=None, downforce_front_n
     loads : dict, optional
         Arrays of length T: ``"heave_n"`` force on the sprung mass (up +) [N], ``"pitch_nm"``
         (nose-down +) [N*m], ``"roll_nm"`` (right-down +) [N*m], which act through the springs
-        and dampers; and ``"tyre_n"`` (T, 4) [N], the load that the suspension links put straight
-        into each tyre (geometric and unsprung load transfer): it pushes the wheel down, the
-        tyre load rises by it (quasi-statically exactly), and its reaction is carried by the
-        lateral forces, not by the springs.
+        and dampers; and ``"tyre_n"`` (T, 4) [N], load transfer put straight into each tyre
+        (geometric and unsprung load transfer): it is added to the tyre load, and the same force
+        acts down on the wheel through the links, so it moves no DOF while the tyre stays on the
+        road; its reaction is carried by the lateral forces, not by the springs. If it would make
+        the load negative the tyre lifts off and the links pull the wheel up.
     downforce_front_n, downforce_rear_n : float
         Constant downforce on the front and rear axle [N]; the static loads include it.
     max_step_s : float

@@ -114,7 +114,9 @@ class RigResult:
         Frequencies of the amplitude curves [Hz] (the integration grid for the linear method, the
         centre frequencies of the analysis windows for the time method).
     amplitude_per_tyre_n : ndarray, shape (..., nf, 4)
-        CPL amplitude per frequency [N]: F(f) (linear) or sqrt(2)*RMS in the window (time).
+        CPL amplitude per frequency [N]: F(f) (linear), or for the time method the amplitude of
+        the load at the chirp's own phase in each 0.25 Hz window (least-squares lock-in fit of
+        a*cos + b*sin; harmonics from non-linearity are left out).
     amplitude_front_n, amplitude_rear_n : ndarray, shape (..., nf)
         Axle means of ``amplitude_per_tyre_n`` [N].
     c_front_wheel_ns_m, c_rear_wheel_ns_m : float, ndarray or None
@@ -424,6 +426,29 @@ def _linear_cpl(car, c_corners, mode, f_min, f_max, v, a, df_f, df_r, n_f, symme
     return f, amp, cpl, static - amp_max, air, static
 
 
+def _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz):
+    """Amplitude of the chirp's fundamental in each frequency window: least-squares fit of
+    a*cos(phase) + b*sin(phase) to the load deviation (lock-in), sqrt(a^2 + b^2) [N]."""
+    n_win = max(1, int(round((f_max - f_min) / window_hz)))
+    edges = np.linspace(f_min, f_max, n_win + 1)
+    idx = np.clip(np.searchsorted(edges, f_inst, side="right") - 1, 0, n_win - 1)
+    phase = 2.0 * np.pi * (f_min * t + 0.5 * (f_max - f_min) * t * t / duration_s)
+    c, s = np.cos(phase), np.sin(phase)
+    scc = np.bincount(idx, c * c, n_win)
+    sss = np.bincount(idx, s * s, n_win)
+    scs = np.bincount(idx, c * s, n_win)
+    det = scc * sss - scs * scs
+    det = np.where(np.abs(det) > 1e-12 * np.maximum(scc * sss, 1e-300), det, np.nan)
+    amp = np.empty((n_win, dev.shape[1]))
+    for i in range(dev.shape[1]):
+        scy = np.bincount(idx, c * dev[:, i], n_win)
+        ssy = np.bincount(idx, s * dev[:, i], n_win)
+        a = (sss * scy - scs * ssy) / det
+        b = (scc * ssy - scs * scy) / det
+        amp[:, i] = np.hypot(a, b)
+    return 0.5 * (edges[:-1] + edges[1:]), amp
+
+
 def _time_cpl(car, dp, mode, f_min, f_max, v, a, df_f, df_r, duration_s, dt_s, keep_history,
               window_hz=0.25):
     t, f_inst, posts = rig_posts(mode, f_min, f_max, v, a, duration_s, dt_s)
@@ -439,14 +464,7 @@ def _time_cpl(car, dp, mode, f_min, f_max, v, a, df_f, df_r, duration_s, dt_s, k
     p_mean = posts.mean(axis=0)
     q_qs = np.linalg.solve(model.k_matrix, model.j_tyre.T @ (model.k_tyre_n_m * p_mean))
     jack = raw.pos.mean(axis=0) - raw.static_pos_m - model.mr * (model.j_susp @ q_qs)
-    n_win = max(1, int(round((f_max - f_min) / window_hz)))
-    edges = np.linspace(f_min, f_max, n_win + 1)
-    idx = np.clip(np.searchsorted(edges, f_inst, side="right") - 1, 0, n_win - 1)
-    sums = np.zeros((n_win, 4))
-    np.add.at(sums, idx, dev ** 2)
-    counts = np.bincount(idx, minlength=n_win)[:, None]
-    amp = np.sqrt(2.0 * sums / np.maximum(counts, 1))
-    f_c = 0.5 * (edges[:-1] + edges[1:])
+    f_c, amp = _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz)
     history = None
     if keep_history:
         cols = {name: raw.q[:, j] for j, name in enumerate(DOF_NAMES)}
