@@ -208,13 +208,13 @@ class Damper:
             above it, mirrored with the rebound parameters for v < 0.
         """
         v = np.asarray(v_m_s, dtype=float)
-        s = np.abs(v)
-        bump = v >= 0
-        c_ls = np.where(bump, self.c_ls_bump, self.c_ls_rebound)
-        c_hs = np.where(bump, self.c_hs_bump, self.c_hs_rebound)
-        knee = np.where(bump, self.v_knee_bump, self.v_knee_rebound)
-        mag = np.where(s <= knee, c_ls * s, c_ls * knee + c_hs * (s - knee))
-        return _out(np.where(bump, mag, -mag))
+        kb, kr = self.v_knee_bump, self.v_knee_rebound
+        # each zone's term is zero outside its zone, so the sum is the piecewise law
+        out = self.c_ls_bump * np.clip(v, 0.0, kb)
+        out += self.c_hs_bump * np.maximum(v - kb, 0.0)
+        out += self.c_ls_rebound * np.clip(v, -kr, 0.0)
+        out += self.c_hs_rebound * np.minimum(v + kr, 0.0)
+        return _out(out)
 
     def knee_forces_n(self):
         """Forces at the knees (bump > 0, rebound < 0) [N]."""
