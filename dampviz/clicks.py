@@ -225,7 +225,7 @@ class DamperModel:
     """
 
     __slots__ = ("name", "maker", "source", "form", "example", "notes", "v_knee_bump_m_s",
-                 "v_knee_rebound_m_s", "_defaults", "_ranges", "table", "dyno_points",
+                 "v_knee_rebound_m_s", "_defaults", "_ranges", "_table", "_dyno",
                  "fit_rms_n", "text", "content_hash", "_interp", "_frozen")
 
     def __setattr__(self, key, value):
@@ -278,18 +278,18 @@ class DamperModel:
         if self.form == "coefficients":
             table, lines = _parse_coefficient_table(table_header, rows, source)
             kb, kr = meta[_KNEE_KEYS[0]], meta[_KNEE_KEYS[1]]
-            self.dyno_points = None
+            self._dyno = None
             self.fit_rms_n = None
         else:
             points = _parse_dyno_table(table_header, rows, source)
             table, lines, kb, kr, rms = _fit_dyno(points, meta[_KNEE_KEYS[0]],
                                                   meta[_KNEE_KEYS[1]], source)
-            self.dyno_points = points
+            self._dyno = points
             self.fit_rms_n = rms
         _check_monotonic(table, lines, source, fitted=self.form == "dyno")
         self.v_knee_bump_m_s = kb
         self.v_knee_rebound_m_s = kr
-        self.table = table
+        self._table = table
         ranges, interp = {}, {}
         for a in ADJUSTERS:
             col = table[a].dropna()
@@ -405,6 +405,18 @@ class DamperModel:
         """adjuster -> (lowest, highest) click; a fresh dict."""
         return dict(self._ranges)
 
+    @property
+    def table(self):
+        """Tabulated (or dyno-fitted) coefficients AT THE DAMPER [N*s/m]: a copy, index ``click``,
+        one column per adjuster, NaN where not tabulated."""
+        return self._table.copy()
+
+    @property
+    def dyno_points(self):
+        """Dyno form: a copy of the measured points (columns ``ls_bump, hs_bump, ls_rebound,
+        hs_rebound, v_damper_m_s, f_damper_n, line``); None in the coefficient form."""
+        return None if self._dyno is None else self._dyno.copy()
+
     def check_clicks(self, clicks, where=""):
         """Complete ``clicks`` (adjuster -> click, missing = default) and validate them.
 
@@ -433,7 +445,8 @@ class DamperModel:
         if adjuster not in ADJUSTERS:
             raise DampvizError(f"adjuster must be one of {list(ADJUSTERS)}, got {adjuster!r}")
         click = check_click(adjuster, click, self._ranges[adjuster], where=f"{self.name}: ")
-        value = self.table.at[click, adjuster] if click in self.table.index else float("nan")
+        t = self._table
+        value = t.at[click, adjuster] if click in t.index else float("nan")
         if not math.isnan(value):
             return float(value)
         return float(self._interp[adjuster](float(click)))
@@ -447,7 +460,7 @@ class DamperModel:
         if np.any(~np.isfinite(x)) or np.any(x < lo) or np.any(x > hi):
             raise DampvizError(f"{self.name}: clicks for {adjuster} must lie in {lo}..{hi}")
         if adjuster not in self._interp:
-            out = np.full_like(x, float(self.table[adjuster].dropna().iloc[0]))
+            out = np.full_like(x, float(self._table[adjuster].dropna().iloc[0]))
         else:
             out = self._interp[adjuster](x)
         return float(out) if out.ndim == 0 else out
@@ -462,10 +475,10 @@ class DamperModel:
 
     def dyno_points_at(self, clicks):
         """Dyno points measured at exactly these clicks (missing = default); None if no dyno."""
-        if self.dyno_points is None:
+        if self._dyno is None:
             return None
         clicks = self.check_clicks(clicks)
-        p = self.dyno_points
+        p = self._dyno
         mask = np.ones(len(p), dtype=bool)
         for a in ADJUSTERS:
             mask &= p[a].to_numpy() == clicks[a]
