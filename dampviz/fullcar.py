@@ -35,9 +35,10 @@ straight into it (``loads["tyre_n"]``); it cannot pull: when the load would go b
 zero and the tyre is airborne.
 
 The time-domain integrator is a classical fixed-step RK4 compiled with numba (``cache=True``, so the
-compiled code is stored on disk in ``dampviz/__pycache__``).  Inputs sampled at ``dt_s`` are linearly
-interpolated inside each sample interval; the integration step is ``dt_s/n_sub`` with ``n_sub`` chosen
-so that the step is at most ``max_step_s`` (default 1 ms) and small enough for the stiffest mode.
+compiled code is stored on disk in ``dampviz/__pycache__``).  Inputs sampled at ``dt_s`` are
+linearly interpolated inside each sample interval; the integration step is ``dt_s/n_sub`` with
+``n_sub`` chosen so that the step is at most ``max_step_s`` (default 1 ms) and small enough for
+the stiffest mode (|lambda|_max * step <= 1 for the linearised car with the largest coefficients).
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ _LOAD_KEYS = ("heave_n", "pitch_nm", "roll_nm", "tyre_n")
 # ------------------------------------------------------------------------------------------
 # linear part of the model
 # ------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FullCarModel:
     """Mass, stiffness and kinematics of the 7-DOF full car (damping excluded).
 
@@ -336,7 +337,7 @@ def _solve_linear(model: FullCarModel, c_corners, f_hz, posts, basis=None):
     return xr @ t.T
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FullCarFrf:
     """Frequency response of the full car to a post pattern of unit amplitude.
 
@@ -707,7 +708,7 @@ def _prepare_loads(loads, n_t):
     return lb, lt, True
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _RawSim:
     q: np.ndarray
     pos: np.ndarray

@@ -64,14 +64,15 @@ RIG_MODES = {"heave": (1.0, 1.0, 1.0, 1.0), "pitch": (1.0, 1.0, -1.0, -1.0),
 CPL_DEFINITION = (
     "CPL_rms [N] = RMS over the sweep of the tyre's contact patch load minus its static value "
     "(static corner load plus its share of the downforce); CPL_% = 100 * CPL_rms / static load; "
-    "axle value = mean of its two tyres. Linear method: F(f) = |k_t + j2*pi*f*c_t|*|1 - H_u(f)|*A(f), "
+    "axle value = mean of its two tyres. Linear method: "
+    "F(f) = |k_t + j2*pi*f*c_t|*|1 - H_u(f)|*A(f), "
     "CPL_rms = sqrt(trapz(F^2/2, f)/(f_max - f_min)). Time method: from the simulated chirp.")
 
 TABLE_5_1_NOTE = (
-    "dampviz's seven-post rig is its own full-car model (linear or time-domain), not the commercial "
-    "ChassisSim rig used in the thesis, whose CPL definition is not public; its optima and CPL "
-    "values need not equal Table 5-1's (thesis: 2700/2300, 3000/2300, 3000/2000, 3200/2000 N*s/m "
-    "at the wheel, CPL about 130).")
+    "dampviz's seven-post rig is its own full-car model (linear or time-domain), not the "
+    "commercial ChassisSim rig used in the thesis, whose CPL definition is not public; its "
+    "optima and CPL values need not equal Table 5-1's (thesis: 2700/2300, 3000/2300, 3000/2000, "
+    "3200/2000 N*s/m at the wheel, CPL about 130).")
 
 # Reduced bases (7, n) for left/right-symmetric cars; wheels first, so that the elimination has
 # no fill-in between the wheel rows. Symmetric: front wheels together, axle heave, heave, pitch.
@@ -87,7 +88,7 @@ _ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", 
 # ------------------------------------------------------------------------------------------
 # results
 # ------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RigResult:
     """Seven-post rig result (see the module docstring for the CPL definitions).
 
@@ -155,7 +156,7 @@ class RigResult:
     definition: str = CPL_DEFINITION
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CplSweep:
     """Linear CPL over damping values (one axle swept, or both equal).
 
@@ -190,7 +191,7 @@ class CplSweep:
     result: RigResult = field(repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CplIteration:
     """The iterative procedure of thesis section 5.2, as a table shaped like Table 5-1.
 
@@ -211,7 +212,7 @@ class CplIteration:
     sweeps: tuple = field(repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CplClickSteps:
     """Time-domain CPL of a clicked setup over the click steps of one adjuster.
 

@@ -160,7 +160,8 @@ def test_constant_loads_balance_exactly():
 
 def test_tyre_load_transfer_goes_straight_to_the_tyres():
     n = 3001
-    tyre = np.tile([500.0, -500.0, 250.0, -250.0], (n, 1)) * np.clip(np.arange(n) / 500, 0, 1)[:, None]
+    ramp = np.clip(np.arange(n) / 500, 0, 1)[:, None]
+    tyre = np.tile([500.0, -500.0, 250.0, -250.0], (n, 1)) * ramp
     sim = dv.simulate_full_car(CAR, LINEAR, np.zeros((n, 4)), 1e-3, loads={"tyre_n": tyre})
     static = np.array([CAR.static_corner_load_n("front")] * 2
                       + [CAR.static_corner_load_n("rear")] * 2)
@@ -205,6 +206,19 @@ def test_lift_off_is_reported_without_nan():
         np.testing.assert_array_equal(flags, sim[f"tyre_load_{c}_n"].to_numpy() == 0.0)
         # the per-step airborne time agrees with the flagged samples to within a few steps
         assert air[c] == pytest.approx(flags.sum() * dt, abs=0.02 + 0.05 * flags.sum() * dt)
+
+
+def test_stiff_dampers_refine_the_step_and_stay_stable():
+    t = np.arange(0.0, 2.0, 2e-3)
+    posts = np.tile((0.01 * np.sin(2 * np.pi * 8 * t))[:, None], (1, 4))
+    stiff = {"front": 4.0e5, "rear": 4.0e5}                     # c/m_u = 8000 1/s at the front
+    sim = dv.simulate_full_car(CAR, stiff, posts, 2e-3)
+    assert sim.attrs["n_substeps"] > 2                          # finer than 1 kHz
+    assert np.all(np.isfinite(sim.to_numpy(float)))
+    # so stiff that each wheel moves with the body: the suspension hardly deflects
+    assert np.max(np.abs(sim["damper_pos_FL_m"])) < 1e-3 * 0.63
+    fine = dv.simulate_full_car(CAR, stiff, posts, 2e-3, max_step_s=sim.attrs["step_s"] / 2)
+    np.testing.assert_allclose(sim["tyre_load_FL_n"], fine["tyre_load_FL_n"], rtol=1e-3)
 
 
 # --- live axle ---------------------------------------------------------------------------------

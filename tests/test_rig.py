@@ -143,7 +143,7 @@ def test_linear_setup_equals_coefficients():
     np.testing.assert_allclose(a.cpl_per_tyre_n, b.cpl_per_tyre_n, rtol=1e-9)
 
 
-# --- sweeps and the section 5.2 iteration ----------------------------------------------------------
+# --- sweeps and the section 5.2 iteration ---------------------------------------------------
 def test_cpl_sweep_optimum_is_the_grid_minimum():
     grid = np.arange(1000.0, 6001.0, 100.0)
     s = dv.cpl_sweep(CAR, grid)
@@ -210,6 +210,11 @@ def test_cpl_click_steps():
                                        - steps.cpl_front_n[i_cur])
     # distinct clicks give distinct dampers, hence distinct CPL
     assert len(set(np.round(steps.cpl_front_n, 9))) == len(clicks)
+    # default: the adjuster's whole range from the setup's damper model
+    whole = dv.cpl_click_steps(setup, "RL", "hs_rebound", duration_s=2.0)
+    lo, hi = rear.ranges["hs_rebound"]
+    np.testing.assert_array_equal(whole.clicks, np.arange(lo, hi + 1))
+    assert whole.cpl_rear_n.shape == whole.clicks.shape and np.all(np.isfinite(whole.cpl_rear_n))
 
 
 # --- bad arguments -------------------------------------------------------------------------------
