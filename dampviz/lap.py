@@ -210,7 +210,9 @@ class PointMassLap:
         Speed [m/s], lateral acceleration (+ left) [m/s^2], longitudinal acceleration
         (+ forward) [m/s^2], time [s] and path curvature [1/m] at ``s_m``.
     v_limit_m_s : ndarray
-        Cornering speed limit of the friction circle at ``s_m`` [m/s].
+        Steady speed limit at ``s_m`` [m/s]: the highest speed at which the friction circle
+        holds both the cornering force and the force against drag and rolling resistance, and
+        the rear axle's traction and the power can deliver the latter.
     lap_time_s : float
     params : LapParameters
     """
@@ -232,6 +234,43 @@ class PointMassLap:
 
 
 @numba.njit(cache=True)
+def _steady_spare(v, kappa_abs, m, g, mu, power, k_drag, k_down, c_rr, rear_share,
+                  aero_rear_share, h_over_l):
+    """Smallest spare force [N] at steady speed v on curvature kappa_abs: of the friction
+    circle (holding the corner and pushing against drag and rolling resistance), of the driven
+    rear axle's traction and of the power."""
+    fz = m * g + k_down * v * v
+    grip = mu * fz
+    fy = m * v * v * kappa_abs
+    resist = k_drag * v * v + c_rr * fz
+    circle = math.sqrt(grip * grip - fy * fy) - resist if grip >= fy else fy - grip - 1e300
+    use = min(fy / grip, 1.0)
+    rear_load = rear_share * m * g + aero_rear_share * k_down * v * v
+    trac = mu * rear_load / (1.0 - min(mu * h_over_l, 0.9)) * math.sqrt(1.0 - use * use)
+    return min(circle, trac - resist, power / max(v, 1.0) - resist)
+
+
+@numba.njit(cache=True)
+def _corner_speed(kappa_abs, m, g, mu, power, k_drag, k_down, c_rr, v_cap, rear_share,
+                  aero_rear_share, h_over_l):
+    """Highest steady speed on curvature ``kappa_abs`` [m/s], <= v_cap: the friction circle
+    holds the cornering force and the force against drag and rolling resistance, which the
+    driven axle's traction and the power can deliver (bisection on the spare force)."""
+    args = (kappa_abs, m, g, mu, power, k_drag, k_down, c_rr, rear_share, aero_rear_share,
+            h_over_l)
+    if _steady_spare(v_cap, *args) >= 0.0:
+        return v_cap
+    lo, hi = 0.0, v_cap
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        if _steady_spare(mid, *args) >= 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@numba.njit(cache=True)
 def _qss_speed(kappa, ds, m, g, mu, power, k_drag, k_down, c_rr, v_cap, rear_share,
                aero_rear_share, h_over_l):
     """Forward/backward passes of the quasi-steady-state lap on a periodic grid.
@@ -243,11 +282,8 @@ def _qss_speed(kappa, ds, m, g, mu, power, k_drag, k_down, c_rr, v_cap, rear_sha
     n = kappa.shape[0]
     vlim = np.empty(n)
     for i in range(n):
-        den = abs(kappa[i]) - mu * k_down / m
-        if den <= 0.0:
-            vlim[i] = v_cap
-        else:
-            vlim[i] = min(math.sqrt(mu * g / den), v_cap)
+        vlim[i] = _corner_speed(abs(kappa[i]), m, g, mu, power, k_drag, k_down, c_rr, v_cap,
+                                rear_share, aero_rear_share, h_over_l)
     i0 = 0
     for i in range(n):
         if vlim[i] < vlim[i0]:
@@ -638,8 +674,7 @@ def _lap_inputs_cached(car, track, params, lap, road, fs, road_scale, run_in_s, 
     t_mod = np.mod(t, lap.lap_time_s)
     s = np.interp(t_mod, lap.t_s, lap.s_m)
     v = np.interp(t_mod, lap.t_s, lap.v_m_s)
-    kappa = track.curvature_1_m(s)
-    a_lat = v ** 2 * kappa
+    a_lat = np.interp(t_mod, lap.t_s, lap.a_lat_m_s2)
     a_long = np.interp(t_mod, lap.t_s, lap.a_long_m_s2)
     if params.a_long_smoothing_s > 0:
         # periodic moving average over one lap's samples (t_mod spans the lap uniformly)
