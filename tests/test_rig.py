@@ -143,6 +143,20 @@ def test_linear_setup_equals_coefficients():
     np.testing.assert_allclose(a.cpl_per_tyre_n, b.cpl_per_tyre_n, rtol=1e-9)
 
 
+def test_asymmetric_linear_setup_uses_the_full_car():
+    setup = dv.Setup.direct(CAR, front=dv.Damper.linear(3000.0), rear=dv.Damper.linear(2300.0),
+                            corners={"FL": dv.Damper.linear(4500.0)}, at="wheel")
+    res = dv.seven_post_cpl(CAR, setup=setup, mode="heave")
+    c = np.array([4500.0, 3000.0, 2300.0, 2300.0])
+    full = dv.full_car_frf(CAR, c, res.f_hz)
+    for i in range(4):
+        assert res.cpl_per_tyre_n[i] == pytest.approx(
+            _cpl_from_frf(res.f_hz, 1 - full.wheel[:, i]), rel=1e-10)
+    assert res.cpl_per_tyre_n[0] != pytest.approx(res.cpl_per_tyre_n[1], rel=1e-3)
+    tim = dv.seven_post_cpl(CAR, setup=setup, method="time", keep_history=False)
+    np.testing.assert_allclose(tim.cpl_per_tyre_n, res.cpl_per_tyre_n, rtol=0.005)
+
+
 # --- sweeps and the section 5.2 iteration ---------------------------------------------------
 def test_cpl_sweep_optimum_is_the_grid_minimum():
     grid = np.arange(1000.0, 6001.0, 100.0)
