@@ -741,6 +741,26 @@ def _car_and_dampers(setup, vehicle):
                        f"{type(setup).__name__}")
 
 
+def _setup_label(setup) -> str:
+    """Short text description of the dampers of a Setup or dict (for the log's meta)."""
+    parts = []
+    for c in CORNERS:
+        if hasattr(setup, "corner"):
+            cs = setup.corner(c)
+            if cs.clicks is not None:
+                parts.append(f"{c} clicks " + ",".join(f"{k}={v}" for k, v in cs.clicks.items()))
+                continue
+            d = cs.damper_at_damper
+        else:
+            d = setup[c]
+        if isinstance(d, (int, float)):
+            parts.append(f"{c} linear {float(d):g} N*s/m at the wheel")
+        else:
+            parts.append(f"{c} damper " + "/".join(f"{x:g}" for x in d.params()) +
+                         " (c_ls_b, c_hs_b, c_ls_r, c_hs_r [N*s/m], knees [m/s], at the damper)")
+    return "; ".join(parts)
+
+
 def simulate_lap(setup, track: Track | None = None, sample_rate_hz: float = 500.0,
                  seed: int = 0, params: LapParameters | None = None, vehicle: Vehicle | None = None,
                  road_scale: float = 1.0, kerbs: bool = True, run_in_s: float = 2.0):
@@ -812,7 +832,8 @@ def simulate_lap(setup, track: Track | None = None, sample_rate_hz: float = 500.
                 for c in CORNERS}
     warnings = tuple(f"{c}: tyre off the ground for {a:.2f} s of the simulated lap"
                      for c, a in airborne.items() if a > 0)
-    meta = {"simulated": True,
+    meta = {"simulated": True, "setup": _setup_label(setup),
+            "note": "SIMULATED by dampviz.simulate_lap - not measured data",
             "description": "SIMULATED lap (dampviz quasi-steady-state point mass + full-car "
                            "model), not measured data",
             "track": track.name, "track_synthetic": track.synthetic, "seed": int(seed),
