@@ -6,6 +6,7 @@ import argparse
 import logging
 
 import dash
+from dash.exceptions import DashException
 from flask import jsonify
 from werkzeug.exceptions import HTTPException
 
@@ -28,7 +29,11 @@ def create_app() -> dash.Dash:
     def _json_error(err):                       # never a 500 page or a traceback to the client
         if isinstance(err, HTTPException):
             return jsonify(error=err.description), err.code
-        logging.getLogger("dampviz.dashboard").exception("request failed")
+        log = logging.getLogger("dampviz.dashboard")
+        if isinstance(err, (DashException, ValueError, KeyError, TypeError, IndexError)):
+            log.warning("malformed request rejected: %s: %s", type(err).__name__, err)
+        else:
+            log.exception("request failed")
         return jsonify(error=f"bad request: {type(err).__name__}: {err}"), 400
 
     return app

@@ -28,9 +28,85 @@ def chrome_options():
     options.binary_location = _CHROMIUM
     for arg in CHROME_ARGS:
         options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "SEVERE"})
     return options
 
 
 def pytest_setup_options():
     """dash[testing] hook: the options of the browser that dash_duo starts."""
     return chrome_options()
+
+
+# --- hand-made callback requests (the same JSON the browser posts to /_dash-update-component) ----
+def _id_str(cid):
+    import json
+
+    return json.dumps(cid, sort_keys=True, separators=(",", ":")) if isinstance(cid, dict) else cid
+
+
+def _matches(pattern, cid):
+    if not isinstance(cid, dict) or set(pattern) != set(cid):
+        return False
+    return all(v == ["ALL"] or v == cid[k] for k, v in pattern.items())
+
+
+def layout_values(layout):
+    """{(id string, prop): value} and the list of ids of every component of a layout tree."""
+    comps = {}
+    for comp in [layout, *(c for _, c in layout._traverse_with_paths())]:
+        cid = getattr(comp, "id", None)
+        if cid is not None:
+            comps[_id_str(cid)] = comp
+    return comps
+
+
+def callback_request(app, output_startswith, layout=None, values=None, changed=None):
+    """Build the request body of the callback whose output string starts with
+    ``output_startswith`` from a fresh layout, with ``values`` {(id, prop): value} overriding
+    the layout's values and ``changed`` the list of "id.prop" that triggered it."""
+    import json
+
+    values = values or {}
+    layout = layout or app.layout()
+    comps = layout_values(layout)
+    cb = next(c for c in app._callback_list if c["output"].startswith(output_startswith)
+              or c["output"].startswith(".." + output_startswith))
+
+    def val(cid_s, prop):
+        if (cid_s, prop) in values:
+            return values[(cid_s, prop)]
+        comp = comps.get(cid_s)
+        v = getattr(comp, prop, None) if comp is not None else None
+        return v
+
+    def expand(spec, with_value=True):
+        sid = spec["id"]
+        if sid.startswith("{"):
+            pattern = json.loads(sid)
+            out = []
+            for cs, comp in comps.items():
+                cid = getattr(comp, "id")
+                if _matches(pattern, cid):
+                    item = {"id": cid, "property": spec["property"]}
+                    if with_value:
+                        item["value"] = val(cs, spec["property"])
+                    out.append(item)
+            return out
+        item = {"id": sid, "property": spec["property"]}
+        if with_value:
+            item["value"] = val(sid, spec["property"])
+        return item
+
+    outputs = []
+    out_str = cb["output"]
+    parts = out_str[2:-2].split("...") if out_str.startswith("..") else [out_str]
+    for part in parts:
+        cid, prop = part.rsplit(".", 1)
+        outputs.append(expand({"id": cid, "property": prop}, with_value=False))
+    body = {"output": out_str, "outputs": outputs if out_str.startswith("..") else outputs[0],
+            "inputs": [expand(s) for s in cb["inputs"]],
+            "state": [expand(s) for s in cb["state"]],
+            "changedPropIds": changed or []}
+    from plotly.io.json import to_json_plotly
+
+    return json.loads(to_json_plotly(body))

@@ -20,7 +20,6 @@ import datetime as _dt
 import functools
 import logging
 import re
-import tempfile
 import time
 from pathlib import Path
 
@@ -108,89 +107,89 @@ def compute_metrics(st, rig_mode="heave") -> dict:
     return out
 
 
-@functools.lru_cache(maxsize=8)
-def _track(path: str):
-    return dv.Track.from_file(path)
-
-
-def track_files():
-    d = state.DATA / "tracks"
-    return sorted(p for p in d.glob("*") if p.is_file() and not p.name.startswith(".")) \
-        if d.is_dir() else []
-
-
 def histogram_summary(hist, source, extra=None) -> dict:
-    """JSON-ready summary of ``dv.damper_histogram``'s mapping corner -> result."""
-    out = {"source": source, "corners": {}, "zones": {}}
+    """JSON-ready summary of a ``dv.damper_histogram`` HistogramSet (corner -> CornerHistogram)."""
+    out = {"source": source, "selection": getattr(hist, "selection", ""), "corners": {},
+           "zones": {}}
     for corner in ids.CORNERS:
         h = hist[corner]
         shares = {"ls_bump": float(h.ls_bump_pct), "ls_rebound": float(h.ls_rebound_pct),
                   "hs_bump": float(h.hs_bump_pct), "hs_rebound": float(h.hs_rebound_pct)}
-        fit = None
-        mean = getattr(h, "fit_mean_m_s", getattr(h, "mean_m_s", None))
-        std = getattr(h, "fit_std_m_s", getattr(h, "std_m_s", None))
-        if mean is not None and std is not None:
-            fit = {"mean_m_s": float(mean), "std_m_s": float(std)}
         out["corners"][corner] = {
             "centres_m_s": np.round(np.asarray(h.centres_m_s, float), 6).tolist(),
             "percent": np.round(np.asarray(h.percent, float), 5).tolist(),
-            "shares": shares, "fit": fit,
-            "skewness": float(getattr(h, "skewness", np.nan)),
-            "verdict": _verdict_text(h)}
-        zone = getattr(h, "zone_m_s", getattr(h, "v_zone_m_s", None))
-        if zone is not None:
-            out["zones"][corner] = float(zone)
+            "fit_percent": np.round(np.asarray(h.normal.percent, float), 5).tolist(),
+            "fit": {"mean_m_s": float(h.normal.mean_m_s), "std_m_s": float(h.normal.std_m_s)},
+            "shares": shares, "skewness": float(h.skewness), "rms_m_s": float(h.rms_m_s),
+            "beyond_pct": float(h.beyond_low_pct + h.beyond_high_pct),
+            "verdict": verdict_dict(h.verdict)}
+        out["zones"][corner] = [float(h.v_zone_rebound_m_s), float(h.v_zone_bump_m_s)]
+        out["zone_source"] = h.zone_source
     out.update(extra or {})
     return out
 
 
-def _verdict_text(h):
-    v = getattr(h, "verdict", None)
+def verdict_dict(v):
+    """JSON-ready CornerVerdict (status, direction, checks)."""
     if v is None:
         return None
-    if isinstance(v, str):
-        return v
-    for attr in ("text", "summary", "message"):
-        if hasattr(v, attr):
-            return str(getattr(v, attr))
-    return str(v)
+    return {"status": v.status, "direction": v.direction, "note": v.note,
+            "checks": [{"name": c.name, "value": float(c.value), "lo": float(c.lo),
+                        "hi": float(c.hi), "status": c.status, "unit": c.unit}
+                       for c in v.checks],
+            "suggestions": [{"text": sg.text, "resim": bool(sg.from_resimulation)}
+                            for sg in v.suggestions]}
 
 
-def compute_lap(st) -> dict:
+def _pick_kwargs(pick):
+    """damper_histogram selection from the lap/segment picker value."""
+    if pick in (None, "all"):
+        return {}
+    if not isinstance(pick, str) or ":" not in pick:
+        raise DampvizError(f"lap/segment choice must be 'all', 'lap:<name>' or 'segment:<name>', "
+                           f"got {pick!r}")
+    kind, name = pick.split(":", 1)
+    if kind == "lap":
+        return {"lap": name}
+    if kind == "segment":
+        return {"segment": name}
+    raise DampvizError(f"unknown lap/segment choice {pick!r}")
+
+
+def _pick_options(lg):
+    opts = [{"label": "whole log / lap", "value": "all"}]
+    if lg.laps is not None:
+        opts += [{"label": f"lap: {n}", "value": f"lap:{n}"} for n in lg.laps["name"]]
+    if lg.segments is not None:
+        seg = lg.segments
+        if "kind" in seg.columns:
+            opts += [{"label": f"all {k}s", "value": f"segment:{k}"}
+                     for k in sorted(set(seg["kind"]))]
+        opts += [{"label": f"segment: {n}", "value": f"segment:{n}"} for n in seg["name"]]
+    return opts
+
+
+def compute_lap(st, pick="all") -> dict:
     """Simulate the built-in lap with the state's setup and summarise its histograms."""
     _need("dampers")
     _need("lap")
     _need("logs")
-    files = track_files()
-    if not files:
-        raise DampvizError("no track file in data/tracks/ for the simulated lap")
     setup = state.build_setup(st)
     t0 = time.perf_counter()
-    lap = dv.simulate_lap(setup, track=_track(str(files[0])))
-    hist = dv.damper_histogram(lap)
-    return histogram_summary(hist, f"simulated lap on {files[0].stem}", {
+    lap = dv.simulate_lap(setup)
+    hist = dv.damper_histogram(lap, car=setup.vehicle, **_pick_kwargs(pick))
+    return histogram_summary(hist, f"simulated lap ({lap.source or 'synthetic track'})", {
         "lap_time_s": None if lap.lap_time_s is None else float(lap.lap_time_s),
-        "compute_ms": 1000.0 * (time.perf_counter() - t0),
-        "segments": _segments(lap)})
-
-
-def _segments(log_obj):
-    out = []
-    for table in (log_obj.laps, log_obj.segments):
-        if table is None:
-            continue
-        for _, row in table.iterrows():
-            out.append({"name": str(row["name"]), "t0": float(row["t_start_s"]),
-                        "t1": float(row["t_end_s"])})
-    return out
+        "compute_ms": 1000.0 * (time.perf_counter() - t0), "pick": pick,
+        "pick_options": _pick_options(lap)})
 
 
 def load_log(key):
     """The parsed log of an upload key (parsed once, then served from the disk cache)."""
     obj = cache.get_object(key)
     if obj is None:
-        path = cache.materialise(key)
-        obj = dv.read_log(path)
+        raw, name = cache.get_bytes(key)
+        obj = dv.read_log_bytes(raw, name, max_bytes=cache.MAX_UPLOAD_BYTES)
         cache.put_object(key, obj)
     return obj
 
@@ -199,26 +198,11 @@ def log_summary(key, pick="all") -> dict:
     _need("logs")
     lg = load_log(key)
     name = cache.get_bytes(key)[1]
-    if pick not in (None, "all"):
-        segs = {s["name"]: s for s in _segments(lg)}
-        if pick not in segs:
-            raise DampvizError(f"unknown lap/segment {pick!r} in {name}")
-        s = segs[pick]
-        lg = _slice_log(lg, s["t0"], s["t1"])
-    hist = dv.damper_histogram(lg)
-    return histogram_summary(hist, f"uploaded log {name}" + ("" if pick in (None, "all")
-                                                            else f", {pick}"),
-                             {"segments": _segments(load_log(key)),
-                              "warnings": list(getattr(lg, "warnings", ()))})
-
-
-def _slice_log(lg, t0, t1):
-    mask = (lg.time_s >= t0) & (lg.time_s <= t1)
-    if mask.sum() < 3:
-        raise DampvizError(f"segment {t0:.1f}-{t1:.1f} s holds fewer than 3 samples")
-    chans = None if lg.channels is None else lg.channels.loc[mask].reset_index(drop=True)
-    return dv.DamperLog(time_s=lg.time_s[mask], position_m=lg.position_m.loc[mask].reset_index(
-        drop=True), channels=chans, source=lg.source, meta=lg.meta)
+    hist = dv.damper_histogram(lg, **_pick_kwargs(pick))
+    return histogram_summary(hist, f"uploaded log {name}", {
+        "pick": pick, "pick_options": _pick_options(lg),
+        "lap_time_s": None if lg.lap_time_s is None else float(lg.lap_time_s),
+        "warnings": [str(w) for w in getattr(lg, "warnings", ())]})
 
 
 # ------------------------------------------------------------------------------------------------
@@ -333,7 +317,7 @@ def register(app):
             new = dict(copy.deepcopy(st), vehicle=car.to_dict(), vehicle_key=key)
             sync_vehicle = True
         elif trig == STORE_PENDING:
-            pending = value_of(STORE_PENDING)
+            pending = value_of(STORE_PENDING, "data")
             if not pending or "state" not in pending:
                 raise PreventUpdate
             new = pending["state"]
@@ -533,7 +517,9 @@ def register(app):
         if missing:
             return {"source": "none", "message": state.core_missing_text(missing[0])}
         state.check_state(st)
-        return compute_lap(st)
+        if st["mode"] != "clicks" and not st["direct"]:
+            raise PreventUpdate
+        return compute_lap(st, pick)
 
     @app.callback(Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
                   Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
@@ -545,11 +531,11 @@ def register(app):
             return (figures.empty_figure(lap.get("message", "no histogram")), [],
                     lap.get("message", ""), no_update)
         base = blap["corners"] if blap and "corners" in blap else None
+        sel = lap.get("selection") or ""
         fig = figures.histogram_figure(lap["corners"], base, lap.get("zones"),
-                                       title=f"Damper velocity histograms — {lap['source']}")
-        opts = [{"label": "whole log / lap", "value": "all"}] + [
-            {"label": s["name"], "value": s["name"]} for s in lap.get("segments", [])]
-        return fig, verdict_children(lap), hist_info_text(lap), opts
+                                       title=f"Damper velocity histograms — {lap['source']}"
+                                             f"{', ' + sel if sel else ''}")
+        return fig, verdict_children(lap), hist_info_text(lap), lap.get("pick_options", no_update)
 
     # ---- setup sheet ---------------------------------------------------------------------------
     @app.callback(Output(ids.TABLE_SETUP, "children"), Input(ids.STORE_SETUP, "data"))
@@ -579,10 +565,9 @@ def register(app):
         if contents is None:
             raise PreventUpdate
         raw = cache.decode_upload(contents, filename)
-        key = cache.put_bytes("upload", raw, filename or "setup.csv")
-        path = cache.materialise(key)
         available = _available_models(uploaded)
-        setup = dv.Setup.from_csv(path, models=list(available.values()))
+        setup = dv.Setup.from_csv_text(raw, source=filename or "setup.csv",
+                                       models=list(available.values()))
         keys = {}
         for axle, corner in (("front", "FL"), ("rear", "RL")):
             model = _setup_model(setup, axle)
@@ -778,7 +763,8 @@ def sweeps_of(m):
     """(front sweep with the rear held, rear sweep with the front held)."""
     car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
     road = _road_of_metrics(m)
-    grid = np.arange(1000.0, 8001.0, 20.0)
+    top = max(8000.0, 1.25 * max(m["c_eq"]["front"], m["c_eq"]["rear"]))
+    grid = np.arange(500.0, top + 1.0, 20.0)
     fs = dv.criterion_sweep(car, grid, road=road, method=m["r_method"], swept="front",
                             held_c_wheel=m["c_eq"]["rear"])
     rs = dv.criterion_sweep(car, grid, road=road, method=m["r_method"], swept="rear",
@@ -951,23 +937,35 @@ def curves_figure(st, base, at, units):
 def verdict_children(lap):
     out = []
     for corner in ids.CORNERS:
-        c = lap["corners"][corner]
-        v = c.get("verdict")
-        if v is None:
-            v = ("no verdict from the core" if corner[0] == "F"
-                 else "no published rule for the rear (section 6.3)")
-        out.append(html.Div(className=f"verdict {'front' if corner[0] == 'F' else 'rear'}",
-                            children=[html.B(corner + ": "), html.Span(v)]))
+        v = lap["corners"][corner].get("verdict")
+        axle = "front" if corner[0] == "F" else "rear"
+        if v is None or v["status"] == "no rule":
+            body = [html.Span("no published rule (section 6.3): shares shown without a verdict",
+                              className="muted")]
+            status = "no rule"
+        else:
+            status = v["status"]
+            checks = " · ".join(f"{c['name'].replace('_pct', '')} {c['value']:.1f}"
+                                f"{' %' if c['unit'] == '%' else ''} {c['status']}"
+                                for c in v["checks"])
+            body = [html.Span(checks)]
+            if v["direction"]:
+                body += [html.Br(), html.Span("→ " + v["direction"], className="suggest")]
+        out.append(html.Div(className=f"verdict {axle} {status.replace(' ', '-')}", children=[
+            html.B(f"{corner}: {status.upper()} "), *body]))
     return out
 
 
 def hist_info_text(lap):
     parts = [lap["source"]]
+    if lap.get("selection"):
+        parts.append(lap["selection"])
     if lap.get("lap_time_s"):
         parts.append(f"lap time {lap['lap_time_s']:.2f} s")
     if lap.get("zones"):
-        parts.append("v_zone " + ", ".join(f"{k} {v * 1000:.1f} mm/s"
-                                           for k, v in lap["zones"].items()))
+        parts.append("v_zone at the damper " + ", ".join(
+            f"{k} {v[1] * 1000:.1f} mm/s" for k, v in lap["zones"].items()) +
+            f" ({lap.get('zone_source', '')})")
     if lap.get("compute_ms"):
         parts.append(f"lap + histogram {lap['compute_ms']:.0f} ms")
     for w in lap.get("warnings", []):
@@ -1032,23 +1030,17 @@ def sheet_filename(setup):
 
 
 def setup_csv_text(setup, m, lap, notes):
-    """The setup sheet CSV text, with the analysis results of the views."""
+    """The setup sheet CSV text, with the analysis results of the views in labelled columns."""
     results = {}
     if m:
-        results[f"R_front_{m['r_method']}"] = m["r"]["front"]
-        results[f"R_rear_{m['r_method']}"] = m["r"]["rear"]
+        results[f"R_{m['r_method']}"] = {"front": m["r"]["front"], "rear": m["r"]["rear"]}
+        results["R_road"] = m["road_label"]
         if m.get("cpl"):
-            results["CPL_linear_heave_front_n"] = m["cpl"]["front"]
-            results["CPL_linear_heave_rear_n"] = m["cpl"]["rear"]
+            results["CPL_linear_heave_n"] = {"front": m["cpl"]["front"], "rear": m["cpl"]["rear"]}
+            results["CPL_linear_heave_pct"] = {"front": m["cpl"]["front_pct"],
+                                               "rear": m["cpl"]["rear_pct"]}
     if lap and "corners" in lap:
-        for k, c in lap["corners"].items():
-            for z, v in c["shares"].items():
-                results[f"{z}_pct_{k}"] = v
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "sheet.csv"
-        try:
-            setup.to_csv(path, results=results or None, notes=notes)
-        except (TypeError, ValueError) as err:
-            log.warning("setup sheet without results (%s)", err)
-            setup.to_csv(path, notes=notes)
-        return path.read_text(encoding="utf-8")
+        for zone in ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound"):
+            results[f"hist_{zone}_pct"] = {k: c["shares"][zone] for k, c in lap["corners"].items()}
+        results["hist_source"] = lap["source"]
+    return setup.to_csv(None, results=results or None, notes=notes)

@@ -26,8 +26,8 @@ _FONT = dict(family="Inter, 'Segoe UI', Roboto, Helvetica, Arial, sans-serif", s
 
 
 def _base_layout(fig, title=None, **kw):
-    fig.update_layout(template="plotly_white", font=_FONT, margin=dict(l=64, r=20, t=44, b=48),
-                      legend=dict(orientation="h", yanchor="bottom", y=1.01, xanchor="left", x=0,
+    fig.update_layout(template="plotly_white", font=_FONT, margin=dict(l=64, r=20, t=58, b=48),
+                      legend=dict(orientation="h", yanchor="bottom", y=1.005, xanchor="left", x=0,
                                   font=dict(size=11)),
                       hovermode="x unified", uirevision="keep", **kw)
     if title:
@@ -101,7 +101,7 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
             h = series[d]
             dash = dash_override or dash
             mag = np.abs(h)
-            ph = np.degrees(np.angle(h))
+            ph = np.degrees(np.unwrap(np.angle(h)))
             group = d + label_suffix
             fig.add_trace(go.Scatter(
                 x=f_hz, y=mag, name=name + label_suffix, legendgroup=group, opacity=opacity,
@@ -129,10 +129,11 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
                           row=1, col=1)
     _base_layout(fig, "Frequency response to road displacement" + (f" — {subtitle}" if subtitle
                                                                     else ""))
-    fig.update_xaxes(type=xscale, row=1, col=1)
-    fig.update_xaxes(type=xscale, title_text="frequency [Hz]", row=2, col=1)
+    ticks = dict(tickvals=[0.3, 0.5, 1, 2, 3, 5, 10, 20, 30]) if xscale == "log" else {}
+    fig.update_xaxes(type=xscale, row=1, col=1, **ticks)
+    fig.update_xaxes(type=xscale, title_text="frequency [Hz]", row=2, col=1, **ticks)
     fig.update_yaxes(title_text="|H| [m/m]; pitch [rad/m]", rangemode="tozero", row=1, col=1)
-    fig.update_yaxes(title_text="phase [deg]", range=[-200, 20], dtick=45, row=2, col=1)
+    fig.update_yaxes(title_text="phase [deg]", dtick=90, row=2, col=1)
     return fig
 
 
@@ -363,10 +364,10 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
         width = float(x[1] - x[0]) if x.size > 1 else 4.0
         vz = (zones or {}).get(corner)
         if vz:
-            vzmm = vz * 1000.0
-            for x0, x1, shade in ((-vzmm, 0, "rgba(0,0,0,0.06)"), (0, vzmm, "rgba(0,0,0,0.10)")):
+            lo, hi = -vz[0] * 1000.0, vz[1] * 1000.0
+            for x0, x1, shade in ((lo, 0, "rgba(0,0,0,0.06)"), (0, hi, "rgba(0,0,0,0.10)")):
                 fig.add_vrect(x0=x0, x1=x1, fillcolor=shade, line_width=0, row=row, col=col)
-            for xv in (-vzmm, vzmm):
+            for xv in (lo, hi):
                 fig.add_vline(x=xv, line=dict(color=GREY, width=1, dash="dot"), row=row, col=col)
         fig.add_trace(go.Bar(x=x, y=y, width=width * 0.95, marker_color=colour,
                              marker_line_width=0, name=f"{corner}", showlegend=n in (0, 2),
@@ -381,16 +382,15 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                                      name="baseline", legendgroup="base", showlegend=n == 0,
                                      hovertemplate="baseline %{x:.0f} mm/s: %{y:.2f} %"
                                                    "<extra></extra>"), row=row, col=col)
-        ft = h.get("fit") if fit else None
-        if ft and ft.get("std_m_s"):
-            mu, sd = ft["mean_m_s"] * 1000.0, ft["std_m_s"] * 1000.0
-            xx = np.linspace(x.min(), x.max(), 300)
-            pdf = np.exp(-0.5 * ((xx - mu) / sd) ** 2) / (sd * np.sqrt(2 * np.pi)) * width * 100
-            fig.add_trace(go.Scatter(x=xx, y=pdf, mode="lines", name="normal fit",
+        if fit and h.get("fit_percent"):
+            ft = h["fit"]
+            fig.add_trace(go.Scatter(x=x, y=h["fit_percent"], mode="lines", name="normal fit",
                                      legendgroup="fit", showlegend=n == 0,
-                                     line=dict(color="#111", width=1.2),
-                                     hovertemplate="normal fit %{x:.0f} mm/s: %{y:.2f} %"
-                                                   "<extra></extra>"), row=row, col=col)
+                                     line=dict(color="#111", width=1.2, shape="spline"),
+                                     hovertemplate=f"normal fit (mean {ft['mean_m_s'] * 1000:.1f}, "
+                                                   f"sd {ft['std_m_s'] * 1000:.1f} mm/s) "
+                                                   "%{x:.0f} mm/s: %{y:.2f} %<extra></extra>"),
+                          row=row, col=col)
         fig.update_xaxes(title_text="damper velocity at the damper [mm/s] (end bins: beyond)"
                          if row == 2 else None, row=row, col=col)
         fig.update_yaxes(title_text="time [%]" if col == 1 else None, row=row, col=col)

@@ -180,7 +180,7 @@ def _missing(text):
 
 
 def _tab_frf():
-    return dcc.Tab(label="FRF", value=ids.TAB_FRF, className="tab", children=[
+    return dcc.Tab(label="FRF", value=ids.TAB_FRF, id=ids.TAB_FRF, className="tab", children=[
         html.Div(className="view-controls", children=[
             dcc.Checklist(id=ids.FRF_DOFS, inline=True, className="radio",
                           value=["front_unsprung", "rear_unsprung", "heave", "pitch"],
@@ -193,7 +193,7 @@ def _tab_frf():
 
 
 def _tab_criterion():
-    return dcc.Tab(label="Evaluation criterion R", value=ids.TAB_CRITERION, className="tab",
+    return dcc.Tab(label="Evaluation criterion R", value=ids.TAB_CRITERION, id=ids.TAB_CRITERION, className="tab",
                    children=[
         html.Div(className="two-col", children=[
             html.Div(className="col", children=[_graph(ids.GRAPH_CRITERION, "calc(100vh - 230px)")]),
@@ -212,7 +212,7 @@ def _tab_criterion():
 
 
 def _tab_rig():
-    return dcc.Tab(label="Seven-post rig", value=ids.TAB_RIG, className="tab", children=[
+    return dcc.Tab(label="Seven-post rig", value=ids.TAB_RIG, id=ids.TAB_RIG, className="tab", children=[
         html.Div(className="view-controls", children=[
             html.Span("mode", className="unit"),
             dcc.RadioItems(id=ids.RIG_MODE, value="heave", inline=True, className="radio",
@@ -226,7 +226,7 @@ def _tab_rig():
 
 
 def _tab_curves():
-    return dcc.Tab(label="Damper curves", value=ids.TAB_CURVES, className="tab", children=[
+    return dcc.Tab(label="Damper curves", value=ids.TAB_CURVES, id=ids.TAB_CURVES, className="tab", children=[
         html.Div(className="view-controls", children=[
             dcc.RadioItems(id=ids.CURVES_AT, value="damper", inline=True, className="radio",
                            options=[{"label": "at the damper", "value": "damper"},
@@ -238,7 +238,7 @@ def _tab_curves():
 
 
 def _tab_hist():
-    return dcc.Tab(label="Histograms", value=ids.TAB_HIST, className="tab", children=[
+    return dcc.Tab(label="Histograms", value=ids.TAB_HIST, id=ids.TAB_HIST, className="tab", children=[
         html.Div(className="view-controls", children=[
             html.Span("source", className="unit"),
             dcc.RadioItems(id=ids.HIST_SOURCE, value="lap", inline=True, className="radio",
@@ -257,7 +257,7 @@ def _tab_hist():
 
 
 def _tab_sheet():
-    return dcc.Tab(label="Setup sheet", value=ids.TAB_SHEET, className="tab", children=[
+    return dcc.Tab(label="Setup sheet", value=ids.TAB_SHEET, id=ids.TAB_SHEET, className="tab", children=[
         html.Div(className="view-controls", children=[
             html.Button("Export CSV", id=ids.BUTTON_EXPORT_CSV, className="btn primary"),
             dcc.Download(id=ids.DOWNLOAD_SETUP),

@@ -165,7 +165,8 @@ def _default_model_key(axle: str):
     files = model_files()
     if not files:
         return None
-    for p in files:
+    # prefer a coefficient-table model named for the axle over a dyno-sheet one
+    for p in sorted(files, key=lambda q: ("dyno" in q.stem.lower(), q.name)):
         if axle in p.stem.lower():
             return f"file:{p.name}"
     return f"file:{files[0].name}"
@@ -364,8 +365,8 @@ def readout_text(st, car, corner: str, adj: str) -> str:
     c_d = float(model.coefficient(adj, click))
     c_w = dv.c_wheel_from_damper(c_d, car.mr(axle))
     zeta = float(dv.damping_ratio(car, c_w, axle=axle))
-    return (f"{click} clicks → {c_d:,.0f} N·s/m at the damper · {c_w:,.0f} at the wheel · "
-            f"ζ {zeta:.2f}").replace(",", " ")
+    return (f"{click} clicks → {c_d:.0f} N·s/m at the damper · {c_w:.0f} at the wheel · "
+            f"ζ {zeta:.2f}")
 
 
 def with_clicks(st, target: str, adj: str, click) -> dict:

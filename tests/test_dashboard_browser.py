@@ -1,0 +1,281 @@
+"""Browser tests of the dashboard in headless Debian Chromium (dash_duo + selenium).
+
+Select one with ``-k``: load, keyboard, export, import, malformed, log, sessions.
+Every test ends with ``assert not dash_duo.get_logs()`` (no SEVERE browser-console entries).
+"""
+
+import json
+import time
+from pathlib import Path
+
+import pytest
+from dash.testing.wait import until
+from selenium.webdriver.common.keys import Keys
+
+import dampviz as dv
+
+pytestmark = pytest.mark.browser
+
+ROOT = Path(__file__).resolve().parents[1]
+ADJ = ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound")
+SLOW = 90          # first lap simulation compiles numba kernels (cached on disk afterwards)
+
+
+def _sid(d):
+    return json.dumps(d, sort_keys=True, separators=(",", ":"))
+
+
+def slider_id(axle, adj):
+    return _sid({"type": "click", "axle": axle, "adjuster": adj})
+
+
+def _thumb(duo, axle, adj):
+    return duo.driver.execute_script(
+        "var e = document.getElementById(arguments[0]);"
+        "return e ? e.querySelector('[role=\"slider\"]') : null;", slider_id(axle, adj))
+
+
+def slider_value(duo, axle, adj):
+    t = _thumb(duo, axle, adj)
+    return None if t is None else int(float(t.get_attribute("aria-valuenow")))
+
+
+def slider_values(duo):
+    return {(a, j): slider_value(duo, a, j) for a in ("front", "rear") for j in ADJ}
+
+
+def readout(duo, axle, adj):
+    return duo.driver.execute_script(
+        "var e = document.getElementById(arguments[0]); return e ? e.textContent : null;",
+        _sid({"type": "click-readout", "axle": axle, "adjuster": adj}))
+
+
+def figure_json(duo, graph_id, part="data"):
+    """JSON of a rendered graph's data (or layout annotations) as plotly holds it."""
+    return duo.driver.execute_script(
+        "var g = document.getElementById(arguments[0]);"
+        "if (!g) return null; var p = g.querySelector('.js-plotly-plot');"
+        "if (!p || !p.data) return null;"
+        "if (arguments[1] === 'annotations') return JSON.stringify("
+        "  (p.layout.annotations || []).map(function (a) { return a.text; }));"
+        "return JSON.stringify(p.data.map(function (t) { return [t.name, t.x, t.y]; }));",
+        graph_id, part)
+
+
+def text_of(duo, css):
+    els = duo.driver.find_elements("css selector", css)
+    return els[0].text if els else ""
+
+
+def open_tab(duo, tab_id, graph_id=None):
+    duo.find_element(f"#{tab_id}").click()
+    if graph_id:
+        until(lambda: figure_json(duo, graph_id) not in (None, "[]"), timeout=SLOW)
+
+
+def start(duo):
+    import app as appmod
+
+    duo.start_server(appmod.create_app())
+    duo.wait_for_contains_text("#summary-strip", "R front", timeout=SLOW)
+    duo.wait_for_contains_text("#summary-strip", "FL LS bump", timeout=SLOW)
+    until(lambda: slider_value(duo, "front", "ls_bump") is not None, timeout=SLOW)
+
+
+def upload(duo, upload_id, path):
+    inp = duo.driver.find_element("css selector", f"#{upload_id} input[type=file]")
+    inp.send_keys(str(path))
+
+
+def _models():
+    return (dv.DamperModel.from_csv(ROOT / "data/dampers/example_front.csv"),
+            dv.DamperModel.from_csv(ROOT / "data/dampers/example_rear.csv"))
+
+
+def screen_setup(duo):
+    """The Setup that the sliders on screen describe."""
+    fm, rm = _models()
+    vals = slider_values(duo)
+    return dv.Setup.from_clicks(dv.Vehicle.v8_supercar(), fm, rm,
+                                front={j: vals[("front", j)] for j in ADJ},
+                                rear={j: vals[("rear", j)] for j in ADJ})
+
+
+def no_console_errors(duo):
+    logs = duo.get_logs()
+    assert not logs, logs
+
+
+# ---------------------------------------------------------------------------------------------
+def test_load(dash_duo):
+    """The page loads, every view renders, and the console has no errors."""
+    start(dash_duo)
+    for tab, graph in (("tab-frf", "graph-frf"), ("tab-criterion", "graph-criterion"),
+                       ("tab-rig", "graph-rig"), ("tab-curves", "graph-damper-curves"),
+                       ("tab-hist", "graph-histogram")):
+        open_tab(dash_duo, tab, graph)
+    open_tab(dash_duo, "tab-sheet")
+    dash_duo.wait_for_contains_text("#table-setup", "FL", timeout=SLOW)
+    assert text_of(dash_duo, "#alert-error") == ""
+    no_console_errors(dash_duo)
+
+
+def test_keyboard(dash_duo):
+    """Front LS bump moved with the keyboard changes the summary strip, the damper-curve data and
+    the histogram shares."""
+    start(dash_duo)
+    open_tab(dash_duo, "tab-curves", "graph-damper-curves")
+    curves0 = figure_json(dash_duo, "graph-damper-curves")
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    hist0 = figure_json(dash_duo, "graph-histogram", "annotations")
+    summary0 = text_of(dash_duo, "#summary-strip")
+    v0 = slider_value(dash_duo, "front", "ls_bump")
+
+    _thumb(dash_duo, "front", "ls_bump").send_keys(Keys.ARROW_RIGHT)
+
+    until(lambda: slider_value(dash_duo, "front", "ls_bump") == v0 + 1, timeout=10)
+    until(lambda: readout(dash_duo, "front", "ls_bump").startswith(f"{v0 + 1} clicks"),
+          timeout=SLOW)
+    until(lambda: figure_json(dash_duo, "graph-histogram", "annotations") != hist0, timeout=SLOW)
+    until(lambda: text_of(dash_duo, "#summary-strip") != summary0, timeout=SLOW)
+    hist1 = json.loads(figure_json(dash_duo, "graph-histogram", "annotations"))
+    assert any("FL: LS bump" in t for t in hist1)
+    assert hist1 != json.loads(hist0)
+    open_tab(dash_duo, "tab-curves", "graph-damper-curves")
+    until(lambda: figure_json(dash_duo, "graph-damper-curves") != curves0, timeout=SLOW)
+    no_console_errors(dash_duo)
+
+
+def test_export(dash_duo):
+    """Export CSV, read the downloaded file with Setup.from_csv: it equals the setup on screen."""
+    start(dash_duo)
+    _thumb(dash_duo, "rear", "hs_bump").send_keys(Keys.ARROW_RIGHT)     # a non-default setup
+    v = slider_value(dash_duo, "rear", "hs_bump")
+    until(lambda: readout(dash_duo, "rear", "hs_bump").startswith(f"{v} clicks"), timeout=SLOW)
+    open_tab(dash_duo, "tab-sheet")
+    dash_duo.wait_for_contains_text("#table-setup", "FL", timeout=SLOW)
+    dash_duo.find_element("#button-export-csv").click()
+    folder = Path(dash_duo.download_path)
+    until(lambda: [p for p in folder.glob("*.csv")], timeout=30)
+    path = next(folder.glob("*.csv"))
+    until(lambda: path.stat().st_size > 0 and not list(folder.glob("*.crdownload")), timeout=30)
+    assert "V8_Supercar" in path.name and time.strftime("%Y-%m-%d") in path.name
+    got = dv.Setup.from_csv(path)
+    assert got == screen_setup(dash_duo)
+    assert got.corner("RL").clicks["hs_bump"] == v
+    no_console_errors(dash_duo)
+
+
+def test_import(dash_duo, tmp_path):
+    """Import a sheet: the sliders move to its clicks."""
+    start(dash_duo)
+    fm, rm = _models()
+    front = {"ls_bump": 8, "hs_bump": 12, "ls_rebound": 9, "hs_rebound": 13}
+    rear = {"ls_bump": 5, "hs_bump": 6, "ls_rebound": 7, "hs_rebound": 8}
+    sheet = dv.Setup.from_clicks(dv.Vehicle.v8_supercar(), fm, rm, front=front, rear=rear)
+    path = tmp_path / "imported_sheet.csv"
+    sheet.to_csv(path, notes="browser test")
+    open_tab(dash_duo, "tab-sheet")
+    upload(dash_duo, "upload-setup", path)
+    want = {**{("front", j): front[j] for j in ADJ}, **{("rear", j): rear[j] for j in ADJ}}
+    until(lambda: slider_values(dash_duo) == want, timeout=SLOW)
+    until(lambda: readout(dash_duo, "front", "ls_bump").startswith("8 clicks"), timeout=SLOW)
+    assert screen_setup(dash_duo) == sheet
+    assert text_of(dash_duo, "#alert-error") == ""
+    no_console_errors(dash_duo)
+
+
+def test_malformed(dash_duo, tmp_path):
+    """A malformed sheet shows its message in alert-error; sliders and figures are unchanged."""
+    start(dash_duo)
+    open_tab(dash_duo, "tab-curves", "graph-damper-curves")
+    curves0 = figure_json(dash_duo, "graph-damper-curves")
+    before = slider_values(dash_duo)
+    bad = tmp_path / "broken_sheet.csv"
+    bad.write_text("dampviz_setup_sheet,1\nvehicle,V8\nmode,clicks\n\ncorner,axle,ls_bump_click\n"
+                   "FL,front,banana\n", encoding="utf-8")
+    open_tab(dash_duo, "tab-sheet")
+    table0 = text_of(dash_duo, "#table-setup")
+    upload(dash_duo, "upload-setup", bad)
+    dash_duo.wait_for_contains_text("#alert-error", "broken_sheet.csv", timeout=SLOW)
+    assert slider_values(dash_duo) == before
+    assert text_of(dash_duo, "#table-setup") == table0
+    open_tab(dash_duo, "tab-curves", "graph-damper-curves")
+    assert figure_json(dash_duo, "graph-damper-curves") == curves0
+    no_console_errors(dash_duo)
+
+
+def test_log(dash_duo):
+    """Upload the shipped sample log: the histograms show it."""
+    samples = sorted(p for p in (ROOT / "data" / "logs").glob("*") if p.is_file()
+                     and p.suffix.lower() in (".csv", ".txt", ".dat", ".b5"))
+    if not samples:
+        pytest.skip("no sample log shipped in data/logs yet (issue 5)")
+    sample = samples[0]
+    start(dash_duo)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    upload(dash_duo, "upload-log", sample)
+    dash_duo.wait_for_contains_text("#hist-info", f"uploaded log {sample.name}", timeout=SLOW)
+    until(lambda: sample.name in (figure_json(dash_duo, "graph-histogram", "annotations") or "")
+          or sample.name in dash_duo.driver.execute_script(
+              "var p = document.querySelector('#graph-histogram .js-plotly-plot');"
+              "return p && p.layout.title ? String(p.layout.title.text) : '';"), timeout=SLOW)
+    assert text_of(dash_duo, "#alert-error") == ""
+    no_console_errors(dash_duo)
+
+
+def test_sessions(dash_duo):
+    """Two browser sessions keep separate setups (no user state on the server)."""
+    from selenium import webdriver
+
+    from conftest import chrome_options
+
+    start(dash_duo)
+    base = slider_values(dash_duo)
+    other = webdriver.Chrome(options=chrome_options())
+    try:
+        other.get(dash_duo.server_url)
+        _wait_js(other, "return document.getElementById(arguments[0]) !== null",
+                 slider_id("front", "ls_bump"))
+        # session A: two clicks softer on the front LS bump
+        t = _thumb(dash_duo, "front", "ls_bump")
+        t.send_keys(Keys.ARROW_RIGHT)
+        t.send_keys(Keys.ARROW_RIGHT)
+        v_a = base[("front", "ls_bump")] + 2
+        until(lambda: readout(dash_duo, "front", "ls_bump").startswith(f"{v_a} clicks"),
+              timeout=SLOW)
+        # session B still shows the defaults; it changes its rear LS rebound instead
+        b_val = _other_value(other, "front", "ls_bump")
+        assert b_val == base[("front", "ls_bump")]
+        thumb_b = other.execute_script(
+            "return document.getElementById(arguments[0]).querySelector('[role=\"slider\"]');",
+            slider_id("rear", "ls_rebound"))
+        thumb_b.send_keys(Keys.ARROW_LEFT)
+        v_b = base[("rear", "ls_rebound")] - 1
+        _wait_js(other, "var e = document.getElementById(arguments[0]);"
+                        "return e && e.textContent.indexOf(arguments[1]) === 0;",
+                 _sid({"type": "click-readout", "axle": "rear", "adjuster": "ls_rebound"}),
+                 f"{v_b} clicks")
+        # A moves once more: its state must not pick up B's rear change
+        _thumb(dash_duo, "front", "ls_bump").send_keys(Keys.ARROW_RIGHT)
+        until(lambda: readout(dash_duo, "front", "ls_bump").startswith(f"{v_a + 1} clicks"),
+              timeout=SLOW)
+        assert slider_value(dash_duo, "rear", "ls_rebound") == base[("rear", "ls_rebound")]
+        assert readout(dash_duo, "rear", "ls_rebound").startswith(
+            f"{base[('rear', 'ls_rebound')]} clicks")
+        assert _other_value(other, "front", "ls_bump") == base[("front", "ls_bump")]
+        severe = [e for e in other.get_log("browser") if e.get("level") == "SEVERE"]
+        assert not severe, severe
+    finally:
+        other.quit()
+    no_console_errors(dash_duo)
+
+
+def _wait_js(driver, script, *args, timeout=SLOW):
+    until(lambda: driver.execute_script(script, *args), timeout=timeout)
+
+
+def _other_value(driver, axle, adj):
+    return int(float(driver.execute_script(
+        "return document.getElementById(arguments[0]).querySelector('[role=\"slider\"]')"
+        ".getAttribute('aria-valuenow');", slider_id(axle, adj))))
