@@ -304,8 +304,8 @@ def default_zone_m_s(car=None):
 class ALatRise:
     """Peak lateral acceleration and its rise time found in a log (section 6.1 method).
 
-    Attributes: ``a_lat_max_g`` [g] (magnitude), ``t_rise_s`` [s] (from the last 0 g crossing
-    before the peak), ``t_peak_s``, ``t_zero_s`` [s], ``smooth_s`` [s], and ``zone_front_m_s``,
+    Attributes: ``a_lat_max_g`` [g] (magnitude), ``t_rise_s`` [s] (0 to peak, from the 10-90 %
+    build-up), ``t_peak_s``, ``t_zero_s`` [s], ``smooth_s`` [s], and ``zone_front_m_s``,
     ``zone_rear_m_s``: the roll velocities at the damper that follow [m/s].
     """
 
@@ -335,8 +335,11 @@ def a_lat_rise(log, smooth_s=0.2):
 
     The thesis reads the peak "in the linear range" and the time from 0 g off the logged trace
     (Table 6-1: 1.38 g in 1.46 s). Here the trace is smoothed with a centred moving mean of
-    ``smooth_s`` (to drop kerb spikes), the largest |a_lat| is the peak, and the rise time runs
-    from the last zero crossing before it (linear interpolation).
+    ``smooth_s`` (to drop kerb spikes and noise), the largest |a_lat| is the peak, and the
+    build-up before it is timed between its 10 % and 90 % crossings, scaled to 0-100 %
+    (t_rise = (t_90 - t_10) / 0.8). For the linear build-up of the thesis this is exactly the
+    time from 0 g, and unlike the raw 0 g crossing it is not lengthened by the smoothing or by
+    a slow start of the corner.
 
     Parameters
     ----------
@@ -348,11 +351,14 @@ def a_lat_rise(log, smooth_s=0.2):
     Returns
     -------
     ALatRise
+        ``t_zero_s`` is the extrapolated 0 g time, t_10 - 0.125 (t_90 - t_10).
     """
     a = log.channel("a_lat_g")
     if a is None:
         raise DampvizError(f"log {log.source!r} has no a_lat_g channel; v_zone cannot come from "
                            f"its lateral acceleration (use the roll default or a value)")
+    if not (np.isfinite(smooth_s) and smooth_s >= 0):
+        raise DampvizError(f"smooth_s must be >= 0 s, got {smooth_s}")
     t = log.time_s
     ok = np.isfinite(a)
     if ok.sum() < 3:
@@ -360,21 +366,25 @@ def a_lat_rise(log, smooth_s=0.2):
     t, a = t[ok], a[ok]
     s = _moving_mean(t, a, float(smooth_s))
     k = int(np.argmax(np.abs(s)))
-    sign = np.sign(s[k])
-    if sign == 0:
+    peak = float(abs(s[k]))
+    if peak == 0:
         raise DampvizError(f"log {log.source!r}: a_lat_g is zero throughout")
-    before = np.flatnonzero(np.sign(s[:k]) != sign)
-    if before.size == 0:
-        raise DampvizError(f"log {log.source!r}: a_lat_g never crosses 0 g before its peak at "
-                           f"t = {t[k]:.3f} s; the rise time is undefined")
-    j = int(before[-1])
-    # crossing between j and j+1
-    if s[j + 1] == s[j]:
-        t0 = t[j]
-    else:
-        t0 = t[j] + (0.0 - s[j]) * (t[j + 1] - t[j]) / (s[j + 1] - s[j])
-    return ALatRise(a_lat_max_g=float(abs(s[k])), t_rise_s=float(t[k] - t0),
-                    t_peak_s=float(t[k]), t_zero_s=float(t0), smooth_s=float(smooth_s))
+    y = s[:k + 1] * np.sign(s[k])                   # positive toward the peak
+
+    def crossing(level):
+        below = np.flatnonzero(y[:k] < level)
+        if below.size == 0:
+            raise DampvizError(f"log {log.source!r}: a_lat_g does not build up from below "
+                               f"{level:.3g} g before its peak of {peak:.3g} g at t = "
+                               f"{t[k]:.3f} s; the rise time is undefined")
+        j = int(below[-1])
+        return t[j] + (level - y[j]) * (t[j + 1] - t[j]) / (y[j + 1] - y[j])
+
+    t10 = crossing(0.1 * peak)
+    t90 = crossing(0.9 * peak)
+    rise = (t90 - t10) / 0.8
+    return ALatRise(a_lat_max_g=peak, t_rise_s=float(rise), t_peak_s=float(t[k]),
+                    t_zero_s=float(t10 - 0.125 * (t90 - t10)), smooth_s=float(smooth_s))
 
 
 def zone_from_a_lat(log, car=None, smooth_s=0.2, mass="total"):
@@ -623,9 +633,9 @@ def histogram_bins(bin_m_s=0.004, range_m_s=0.290):
     if k < 2 or abs(n - k) > 1e-6 * max(1.0, n):
         raise DampvizError(f"2*range_m_s/bin_m_s must be a whole number >= 2 (centres from "
                            f"-range to +range in steps of bin), got {n:g}")
-    centres = -range_m_s + bin_m_s * np.arange(k + 1)
-    edges = np.concatenate([[centres[0] - bin_m_s / 2], (centres[:-1] + centres[1:]) / 2,
-                            [centres[-1] + bin_m_s / 2]])
+    # edges bin*(j - (k+1)/2): symmetric, and exactly 0 in the middle when k+1 is even
+    edges = bin_m_s * (np.arange(k + 2) - (k + 1) / 2.0)
+    centres = 0.5 * (edges[:-1] + edges[1:])
     return centres, edges
 
 
@@ -659,18 +669,15 @@ def _corner_hist(corner, v, w, zb, zr, zsrc, centres, edges, method, counting):
         vm = v * 1e3                                  # the script works in mm/s
         zbm = round(zb * 1e3, 9)
         zrm = round(zr * 1e3, 9)
-        c_mm = centres * 1e3
-        e_mm = c_mm[:-1] + np.diff(c_mm) / 2.0        # MATLAB hist: c_k + binwidth_k/2
-        idx = np.searchsorted(e_mm, vm, side="right")
+        b_mm = round((edges[1] - edges[0]) * 1e3, 9)
+        e_mm = b_mm * (np.arange(1, nb) - nb / 2.0)   # hist(vel, -290:4:290): integer edges
+        idx = np.searchsorted(e_mm, vm, side="right")  # lower edge inclusive (histc)
         cnt = np.bincount(idx, minlength=nb).astype(float)
-        lsb_c = np.array([-zbm / 2, -zbm / 2 + zbm, -zbm / 2 + 2 * zbm])
-        lsb_e = lsb_c[:-1] + np.diff(lsb_c) / 2.0     # 0 and v_zone
-        lsr_c = np.array([-zrm * 1.5, -zrm * 1.5 + zrm, -zrm * 1.5 + 2 * zrm])
-        lsr_e = lsr_c[:-1] + np.diff(lsr_c) / 2.0     # -v_zone and 0
-        ls_b = np.count_nonzero((vm >= lsb_e[0]) & (vm < lsb_e[1]))
-        ls_r = np.count_nonzero((vm >= lsr_e[0]) & (vm < lsr_e[1]))
-        hs_b = np.count_nonzero(vm >= lsb_e[1])
-        hs_r = np.count_nonzero(vm < lsr_e[0])
+        # hist(vel, lsb) bin 2 is 0 <= v < v_zone; hist(vel, lsr) bin 2 is -v_zone <= v < 0
+        ls_b = np.count_nonzero((vm >= 0.0) & (vm < zbm))
+        ls_r = np.count_nonzero((vm >= -zrm) & (vm < 0.0))
+        hs_b = np.count_nonzero(vm >= zbm)
+        hs_r = np.count_nonzero(vm < -zrm)
         n = float(vm.size)
         percent = cnt / n * 100.0
         zones = np.array([ls_b, ls_r, hs_b, hs_r], float) / n * 100.0

@@ -26,7 +26,8 @@ For the sample-based methods (central, savgol, logged) a value stands for the ti
 midpoint of its previous interval to the midpoint of its next (its Voronoi cell), so the
 weights of a log sum to its duration.
 
-Gaps: an interval longer than ``max_gap_s`` (default 5 x the median interval) and NaN positions
+Gaps: an interval longer than ``max_gap_s`` (default 5 x the median interval, or 2 x the
+99th-percentile interval if longer; see :func:`gap_mask`) and NaN positions
 split the log into runs; no value is differenced or fitted across a gap, and the gap's time has
 no weight. Nothing is interpolated.
 """
@@ -55,11 +56,13 @@ def gap_mask(time_s, max_gap_s=None):
     time_s : ndarray
         Sample times [s], strictly increasing.
     max_gap_s : float, optional
-        Longest interval that is still a sample interval [s]; default 5 x the median interval.
+        Longest interval that is still a sample interval [s]; default 5 x the median interval,
+        or 2 x the 99th-percentile interval if that is longer (a log recorded at two rates is
+        not cut into pieces; dropouts are rarer than 1 % of the intervals).
     """
     dt = np.diff(np.asarray(time_s, dtype=float))
     if max_gap_s is None:
-        max_gap_s = 5.0 * float(np.median(dt))
+        max_gap_s = max(5.0 * float(np.median(dt)), 2.0 * float(np.percentile(dt, 99)))
     if not max_gap_s > 0:
         raise DampvizError(f"max_gap_s must be > 0 s, got {max_gap_s}")
     return dt > max_gap_s
@@ -207,7 +210,7 @@ def damper_velocity(log, method="forward", window_ms=25.0, polyorder=2, max_gap_
     polyorder : int
         Savitzky-Golay polynomial order (``method="savgol"`` only).
     max_gap_s : float, optional
-        Intervals longer than this are dropouts [s]; default 5 x the median interval.
+        Intervals longer than this are dropouts [s]; default see :func:`gap_mask`.
     corners : sequence of str
         Corners to compute.
 

@@ -1,0 +1,132 @@
+"""Tests of dampviz.velocity: every method on uneven time against closed forms, gaps, weights."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import dampviz as dv
+from dampviz.logs import CORNERS
+from dampviz.velocity import _local_poly_derivative, damper_velocity
+
+RNG = np.random.default_rng(1)
+
+
+def uneven_times(n, dt=1e-3, spread=0.5, t0=2718.0):
+    return t0 + np.cumsum(RNG.uniform((1 - spread) * dt, (1 + spread) * dt, n))
+
+
+def log_of(t, f):
+    return dv.DamperLog(t, pd.DataFrame({c: f(t) for c in CORNERS}))
+
+
+def test_forward_is_interval_mean_on_uneven_time():
+    t = uneven_times(3000)
+    a, b = 0.3, -0.02                                   # x = a (t-t0)^2 + b (t-t0)
+    tau = t - t[0]
+    v = damper_velocity(log_of(t, lambda tt: a * (tt - t[0]) ** 2 + b * (tt - t[0])), "forward")
+    # exact: (x(t1) - x(t0)) / (t1 - t0) = a (tau0 + tau1) + b
+    np.testing.assert_allclose(v["FL"].to_numpy()[:-1], a * (tau[:-1] + tau[1:]) + b,
+                               rtol=0, atol=1e-9)
+    assert np.isnan(v["FL"].iloc[-1]) and v["weight_s"].iloc[-1] == 0
+    np.testing.assert_allclose(v["weight_s"].to_numpy()[:-1], np.diff(t), rtol=1e-12)
+    assert v["weight_s"].sum() == pytest.approx(t[-1] - t[0], rel=1e-12)
+    assert v.attrs["method"] == "forward"
+
+
+@pytest.mark.parametrize("method", ["central", "savgol"])
+def test_central_and_savgol_exact_on_quadratic_uneven(method):
+    t = uneven_times(3000)
+    a, b = 0.3, -0.02
+    v = damper_velocity(log_of(t, lambda tt: a * (tt - t[0]) ** 2 + b * (tt - t[0])), method,
+                        window_ms=9.0)
+    tau = t - t[0]
+    # the parabola through 3 points / the quadratic fit is exact for a quadratic
+    np.testing.assert_allclose(v["FR"].to_numpy()[1:-1], (2 * a * tau + b)[1:-1], rtol=0,
+                               atol=1e-7)
+    assert v["weight_s"].sum() == pytest.approx(t[-1] - t[0], rel=1e-12)
+    if method == "savgol":
+        assert "uneven" in v.attrs["approach"]
+
+
+def test_central_matches_cosine_second_order():
+    t = uneven_times(5000)
+    w = 2 * np.pi * 3
+    v = damper_velocity(log_of(t, lambda tt: 0.01 * np.sin(w * tt)), "central")
+    err = np.abs(v["RL"].to_numpy()[1:-1] - 0.01 * w * np.cos(w * t[1:-1]))
+    h = 1.5e-3
+    assert err.max() < 0.01 * w ** 3 * h * h        # bound O(h^2 x''') with margin
+
+
+def test_savgol_uniform_uses_scipy_and_equals_local_fit():
+    t = np.arange(4000) * 1e-3
+    x = 0.01 * np.sin(2 * np.pi * 2 * t) + 1e-5 * RNG.standard_normal(t.size)
+    log = dv.DamperLog(t, pd.DataFrame({c: x for c in CORNERS}))
+    v = damper_velocity(log, "savgol", window_ms=25.0, polyorder=2)
+    assert "scipy" in v.attrs["approach"]
+    # independent: least-squares quadratic over the same 25 samples (+-12 ms) in time
+    ref = _local_poly_derivative(t, x, np.array([0]), np.array([t.size]), 0.0125, 2)
+    np.testing.assert_allclose(v["FL"].to_numpy()[12:-12], ref[12:-12], rtol=0, atol=1e-9)
+    # noise on 1e-5 m at 1 kHz: forward differences are ~14 mm/s noisy, savgol much less
+    fwd = damper_velocity(log, "forward")
+    true = 0.01 * 2 * np.pi * 2 * np.cos(2 * np.pi * 2 * t)
+    e_f = np.nanstd(fwd["FL"].to_numpy()[:-1] - 0.01 * 2 * np.pi * 2
+                    * np.cos(2 * np.pi * 2 * (t[:-1] + 5e-4)))
+    e_s = np.std(v["FL"].to_numpy() - true)
+    assert e_s < e_f / 5
+
+
+def test_nan_gap_not_interpolated_and_time_gap_has_no_weight():
+    t = np.arange(1000) * 1e-3
+    t[500:] += 0.5                                     # a 0.5 s dropout between samples 499/500
+    x = 0.1 * t
+    x_nan = x.copy()
+    x_nan[200:203] = np.nan
+    log = dv.DamperLog(t, pd.DataFrame({"FL": x_nan, "FR": x, "RL": x, "RR": x}))
+    for method in ("forward", "central", "savgol"):
+        v = damper_velocity(log, method, window_ms=5.0)
+        fl = v["FL"].to_numpy()
+        assert np.isnan(fl[200:203]).all()
+        if method == "forward":
+            assert np.isnan(fl[199]) and np.isnan(fl[499])         # across NaN / across gap
+            np.testing.assert_allclose(v["weight_s"].to_numpy()[499], 0.0)
+        finite = np.isfinite(fl)
+        np.testing.assert_allclose(fl[finite], 0.1, rtol=1e-6)     # no value spans a gap
+        np.testing.assert_allclose(v["FR"].to_numpy()[np.isfinite(v["FR"].to_numpy())], 0.1,
+                                   rtol=1e-6)
+        # the 0.5 s gap carries no weight
+        assert v["weight_s"].sum() == pytest.approx(t[-1] - t[0] - 0.501, abs=1e-9)
+
+
+def test_max_gap_parameter():
+    t = np.concatenate([np.arange(100) * 1e-3, 0.2 + np.arange(100) * 1e-3])
+    log = log_of(t, lambda tt: 0.05 * tt)
+    v = damper_velocity(log, "forward", max_gap_s=1.0)
+    assert np.isfinite(v["FL"].to_numpy()[99])
+    v = damper_velocity(log, "forward")
+    assert np.isnan(v["FL"].to_numpy()[99])
+    with pytest.raises(ValueError, match=r"max_gap_s must be > 0 s, got -1"):
+        damper_velocity(log, "forward", max_gap_s=-1)
+
+
+def test_logged_method():
+    t = uneven_times(500)
+    ch = pd.DataFrame({f"vel_{c}_m_s": np.full(t.size, 0.1 * k) for k, c in enumerate(CORNERS)})
+    log = dv.DamperLog(t, pd.DataFrame({c: np.zeros(t.size) for c in CORNERS}), channels=ch)
+    v = damper_velocity(log, "logged")
+    np.testing.assert_allclose(v["RL"], 0.2)
+    assert v["weight_s"].sum() == pytest.approx(t[-1] - t[0], rel=1e-12)
+    with pytest.raises(ValueError, match=r"method='logged' needs the damper velocity channels "
+                                         r"\['vel_FL_m_s'"):
+        damper_velocity(log_of(t, np.sin), "logged")
+
+
+def test_bad_arguments():
+    log = log_of(np.arange(100) * 1e-3, np.sin)
+    with pytest.raises(ValueError, match=r"method must be one of .*got 'spline'"):
+        damper_velocity(log, "spline")
+    with pytest.raises(ValueError, match=r"window_ms=1 is shorter than two sample intervals"):
+        damper_velocity(log, "savgol", window_ms=1)
+    with pytest.raises(ValueError, match=r"polyorder must be 1..5, got 7"):
+        damper_velocity(log, "savgol", polyorder=7)
+    with pytest.raises(ValueError, match=r"corners must be among"):
+        damper_velocity(log, corners=["LF"])
