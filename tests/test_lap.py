@@ -473,3 +473,26 @@ def test_click_sensitivity_bad_input(car, setup_6_9):
         dv.click_sensitivity(setup_6_9, adjuster="preload")
     with pytest.raises(ValueError, match="needs a dampviz Setup built from clicks"):
         dv.click_sensitivity(DAMPERS_6_9)
+
+
+# ------------------------------------------------------------------------------------------
+# the shipped sample logs
+# ------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["simulated_lap_b5.txt", "simulated_lap_motec.csv"])
+def test_shipped_sample_logs_are_labelled_simulated_and_plausible(name):
+    path = ROOT / "data" / "logs" / name
+    head = path.read_text(encoding="utf-8")[:4000]
+    assert "SIMULATED" in head or "simulated" in head
+    log = dv.read_log(path)
+    assert 60.0 <= log.duration_s <= 75.0
+    h = dv.damper_histogram(log, corners=("FL", "FR"))
+    for c in ("FL", "FR"):
+        v = np.diff(log.position_m[c].to_numpy()) / np.diff(log.time_s)
+        assert 0.015 <= np.sqrt(np.mean(v ** 2)) <= 0.09
+        assert h[c].ls_bump_pct == pytest.approx(20.0, abs=3.0)
+        assert h[c].ls_rebound_pct == pytest.approx(20.0, abs=3.0)
+
+
+def test_log_meta_names_the_setup(lap_6_9):
+    assert "FL clicks ls_bump=4" in lap_6_9.meta["setup"]
+    assert lap_6_9.meta["track_synthetic"] is True
