@@ -4,10 +4,10 @@ The chain, from a :class:`~dampviz.track.Track` and a damper setup to a
 :class:`~dampviz.logs.DamperLog` that goes through the same histogram analysis as a real log:
 
 1. :func:`point_mass_lap` - a quasi-steady-state lap-time simulation of a point mass with a
-   friction circle (mu, plus the grip of the downforce), a power limit, drag, rolling resistance
-   and downforce. A forward (acceleration) and a backward (braking) pass over the lap, started
-   at the slowest point and run around the circuit twice so the lap is a flying lap. Gives speed,
-   a_lat, a_long and the lap time. It depends only on the vehicle, the track and the
+   friction circle (mu, plus the grip of the downforce), a power limit, the traction of the
+   driven rear axle, drag, rolling resistance and downforce. A forward (acceleration) and a
+   backward (braking) pass over the lap, started at the slowest point and run around the
+   circuit twice so the lap is a flying lap. Gives speed, a_lat, a_long and the lap time. It depends only on the vehicle, the track and the
    :class:`LapParameters`, so it is solved once and cached, never per damper change.
 2. :func:`track_road_profile` - the road under the left and right wheel tracks, synthesised by
    FFT from the ISO 8608 spatial PSD (:func:`dampviz.road.iso8608_spatial_psd`) with a fixed
@@ -61,8 +61,8 @@ from .vehicle import G_STANDARD, Vehicle
 
 __all__ = ["LapParameters", "PointMassLap", "RoadProfile", "LapInputs", "ClickSensitivity",
            "point_mass_lap", "track_road_profile", "lap_inputs", "load_transfer", "simulate_lap",
-           "click_sensitivity", "click_sensitivities", "roll_gradient_eq_6_7", "default_track", "DEFAULT_TRACK_PATH",
-           "CORNERS"]
+           "click_sensitivity", "click_sensitivities", "roll_gradient_eq_6_7", "default_track",
+           "DEFAULT_TRACK_PATH", "CORNERS"]
 
 CORNERS = ("FL", "FR", "RL", "RR")
 DEFAULT_TRACK_PATH = Path(__file__).resolve().parent.parent / "data" / "tracks" / \
@@ -337,8 +337,10 @@ def point_mass_lap(car: Vehicle, track: Track, params: LapParameters | None = No
     is met first, what is left drives or brakes. Drive is also limited to power/v and to the
     traction of the driven rear axle, mu*F_z,rear/(1 - mu*h_CoG/wheelbase) (its static and
     aero load plus the load it gains when accelerating) times the share of its grip not used
-    laterally. Drag and rolling resistance act in both passes. Speed is the lower of the forward (acceleration) and the
-    backward (braking) pass; time follows from ds / mean speed.
+    laterally. Drag and rolling resistance act in both passes. The steady speed limit of each
+    point (:attr:`PointMassLap.v_limit_m_s`) respects all of these, so a long constant-radius
+    corner is driven at constant speed. Speed is the lower of the forward (acceleration) and
+    the backward (braking) pass; time follows from ds / mean speed.
 
     Parameters
     ----------
