@@ -7,8 +7,9 @@ The chain, from a :class:`~dampviz.track.Track` and a damper setup to a
    friction circle (mu, plus the grip of the downforce), a power limit, the traction of the
    driven rear axle, drag, rolling resistance and downforce. A forward (acceleration) and a
    backward (braking) pass over the lap, started at the slowest point and run around the
-   circuit twice so the lap is a flying lap. Gives speed, a_lat, a_long and the lap time. It depends only on the vehicle, the track and the
-   :class:`LapParameters`, so it is solved once and cached, never per damper change.
+   circuit twice so the lap is a flying lap. Gives speed, a_lat, a_long and the lap time. It
+   depends only on the vehicle, the track and the :class:`LapParameters`, so it is solved once
+   and cached, never per damper change.
 2. :func:`track_road_profile` - the road under the left and right wheel tracks, synthesised by
    FFT from the ISO 8608 spatial PSD (:func:`dampviz.road.iso8608_spatial_psd`) with a fixed
    seed, scaled per segment to its road class, left and right partly coherent, kerbs added.
