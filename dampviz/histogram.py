@@ -17,10 +17,13 @@ Zones (``counting="time"``, the default)
     in the bins, half to each bin next to 0). The four shares sum to 100.
 ``counting="thesis"``
     Appendix B.5 exactly: one count per sample (no time weight), forward difference with the last
-    sample's velocity set to 0, MATLAB ``hist`` semantics (bin edges c_k + (c_{k+1}-c_k)/2,
-    lower edge inclusive, open end bins), LS bump 0 <= v < v_zone, LS rebound -v_zone <= v < 0,
-    HS bump v >= v_zone, HS rebound v < -v_zone, computed in mm/s as the script does. NaN values
-    are not counted (as ``hist``); dropouts are not masked.
+    sample's velocity set to 0, MATLAB ``hist`` semantics (edges midway between the centres,
+    i.e. whole mm/s, lower edge inclusive as ``histc``, open end bins), LS bump
+    0 <= v < v_zone, LS rebound -v_zone <= v < 0, HS bump v >= v_zone, HS rebound v < -v_zone
+    (the script's ``hist(vel, lsb)`` bin 2), compared in mm/s as the script does. The zone edges
+    are taken as exactly 0 and v_zone, as NOTES.md reads the script (MATLAB's colon arithmetic
+    may put them an ulp off). NaN values are not counted (as ``hist``); dropouts are not masked.
+    FL is read from column 7, not column 2 as the printed script does (a bug).
 v_zone
     Per axle; default the roll velocity at the damper of section 6.1
     (:func:`dampviz.roll.roll_damper_velocity`: 15.2 mm/s front, 24.1 mm/s rear for the thesis
@@ -639,16 +642,31 @@ def histogram_bins(bin_m_s=0.004, range_m_s=0.290):
     return centres, edges
 
 
-def _wquantile(v, w, q):
-    o = np.argsort(v, kind="stable")
-    cw = np.cumsum(w[o])
-    tot = cw[-1]
-    k = int(np.searchsorted(cw, q * tot, side="left"))
-    k = min(k, v.size - 1)
-    # midpoint when the quantile falls exactly on a boundary between two values
-    if np.isclose(cw[k], q * tot, rtol=1e-12, atol=0) and k + 1 < v.size:
-        return 0.5 * (v[o[k]] + v[o[k + 1]])
-    return float(v[o[k]])
+def _wmedian(v, w, idx, nb):
+    """Weighted median; only the values of the histogram bin holding the 50 % point are sorted.
+
+    Where the cumulative weight reaches exactly one half between two values, their midpoint.
+    """
+    bw = np.bincount(idx, weights=w, minlength=nb)
+    cum = np.cumsum(bw)
+    half = 0.5 * cum[-1]
+    j = min(int(np.searchsorted(cum, half, side="left")), nb - 1)
+    while bw[j] == 0 and j < nb - 1:
+        j += 1
+    before = cum[j - 1] if j > 0 else 0.0
+    m = idx == j
+    vs, ws = v[m], w[m]
+    o = np.argsort(vs)
+    vs = vs[o]
+    c = before + np.cumsum(ws[o])
+    k = min(int(np.searchsorted(c, half, side="left")), vs.size - 1)
+    if np.isclose(c[k], half, rtol=1e-12, atol=0):
+        if k + 1 < vs.size:
+            return 0.5 * float(vs[k] + vs[k + 1])
+        later = v[idx > j]
+        if later.size:
+            return 0.5 * float(vs[k] + later.min())
+    return float(vs[k])
 
 
 def _window_weights(a, b, windows):
@@ -712,7 +730,7 @@ def _corner_hist(corner, v, w, zb, zr, zsrc, centres, edges, method, counting):
     m3 = float(np.average(d * d * d, weights=wt))
     sd = math.sqrt(m2)
     skew = m3 / m2 ** 1.5 if m2 > 0 else math.nan
-    med = _wquantile(v, wt, 0.5)
+    med = _wmedian(v, wt, np.searchsorted(inner, v, side="right"), nb)
     rms = math.sqrt(float(np.average(v * v, weights=wt)))
     t_pos = float(wt[v > 0].sum()) + 0.5 * float(wt[v == 0].sum())
     t_neg = float(wt[v < 0].sum()) + 0.5 * float(wt[v == 0].sum())

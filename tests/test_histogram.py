@@ -383,3 +383,21 @@ def test_bad_histogram_arguments():
         damper_histogram(log, t_range_s=(0, 1))                      # log starts at 2718 s
     with pytest.raises(ValueError, match=r"targets must be 'default', None"):
         damper_histogram(log, targets="strict")
+
+
+def test_weighted_median_against_numpy():
+    from dampviz.histogram import _wmedian
+    c, e = histogram_bins()
+    inner = e[1:-1]
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 3, 10, 1001):
+        for trial in range(30):
+            v = rng.normal(0, 0.05, n)
+            if trial % 3 == 0:
+                v = np.round(v, 2)                                  # ties and bin edges
+            idx = np.searchsorted(inner, v, side="right")
+            assert _wmedian(v, np.ones(n), idx, c.size) == pytest.approx(np.median(v), abs=1e-15)
+            # integer weights = repeated values
+            k = rng.integers(1, 4, n)
+            assert _wmedian(v, k.astype(float), idx, c.size) == pytest.approx(
+                np.median(np.repeat(v, k)), abs=1e-15)
