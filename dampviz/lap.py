@@ -43,6 +43,7 @@ sprung mass m_s = m_T - 2*m_u_front - 2*m_u_rear = 1260 kg rolls on the springs,
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
@@ -151,7 +152,6 @@ class LapParameters:
 
     def replace(self, **changes) -> "LapParameters":
         """Validated copy with ``changes`` applied."""
-        import dataclasses
         names = {f.name for f in dataclasses.fields(self)}
         unknown = sorted(set(changes) - names)
         if unknown:
@@ -378,13 +378,17 @@ def _point_mass_lap_cached(car, track, params, ds_m, g):
     a_lat = v ** 2 * kappa
     dt = 2.0 * ds / (v + np.roll(v, -1))
     t = np.concatenate([[0.0], np.cumsum(dt)])
-    close = lambda x: np.append(x, x[0])  # noqa: E731 - periodic end point
-    for arr in (v, a_long, a_lat, kappa, vlim):
-        arr.setflags(write=False)
-    return PointMassLap(s_m=np.append(s_nodes, length), v_m_s=close(v),
-                        a_lat_m_s2=close(a_lat), a_long_m_s2=close(a_long), t_s=t,
-                        curvature_1_m=close(kappa), v_limit_m_s=close(vlim),
-                        lap_time_s=float(t[-1]), params=params)
+    def closed(x):  # periodic end point, read-only (the result is cached and shared)
+        out = np.append(x, x[0])
+        out.setflags(write=False)
+        return out
+
+    s_m = np.append(s_nodes, length)
+    s_m.setflags(write=False)
+    t.setflags(write=False)
+    return PointMassLap(s_m=s_m, v_m_s=closed(v), a_lat_m_s2=closed(a_lat),
+                        a_long_m_s2=closed(a_long), t_s=t, curvature_1_m=closed(kappa),
+                        v_limit_m_s=closed(vlim), lap_time_s=float(t[-1]), params=params)
 
 
 # ------------------------------------------------------------------------------------------
@@ -708,9 +712,10 @@ def _lap_inputs_cached(car, track, params, lap, road, fs, road_scale, run_in_s, 
     posts = np.ascontiguousarray(np.column_stack([zl_f, zr_f, zl_r, zr_r]))
 
     loads, df_front, df_rear = load_transfer(car, params, a_lat, a_long, v)
-    for arr in (t, s, v, a_lat, a_long, posts, df_front, df_rear, *loads.values()):
+    distance = np.mod(s, length)
+    for arr in (t, distance, v, a_lat, a_long, posts, df_front, df_rear, *loads.values()):
         arr.setflags(write=False)
-    return LapInputs(time_s=t, dt_s=dt, n_run_in=n_run, distance_m=np.mod(s, length),
+    return LapInputs(time_s=t, dt_s=dt, n_run_in=n_run, distance_m=distance,
                      speed_m_s=v, a_lat_m_s2=a_lat, a_long_m_s2=a_long, posts_m=posts,
                      loads=loads, downforce_front_n=df_front, downforce_rear_n=df_rear,
                      lap=lap, road=road)
