@@ -1052,15 +1052,16 @@ def _laps_from_beacons(beacons, t):
     """Laps between beacon crossings; "Out lap" / "In lap" before the first / after the last."""
     dt = float(np.median(np.diff(t)))
     b = np.unique(beacons[np.isfinite(beacons)])
-    b = b[(b >= t[0] - dt) & (b <= t[-1] + dt)]
+    tol = 2.0 * dt                                    # markers are written rounded
+    b = b[(b >= t[0] - tol) & (b <= t[-1] + tol)]
     if b.size == 0:
         return None
     rows = []
-    if b[0] > t[0] + dt:
+    if b[0] > t[0] + tol:
         rows.append(("Out lap", float(t[0]), float(b[0]), False))
     for k in range(b.size - 1):
         rows.append((f"Lap {k + 1}", float(b[k]), float(b[k + 1]), True))
-    if b[-1] < t[-1] - dt:
+    if b[-1] < t[-1] - tol:
         rows.append(("In lap", float(b[-1]), float(t[-1]), False))
     if not rows:
         return None

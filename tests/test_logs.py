@@ -421,8 +421,21 @@ def test_shipped_sample_logs_read():
         assert np.isfinite(log.position_m.to_numpy()).mean() > 0.99
         # damper travel of a lap: millimetres to a few centimetres, not metres
         assert np.nanmax(np.abs(log.position_m.to_numpy())) < 0.2
-        logs.setdefault(p.stem, {})[log.meta["source_format"]] = log
-    for stem, pair in logs.items():
-        if {"b5", "motec"} <= set(pair):
-            np.testing.assert_allclose(pair["b5"].position_m.to_numpy(),
-                                       pair["motec"].position_m.to_numpy(), atol=2e-6)
+        assert log.laps is not None and len(log.laps) >= 1
+        stem = p.stem.removesuffix("_b5").removesuffix("_motec")
+        logs.setdefault(stem, {})[log.meta["source_format"]] = log
+    pairs = [pair for pair in logs.values() if {"b5", "motec"} <= set(pair)]
+    assert pairs, "the sample lap should ship in both the B.5 and the MoTeC CSV format"
+    for pair in pairs:
+        b5, mo = pair["b5"], pair["motec"]
+        np.testing.assert_allclose(b5.time_s, mo.time_s, atol=1e-4)
+        np.testing.assert_allclose(b5.position_m.to_numpy(), mo.position_m.to_numpy(), atol=1e-6)
+        assert b5.lap_time_s == pytest.approx(mo.lap_time_s, abs=1e-3)
+        h5 = dv.damper_histogram(b5, zone_m_s=0.0152)
+        hm = dv.damper_histogram(mo, zone_m_s=0.0152)
+        for c in CORNERS:
+            assert h5[c].ls_bump_pct == pytest.approx(hm[c].ls_bump_pct, abs=0.05)
+        # the MoTeC export carries the logged velocities: "logged" agrees with the forward
+        # difference on the simulated lap's smooth positions
+        hl = dv.damper_histogram(mo, method="logged", zone_m_s=0.0152)
+        assert hl["FL"].ls_bump_pct == pytest.approx(hm["FL"].ls_bump_pct, abs=2.0)
