@@ -496,3 +496,38 @@ def test_shipped_sample_logs_are_labelled_simulated_and_plausible(name):
 def test_log_meta_names_the_setup(lap_6_9):
     assert "FL clicks ls_bump=4" in lap_6_9.meta["setup"]
     assert lap_6_9.meta["track_synthetic"] is True
+
+
+def test_per_segment_histograms_recombine_to_the_lap(lap_6_9):
+    # the track's segments cover the lap: their time-weighted shares recombine to the whole
+    from dampviz.histogram import damper_histograms_by_segment
+
+    by_kind = damper_histograms_by_segment(lap_6_9, by="kind", corners=("FL",))
+    assert set(by_kind) == {"corner", "straight"}
+    whole = dv.damper_histogram(lap_6_9, corners=("FL",))["FL"]
+    seg = lap_6_9.segments
+    t_end = min(float(lap_6_9.time_s[-1]), float(seg["t_end_s"].max()))
+    dur = {k: float(np.sum(np.clip(seg.t_end_s[seg.kind == k], None, t_end)
+                           - seg.t_start_s[seg.kind == k])) for k in by_kind}
+    total = sum(dur.values())
+    for zone in ("ls_bump_pct", "ls_rebound_pct", "hs_bump_pct", "hs_rebound_pct"):
+        combined = sum(getattr(by_kind[k]["FL"], zone) * dur[k] for k in by_kind) / total
+        assert combined == pytest.approx(getattr(whole, zone), abs=0.02), zone
+
+
+def test_segment_times_are_the_point_mass_traversal_times(lap_6_9, car, track):
+    lap = dv.point_mass_lap(car, track)
+    seg = lap_6_9.segments
+    for i, sg in enumerate(track.segments):
+        m = (lap.s_m >= sg.s_start_m) & (lap.s_m <= sg.s_end_m)
+        s_in = np.concatenate([[sg.s_start_m], lap.s_m[m], [sg.s_end_m]])
+        inv_v = np.interp(s_in, lap.s_m, 1.0 / lap.v_m_s)
+        t_seg = np.trapezoid(inv_v, s_in)
+        assert seg.t_end_s[i] - seg.t_start_s[i] == pytest.approx(t_seg, rel=2e-3), sg.name
+    # and the car is in the corner segments when |a_lat| is large
+    t, a = lap_6_9.time_s, np.abs(lap_6_9.channel("a_lat_g"))
+    in_corner = np.zeros(t.size, bool)
+    for _, row in seg[seg.kind == "corner"].iterrows():
+        in_corner |= (t >= row.t_start_s) & (t < row.t_end_s)
+    assert np.all(a[~in_corner] < 0.01)    # (within a 0.5 m node of a corner start)
+    assert np.mean(a[in_corner]) > 0.8
