@@ -1,4 +1,4 @@
-"""Benchmark of the log readers and the histogram analysis. Prints median wall times; asserts nothing.
+"""Benchmark of the log readers and the histogram analysis: prints medians, asserts nothing.
 
 Run: python benchmarks/bench_logs.py [--repeat N]
 Target (issue 5, section 1): 20 minutes at 1 kHz on 4 channels must read in under 2 s. Both the

@@ -44,11 +44,10 @@ import csv
 import dataclasses
 import io
 import json
-import math
 import os
 import re
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -469,15 +468,6 @@ def _check_content(raw, name):
                 " expected a text export (B.5 whitespace numbers, MoTeC i2 CSV or CSV)")
         raise DampvizError(f"{name}: binary file (byte {pos}: line {line}, column {col});"
                            f"{hint}")
-
-
-def _decode(raw):
-    for enc in ("utf-8-sig", "cp1252", "latin-1"):
-        try:
-            return raw.decode(enc), enc
-        except UnicodeDecodeError:
-            continue
-    raise DampvizError("cannot decode")  # latin-1 never fails; unreachable
 
 
 def _is_num(s):

@@ -1,7 +1,6 @@
 """Tests of dampviz.logs: DamperLog, the three readers on hand-written edge-case files, writers."""
 
 import io
-import os
 import warnings
 from pathlib import Path
 
