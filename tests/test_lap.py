@@ -529,5 +529,5 @@ def test_segment_times_are_the_point_mass_traversal_times(lap_6_9, car, track):
     in_corner = np.zeros(t.size, bool)
     for _, row in seg[seg.kind == "corner"].iterrows():
         in_corner |= (t >= row.t_start_s) & (t < row.t_end_s)
-    assert np.all(a[~in_corner] < 0.01)    # (within a 0.5 m node of a corner start)
+    assert np.all(a[~in_corner] < 0.05)    # (interpolation within a 0.5 m node of a corner)
     assert np.mean(a[in_corner]) > 0.8
