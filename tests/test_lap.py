@@ -377,13 +377,26 @@ def test_simulated_lap_is_plausible_and_table_6_9_is_near_20_percent(lap_6_9):
         assert h[c].ls_rebound_pct == pytest.approx(20.0, abs=3.0)
 
 
-def test_table_6_7_linear_start_is_well_below_20_percent(car, track):
-    # thesis 6.3: with the linear 9674 N*s/m (at the damper) the LS shares are much lower
-    lin = dv.Damper(9674.0, 9674.0, 9674.0, 9674.0, 0.1, 0.05)
-    log = dv.simulate_lap({"FL": lin, "FR": lin, "RL": REAR_6_5, "RR": REAR_6_5}, track,
-                          vehicle=car)
-    h = dv.damper_histogram(log, corners=("FL", "FR"))
-    assert h["FL"].ls_bump_pct < 15.0 and h["FL"].ls_rebound_pct < 15.0
+def test_thesis_histogram_iterations_6_7_6_8_6_9_and_the_lap_time_optimum_6_5(car, track,
+                                                                               lap_6_9):
+    # thesis 6.3: the linear start (Table 6-7) is much lower than 20 %, the second iteration
+    # (Table 6-8) still too low, the final Table 6-9 near 20 %; ch. 7.2 / Fig. 7-2: the
+    # lap-time optimum (Table 6-5) is skewed to bump, too much LS bump and too little LS rebound
+    fronts = {"6-7": dv.Damper(9674.0, 9674.0, 9674.0, 9674.0, 0.1, 0.05),
+              "6-8": dv.Damper(16000.0, 8062.0, 16000.0, 8062.0, 0.1, 0.05),
+              "6-5": dv.Damper(30857.0, 3004.0, 11410.0, 2667.0, 0.1, 0.05)}
+    h = {}
+    for name, fr in fronts.items():
+        log = dv.simulate_lap({"FL": fr, "FR": fr, "RL": REAR_6_5, "RR": REAR_6_5}, track,
+                              vehicle=car)
+        h[name] = dv.damper_histogram(log, corners=("FL", "FR"))
+    h["6-9"] = dv.damper_histogram(lap_6_9, corners=("FL", "FR"))
+    for c in ("FL", "FR"):
+        ls = {k: 0.5 * (v[c].ls_bump_pct + v[c].ls_rebound_pct) for k, v in h.items()}
+        assert ls["6-7"] < 15.0
+        assert ls["6-7"] < ls["6-8"] < ls["6-9"]
+        assert h["6-5"][c].ls_bump_pct - h["6-5"][c].ls_rebound_pct > 5.0
+        assert abs(h["6-9"][c].ls_bump_pct - h["6-9"][c].ls_rebound_pct) < 3.0
 
 
 def test_dict_of_linear_wheel_coefficients_and_determinism(car, track):
