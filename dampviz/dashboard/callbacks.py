@@ -18,6 +18,7 @@ from __future__ import annotations
 import copy
 import datetime as _dt
 import functools
+import json
 import logging
 import re
 import time
@@ -389,10 +390,11 @@ def register(app):
     # ---- FRF ----------------------------------------------------------------------------------
     @app.callback(Output(ids.GRAPH_FRF, "figure"), Output(ids.FRF_INFO, "children"),
                   Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"),
-                  Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value"))
-    def update_frf(m, bm, dofs, xscale):
-        if not m:
-            raise PreventUpdate
+                  Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value"),
+                  Input(ids.TABS, "value"))
+    def update_frf(m, bm, dofs, xscale, tab):
+        if not m or tab != ids.TAB_FRF:
+            raise PreventUpdate                      # hidden views wait until they are shown
         if xscale not in ("log", "linear"):
             raise DampvizError(f"frequency scale must be 'log' or 'linear', got {xscale!r}")
         dofs = [d for d in (dofs or []) if d in state.FRF_DOF_LABELS]
@@ -406,9 +408,10 @@ def register(app):
 
     # ---- evaluation criterion --------------------------------------------------------------
     @app.callback(Output(ids.GRAPH_CRITERION, "figure"),
-                  Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"))
-    def update_criterion(m, bm):
-        if not m:
+                  Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"),
+                  Input(ids.TABS, "value"))
+    def update_criterion(m, bm, tab):
+        if not m or tab != ids.TAB_CRITERION:
             raise PreventUpdate
         fs, rs = sweeps_of(m)
         base = (*sweeps_of(bm), bm["c_eq"]) if bm else None
@@ -425,8 +428,10 @@ def register(app):
                 "method_label": cmap.method_label}
 
     @app.callback(Output(ids.GRAPH_RMAP, "figure"), Input(ids.STORE_RMAP, "data"),
-                  Input(ids.STORE_METRICS, "data"))
-    def update_rmap(rm, m):
+                  Input(ids.STORE_METRICS, "data"), Input(ids.TABS, "value"))
+    def update_rmap(rm, m, tab):
+        if tab != ids.TAB_CRITERION:
+            raise PreventUpdate
         if not rm or not m:
             return figures.empty_figure("press “Compute R map 71 × 71”")
         cmap = dv.CriterionMap(c_front_grid=np.asarray(rm["c_front"]),
@@ -451,9 +456,9 @@ def register(app):
     # ---- rig ---------------------------------------------------------------------------------
     @app.callback(Output(ids.GRAPH_RIG, "figure"), Output(ids.GRAPH_RIG_SWEEP, "figure"),
                   Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"),
-                  Input(ids.RIG_MODE, "value"))
-    def update_rig(m, bm, mode):
-        if not m:
+                  Input(ids.RIG_MODE, "value"), Input(ids.TABS, "value"))
+    def update_rig(m, bm, mode, tab):
+        if not m or tab != ids.TAB_RIG:
             raise PreventUpdate
         if not state.core_status()["rig"]:
             msg = state.core_missing_text("rig")
@@ -468,16 +473,20 @@ def register(app):
             bcar = dv.Vehicle.from_dict(bm["vehicle"], "vehicle")
             brig = dv.seven_post_cpl(bcar, c_front_wheel=bm["c_eq"]["front"],
                                      c_rear_wheel=bm["c_eq"]["rear"], mode=mode, method="linear")
-        grid = np.arange(500.0, 8001.0, 100.0)
-        sweep = dv.seven_post_cpl(car, c_front_wheel=grid, c_rear_wheel=grid, mode=mode,
-                                  method="linear")
+        top = float(np.ceil(max(8000.0, 1.25 * max(m["c_eq"]["front"], m["c_eq"]["rear"]))
+                            / 1000.0) * 1000.0)
+        vj = json.dumps(m["vehicle"], sort_keys=True)
+        grid, front = _cpl_sweep_cached(vj, mode, "front", float(m["c_eq"]["rear"]), top)
+        _, rear = _cpl_sweep_cached(vj, mode, "rear", float(m["c_eq"]["front"]), top)
         return (figures.rig_figure(rig, brig, mode),
-                figures.rig_sweep_figure(grid, sweep.cpl_front_n, sweep.cpl_rear_n, m["c_eq"],
+                figures.rig_sweep_figure(grid, front, rear, m["c_eq"],
                                          bm["c_eq"] if bm else None, mode))
 
     @app.callback(Output(ids.RIG_TIME_OUT, "children"), Input(ids.STORE_SETUP, "data"),
-                  Input(ids.RIG_MODE, "value"))
-    def update_rig_time(st, mode):
+                  Input(ids.RIG_MODE, "value"), Input(ids.TABS, "value"))
+    def update_rig_time(st, mode, tab):
+        if tab != ids.TAB_RIG:
+            raise PreventUpdate
         if not (state.core_status()["rig"] and clicks_ok):
             return html.Div(className="core-missing", children=state.core_missing_text(
                 "rig" if not state.core_status()["rig"] else "dampers"))
@@ -490,8 +499,11 @@ def register(app):
     # ---- damper curves -----------------------------------------------------------------------
     @app.callback(Output(ids.GRAPH_DAMPER_CURVES, "figure"),
                   Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
-                  Input(ids.CURVES_AT, "value"), Input(ids.CURVES_UNITS, "value"))
-    def update_curves(st, base, at, units):
+                  Input(ids.CURVES_AT, "value"), Input(ids.CURVES_UNITS, "value"),
+                  Input(ids.TABS, "value"))
+    def update_curves(st, base, at, units, tab):
+        if tab != ids.TAB_CURVES:
+            raise PreventUpdate
         if not clicks_ok:
             return figures.empty_figure(state.core_missing_text("dampers"))
         if at not in ("damper", "wheel") or units not in ("si", "imperial"):
@@ -523,9 +535,10 @@ def register(app):
 
     @app.callback(Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
                   Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
-                  Input(ids.STORE_LAP, "data"), Input(ids.STORE_BASELINE_LAP, "data"))
-    def update_histogram(lap, blap):
-        if not lap:
+                  Input(ids.STORE_LAP, "data"), Input(ids.STORE_BASELINE_LAP, "data"),
+                  Input(ids.TABS, "value"))
+    def update_histogram(lap, blap, tab):
+        if not lap or tab != ids.TAB_HIST:
             raise PreventUpdate
         if "corners" not in lap:
             return (figures.empty_figure(lap.get("message", "no histogram")), [],
@@ -538,8 +551,11 @@ def register(app):
         return fig, verdict_children(lap), hist_info_text(lap), lap.get("pick_options", no_update)
 
     # ---- setup sheet ---------------------------------------------------------------------------
-    @app.callback(Output(ids.TABLE_SETUP, "children"), Input(ids.STORE_SETUP, "data"))
-    def update_table(st):
+    @app.callback(Output(ids.TABLE_SETUP, "children"), Input(ids.STORE_SETUP, "data"),
+                  Input(ids.TABS, "value"))
+    def update_table(st, tab):
+        if tab != ids.TAB_SHEET:
+            raise PreventUpdate
         if not clicks_ok:
             return html.Div(className="core-missing", children=state.core_missing_text("dampers"))
         state.check_state(st)
@@ -741,7 +757,6 @@ def _method_title(m):
 
 @functools.lru_cache(maxsize=32)
 def _frf_cached(vehicle_json, c_f, c_r, xscale_key):
-    import json
     car = dv.Vehicle.from_dict(json.loads(vehicle_json), "vehicle")
     f = F_LOG if xscale_key == "log" else F_LIN
     half = dv.half_car_frf(car, c_f, c_r, f)
@@ -753,22 +768,44 @@ def _frf_cached(vehicle_json, c_f, c_r, xscale_key):
 
 def frf_of(m, f):
     """({dof: complex FRF}, Modes) of the metrics' vehicle and equivalent coefficients."""
-    import json
     key = "log" if f is F_LOG else "linear"
     return _frf_cached(json.dumps(m["vehicle"], sort_keys=True), float(m["c_eq"]["front"]),
                        float(m["c_eq"]["rear"]), key)
 
 
+@functools.lru_cache(maxsize=64)
+def _sweep_cached(vehicle_json, road, speed_kmh, method, swept, held, top):
+    """One R sweep (pure function of its arguments; memoised so that moving a front slider only
+    recomputes the rear-tyre sweep, whose held front value changed)."""
+    car = dv.Vehicle.from_dict(json.loads(vehicle_json), "vehicle")
+    grid = np.arange(500.0, top + 1.0, 50.0)
+    return dv.criterion_sweep(car, grid, road=_road_of_metrics(
+        {"road": road, "road_speed_kmh": speed_kmh}), method=method, swept=swept,
+        held_c_wheel=held)
+
+
+@functools.lru_cache(maxsize=64)
+def _cpl_sweep_cached(vehicle_json, mode, swept, held, top):
+    """Linear CPL_rms of the swept axle over damping at the wheel, the other axle held [N]."""
+    car = dv.Vehicle.from_dict(json.loads(vehicle_json), "vehicle")
+    grid = np.arange(500.0, top + 1.0, 100.0)
+    other = np.full_like(grid, held)
+    if swept == "front":
+        r = dv.seven_post_cpl(car, c_front_wheel=grid, c_rear_wheel=other, mode=mode,
+                              method="linear")
+        return grid, np.asarray(r.cpl_front_n)
+    r = dv.seven_post_cpl(car, c_front_wheel=other, c_rear_wheel=grid, mode=mode, method="linear")
+    return grid, np.asarray(r.cpl_rear_n)
+
+
 def sweeps_of(m):
     """(front sweep with the rear held, rear sweep with the front held)."""
-    car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
-    road = _road_of_metrics(m)
-    top = max(8000.0, 1.25 * max(m["c_eq"]["front"], m["c_eq"]["rear"]))
-    grid = np.arange(500.0, top + 1.0, 20.0)
-    fs = dv.criterion_sweep(car, grid, road=road, method=m["r_method"], swept="front",
-                            held_c_wheel=m["c_eq"]["rear"])
-    rs = dv.criterion_sweep(car, grid, road=road, method=m["r_method"], swept="rear",
-                            held_c_wheel=m["c_eq"]["front"])
+    top = float(np.ceil(max(8000.0, 1.25 * max(m["c_eq"]["front"], m["c_eq"]["rear"])) / 1000.0)
+                * 1000.0)
+    key = (json.dumps(m["vehicle"], sort_keys=True), m["road"], float(m["road_speed_kmh"]),
+           m["r_method"])
+    fs = _sweep_cached(*key, "front", float(m["c_eq"]["rear"]), top)
+    rs = _sweep_cached(*key, "rear", float(m["c_eq"]["front"]), top)
     return fs, rs
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 import plotly.graph_objects as go
-from plotly.subplots import make_subplots
 
 FRONT = "#1565c0"
 REAR = "#e65100"
@@ -23,31 +22,45 @@ MM_PER_IN = 25.4
 
 _FONT = dict(family="Inter, 'Segoe UI', Roboto, Helvetica, Arial, sans-serif", size=12,
              color="#1d2733")
+_AXIS = dict(showline=True, linecolor="#9aa5b1", mirror=True, gridcolor="#e8ecf0",
+             zeroline=False, ticks="outside", tickcolor="#9aa5b1", ticklen=3)
 
 
-def _base_layout(fig, title=None, **kw):
-    fig.update_layout(template="plotly_white", font=_FONT, margin=dict(l=64, r=20, t=58, b=48),
-                      legend=dict(orientation="h", yanchor="bottom", y=1.005, xanchor="left", x=0,
-                                  font=dict(size=11)),
-                      hovermode="x unified", uirevision="keep", **kw)
+def _figure():
+    """An empty figure that skips plotly.py's property validation (5x faster to build; the
+    builders below only use valid properties, and the tests render every figure)."""
+    return go.Figure(_validate=False)
+
+
+def _axis(**kw):
+    return {**_AXIS, **kw}
+
+
+def _base_layout(fig, title=None, legend=None, **kw):
+    lay = dict(template="plotly_white", font=_FONT, margin=dict(l=64, r=20, t=62, b=48),
+               legend=legend or dict(orientation="h", yanchor="bottom", y=1.005, xanchor="left",
+                                     x=0, font=dict(size=11), bgcolor="rgba(255,255,255,0.7)"),
+               hovermode="x unified", uirevision="keep")
     if title:
-        fig.update_layout(title=dict(text=title, x=0.01, y=0.995, yanchor="top",
-                                     font=dict(size=13)))
-    fig.update_xaxes(showline=True, linecolor="#9aa5b1", mirror=True, gridcolor="#e8ecf0",
-                     zeroline=False)
-    fig.update_yaxes(showline=True, linecolor="#9aa5b1", mirror=True, gridcolor="#e8ecf0",
-                     zeroline=False)
+        lay["title"] = dict(text=title, x=0.0, xref="paper", y=0.995, yanchor="top",
+                            font=dict(size=13))
+    lay.update(kw)
+    fig.update_layout(**lay)
     return fig
+
+
+_LEGEND_INSIDE = dict(orientation="v", yanchor="top", y=0.99, xanchor="right", x=0.99,
+                      font=dict(size=11), bgcolor="rgba(255,255,255,0.8)",
+                      bordercolor="#d5dbe2", borderwidth=1)
 
 
 def empty_figure(message="computing…"):
     """A blank figure carrying a message (used while computing or when a core is missing)."""
-    fig = go.Figure()
-    fig.add_annotation(text=message, x=0.5, y=0.5, xref="paper", yref="paper", showarrow=False,
-                       font=dict(size=14, color=GREY))
-    fig.update_xaxes(visible=False)
-    fig.update_yaxes(visible=False)
-    fig.update_layout(template="plotly_white", margin=dict(l=10, r=10, t=10, b=10))
+    fig = _figure()
+    fig.update_layout(template="plotly_white", margin=dict(l=10, r=10, t=10, b=10),
+                      xaxis=dict(visible=False), yaxis=dict(visible=False),
+                      annotations=[dict(text=message, x=0.5, y=0.5, xref="paper", yref="paper",
+                                        showarrow=False, font=dict(size=14, color=GREY))])
     return fig
 
 
@@ -90,8 +103,8 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
         Half-car modes of the current setup (damped frequencies are marked).
     """
     dofs = [d for d in (dofs or list(_DOF_STYLE)) if d in current]
-    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.05,
-                        row_heights=[0.64, 0.36])
+    fig = _figure()
+    traces = []
     for label_suffix, series, dash_override, opacity in (
             ("", current, None, 1.0), (" · baseline", baseline, BASE_DASH, 0.75)):
         if not series:
@@ -100,20 +113,19 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
             name, colour, dash, unit = _DOF_STYLE[d]
             h = series[d]
             dash = dash_override or dash
-            mag = np.abs(h)
-            ph = np.degrees(np.unwrap(np.angle(h)))
             group = d + label_suffix
-            fig.add_trace(go.Scatter(
-                x=f_hz, y=mag, name=name + label_suffix, legendgroup=group, opacity=opacity,
+            traces.append(dict(
+                type="scatter", x=f_hz, y=np.abs(h), name=name + label_suffix, legendgroup=group,
+                opacity=opacity, xaxis="x", yaxis="y",
                 line=dict(color=colour, dash=dash, width=2 if not label_suffix else 1.6),
-                hovertemplate=f"%{{y:.3g}} {unit}<extra>{name}{label_suffix}</extra>"),
-                row=1, col=1)
-            fig.add_trace(go.Scatter(
-                x=f_hz, y=ph, name=name + label_suffix, legendgroup=group, showlegend=False,
-                opacity=opacity, line=dict(color=colour, dash=dash, width=1.4),
-                hovertemplate=f"%{{y:.1f}}°<extra>{name}{label_suffix}</extra>"), row=2, col=1)
-    if modes is not None:
-        top = max([float(np.max(np.abs(current[d]))) for d in dofs] or [1.0]) * 1.05
+                hovertemplate=f"%{{y:.3g}} {unit}<extra>{name}{label_suffix}</extra>"))
+            traces.append(dict(
+                type="scatter", x=f_hz, y=np.degrees(np.unwrap(np.angle(h))),
+                name=name + label_suffix, legendgroup=group, showlegend=False, opacity=opacity,
+                xaxis="x2", yaxis="y2", line=dict(color=colour, dash=dash, width=1.4),
+                hovertemplate=f"%{{y:.1f}}°<extra>{name}{label_suffix}</extra>"))
+    if modes is not None and dofs:
+        top = max(float(np.max(np.abs(current[d]))) for d in dofs) * 1.05
         xs, ys, texts = [], [], []
         for name, fd, od in zip(modes.names, modes.damped_hz, modes.overdamped):
             if od or not np.isfinite(fd) or fd <= 0:
@@ -121,19 +133,25 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
             xs += [float(fd), float(fd), None]
             ys += [0.0, top, None]
             texts += ["", f"{name} {fd:.2f} Hz", ""]
-        if xs:
-            fig.add_trace(go.Scatter(x=xs, y=ys, mode="lines+text", text=texts,
-                                     textposition="top left", textfont=dict(size=10, color=GREY),
-                                     line=dict(color=GREY, dash="dot", width=1),
-                                     name="damped modal frequencies", hoverinfo="skip"),
-                          row=1, col=1)
-    _base_layout(fig, "Frequency response to road displacement" + (f" — {subtitle}" if subtitle
-                                                                    else ""))
+        over = [n for n, od in zip(modes.names, modes.overdamped) if od]
+        traces.append(dict(type="scatter", x=xs, y=ys, mode="lines+text", text=texts,
+                           textposition="top left", textfont=dict(size=10, color=GREY),
+                           line=dict(color=GREY, dash="dot", width=1), xaxis="x", yaxis="y",
+                           name="damped modal frequencies" + (
+                               f" (overdamped: {', '.join(over)})" if over else ""),
+                           hoverinfo="skip"))
+    fig.add_traces(traces)
     ticks = dict(tickvals=[0.3, 0.5, 1, 2, 3, 5, 10, 20, 30]) if xscale == "log" else {}
-    fig.update_xaxes(type=xscale, row=1, col=1, **ticks)
-    fig.update_xaxes(type=xscale, title_text="frequency [Hz]", row=2, col=1, **ticks)
-    fig.update_yaxes(title_text="|H| [m/m]; pitch [rad/m]", rangemode="tozero", row=1, col=1)
-    fig.update_yaxes(title_text="phase [deg]", dtick=90, row=2, col=1)
+    _base_layout(fig, "Frequency response to road displacement" + (f" — {subtitle}" if subtitle
+                                                                    else ""),
+                 xaxis=_axis(type=xscale, anchor="y", domain=[0, 1], showticklabels=False,
+                             **ticks),
+                 yaxis=_axis(title=dict(text="|H| [m/m]; pitch [rad/m]"), domain=[0.38, 1.0],
+                             rangemode="tozero", anchor="x"),
+                 xaxis2=_axis(type=xscale, anchor="y2", domain=[0, 1], matches="x",
+                              title=dict(text="frequency [Hz]"), **ticks),
+                 yaxis2=_axis(title=dict(text="phase [deg]"), domain=[0.0, 0.33], dtick=90,
+                              anchor="x2"))
     return fig
 
 
@@ -148,7 +166,7 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
     at the wheel marks the current equivalent coefficients; optima are marked with stars.
     ``base`` = (front_sweep, rear_sweep, c_base) of the pinned baseline.
     """
-    fig = go.Figure()
+    fig = _figure()
     for label, fs, rs, cn, dash, opac in (
             ("", front_sweep, rear_sweep, c_now, "solid", 1.0),
             (" · baseline", *(base or (None, None, None)), BASE_DASH, 0.75)):
@@ -159,13 +177,13 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
             c_opt = sw.c_opt_front if axle == "front" else sw.c_opt_rear
             r_min = sw.r_min_front if axle == "front" else sw.r_min_rear
             other = "rear" if axle == "front" else "front"
-            fig.add_trace(go.Scatter(
+            fig.add_trace(dict(type="scatter", 
                 x=sw.c_grid, y=r, mode="lines", opacity=opac,
                 name=f"{axle} tyre R (c_{other} held {sw.held_c_wheel:.0f}){label}",
                 line=dict(color=colour, dash=dash, width=2),
                 hovertemplate="c = %{x:.0f} N·s/m<br>R = %{y:.4g}<extra>" + axle + label +
                               "</extra>"))
-            fig.add_trace(go.Scatter(
+            fig.add_trace(dict(type="scatter", 
                 x=[c_opt], y=[r_min], mode="markers", opacity=opac, showlegend=not label,
                 name=f"{axle} optimum", legendgroup=f"opt{axle}",
                 marker=dict(symbol="star", size=13, color=colour, line=dict(color="white", width=1)),
@@ -174,24 +192,25 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
             c = float(cn[axle])
             r_c = float(np.interp(c, sw.c_grid, r))
             inside = sw.c_grid[0] <= c <= sw.c_grid[-1]
-            fig.add_trace(go.Scatter(
+            fig.add_trace(dict(type="scatter", 
                 x=[c] if inside else [], y=[r_c] if inside else [], mode="markers", opacity=opac,
                 name=f"{axle} current{label}",
                 marker=dict(symbol="circle-open" if label else "circle", size=11, color=colour,
                             line=dict(width=2, color=colour)),
                 hovertemplate=f"{axle} current{label}: c_eq = %{{x:.0f}} N·s/m at the wheel, "
                               "R = %{y:.4g}<extra></extra>"))
-    _base_layout(fig, f"Evaluation criterion R per tyre — {method_label}")
-    fig.update_layout(hovermode="closest")
-    fig.update_xaxes(title_text="damping at the wheel of the swept axle [N·s/m]")
-    fig.update_yaxes(title_text="R = σ_F / static corner load [-]")
+    _base_layout(fig, f"Evaluation criterion R per tyre — {method_label}", hovermode="closest",
+                 legend=_LEGEND_INSIDE,
+                 xaxis=_axis(title=dict(text="damping at the wheel of the swept axle [N·s/m]")),
+                 yaxis=_axis(title=dict(text="R = σ_F / static corner load [-]")))
     return fig
 
 
 def rmap_figure(cmap, c_now, which="total"):
     """Contour map of R over (c_front, c_rear) at the wheel with the current point and optima."""
     z = {"front": cmap.front, "rear": cmap.rear, "total": cmap.front + cmap.rear}[which]
-    fig = go.Figure(go.Contour(
+    fig = _figure()
+    fig.add_trace(dict(type="contour", 
         x=cmap.c_front_grid, y=cmap.c_rear_grid, z=z, colorscale="Viridis", ncontours=24,
         colorbar=dict(title=dict(text=f"R {which} [-]", side="right"), thickness=12),
         hovertemplate="c_front = %{x:.0f} N·s/m<br>c_rear = %{y:.0f} N·s/m<br>R = %{z:.4g}"
@@ -200,23 +219,24 @@ def rmap_figure(cmap, c_now, which="total"):
                                ("rear-tyre optimum", cmap.rear, REAR),
                                ("sum optimum", cmap.front + cmap.rear, "white")):
         i, j = np.unravel_index(np.argmin(arr), arr.shape)
-        fig.add_trace(go.Scatter(x=[cmap.c_front_grid[j]], y=[cmap.c_rear_grid[i]],
+        fig.add_trace(dict(type="scatter", x=[cmap.c_front_grid[j]], y=[cmap.c_rear_grid[i]],
                                  mode="markers", name=label,
                                  marker=dict(symbol="star", size=14, color=colour,
                                              line=dict(color="black", width=1)),
                                  hovertemplate=label + ": c_front %{x:.0f}, c_rear %{y:.0f} "
                                                "N·s/m<extra></extra>"))
-    fig.add_trace(go.Scatter(x=[c_now["front"]], y=[c_now["rear"]], mode="markers",
+    fig.add_trace(dict(type="scatter", x=[c_now["front"]], y=[c_now["rear"]], mode="markers",
                              name="current setup",
                              marker=dict(symbol="x", size=13, color="#ff1744",
                                          line=dict(color="white", width=1)),
                              hovertemplate="current: c_front %{x:.0f}, c_rear %{y:.0f} N·s/m"
                                            "<extra></extra>"))
     n_f, n_r = len(cmap.c_front_grid), len(cmap.c_rear_grid)
-    _base_layout(fig, f"R map {n_f} × {n_r} (front + rear tyres) — {cmap.method}")
-    fig.update_layout(hovermode="closest", legend=dict(y=-0.22, yanchor="top"))
-    fig.update_xaxes(title_text="front damping at the wheel [N·s/m]")
-    fig.update_yaxes(title_text="rear damping at the wheel [N·s/m]")
+    _base_layout(fig, f"R map {n_f} × {n_r}, sum of front and rear tyres — method {cmap.method}",
+                 hovermode="closest",
+                 legend=dict(orientation="h", y=-0.18, yanchor="top", x=0, font=dict(size=11)),
+                 xaxis=_axis(title=dict(text="front damping at the wheel [N·s/m]")),
+                 yaxis=_axis(title=dict(text="rear damping at the wheel [N·s/m]")))
     return fig
 
 
@@ -225,7 +245,7 @@ def rmap_figure(cmap, c_now, which="total"):
 # ------------------------------------------------------------------------------------------------
 def rig_figure(rig, base=None, mode="heave"):
     """CPL amplitude against frequency, per tyre (linear method)."""
-    fig = go.Figure()
+    fig = _figure()
     for label, r, dash, opac in (("", rig, "solid", 1.0), (" · baseline", base, BASE_DASH, 0.75)):
         if r is None:
             continue
@@ -234,28 +254,28 @@ def rig_figure(rig, base=None, mode="heave"):
             amp = np.asarray(amp)
             if amp.ndim == 2:          # (tyre pair, f): one trace per tyre
                 amp = amp[0]
-            fig.add_trace(go.Scatter(x=r.f_hz, y=amp, mode="lines", opacity=opac,
+            fig.add_trace(dict(type="scatter", x=r.f_hz, y=amp, mode="lines", opacity=opac,
                                      name=f"{axle} tyres{label}",
                                      line=dict(color=colour, dash=dash, width=2),
                                      hovertemplate="%{y:.0f} N<extra>" + axle + label +
                                                    "</extra>"))
-    _base_layout(fig, f"Contact patch load amplitude, {mode} sweep (linear method)")
-    fig.update_xaxes(title_text="frequency [Hz]")
-    fig.update_yaxes(title_text="CPL amplitude [N]", rangemode="tozero")
+    _base_layout(fig, f"Contact patch load amplitude per tyre, {mode} sweep (linear method)",
+                 legend=_LEGEND_INSIDE, xaxis=_axis(title=dict(text="frequency [Hz]")),
+                 yaxis=_axis(title=dict(text="CPL amplitude [N]"), rangemode="tozero"))
     return fig
 
 
 def rig_sweep_figure(c_grid, cpl_front_n, cpl_rear_n, c_now, base_c=None, mode="heave"):
     """Linear CPL_rms against damping at the wheel (equal front and rear), current marked."""
-    fig = go.Figure()
+    fig = _figure()
     for axle, y, colour in (("front", cpl_front_n, FRONT), ("rear", cpl_rear_n, REAR)):
         y = np.asarray(y)
-        fig.add_trace(go.Scatter(x=c_grid, y=y, mode="lines", name=f"{axle} CPL_rms",
+        fig.add_trace(dict(type="scatter", x=c_grid, y=y, mode="lines", name=f"{axle} CPL_rms",
                                  line=dict(color=colour, width=2),
                                  hovertemplate="c = %{x:.0f} N·s/m<br>CPL_rms = %{y:.0f} N"
                                                "<extra>" + axle + "</extra>"))
         i = int(np.argmin(y))
-        fig.add_trace(go.Scatter(x=[c_grid[i]], y=[y[i]], mode="markers",
+        fig.add_trace(dict(type="scatter", x=[c_grid[i]], y=[y[i]], mode="markers",
                                  name=f"{axle} minimum",
                                  marker=dict(symbol="star", size=13, color=colour),
                                  hovertemplate=f"{axle} minimum: %{{x:.0f}} N·s/m, %{{y:.0f}} N"
@@ -264,16 +284,16 @@ def rig_sweep_figure(c_grid, cpl_front_n, cpl_rear_n, c_now, base_c=None, mode="
             if cval is None:
                 continue
             c = float(cval[axle])
-            fig.add_trace(go.Scatter(x=[c], y=[float(np.interp(c, c_grid, y))], mode="markers",
+            fig.add_trace(dict(type="scatter", x=[c], y=[float(np.interp(c, c_grid, y))], mode="markers",
                                      name=f"{axle} {lab}",
                                      marker=dict(symbol=sym, size=11, color=colour,
                                                  line=dict(width=2, color=colour)),
                                      hovertemplate=f"{axle} {lab}: c_eq %{{x:.0f}} N·s/m, "
                                                    "%{y:.0f} N<extra></extra>"))
-    _base_layout(fig, f"CPL_rms against damping, {mode} (equal front = rear, linear)")
-    fig.update_layout(hovermode="closest")
-    fig.update_xaxes(title_text="damping at the wheel, front = rear [N·s/m]")
-    fig.update_yaxes(title_text="CPL_rms [N]")
+    _base_layout(fig, f"CPL_rms against damping, {mode} (other axle held, linear)",
+                 hovermode="closest", legend=_LEGEND_INSIDE,
+                 xaxis=_axis(title=dict(text="damping at the wheel of the swept axle [N·s/m]")),
+                 yaxis=_axis(title=dict(text="CPL_rms [N]")))
     return fig
 
 
@@ -295,11 +315,11 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
     vs = 1000.0 if units == "si" else 1.0 / 0.0254
     fs = 1.0 if units == "si" else 1.0 / N_PER_LBF
     vu, fu = ("mm/s", "N") if units == "si" else ("in/s", "lbf")
-    fig = go.Figure()
+    fig = _figure()
     for label, (band, colour) in (bands or {}).items():
         for side in ("bump", "rebound"):
             v, lo, hi = band[side]
-            fig.add_trace(go.Scatter(x=np.concatenate([v, v[::-1]]) * vs,
+            fig.add_trace(dict(type="scatter", x=np.concatenate([v, v[::-1]]) * vs,
                                      y=np.concatenate([lo, hi[::-1]]) * fs, fill="toself",
                                      fillcolor=colour, line=dict(width=0), hoverinfo="skip",
                                      opacity=0.13, name=f"Nowlan ζ band {label} (Table 7-2)",
@@ -307,32 +327,32 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
     for suffix, group, dash, opac in (("", curves, "solid", 1.0),
                                       (" · baseline", baseline, BASE_DASH, 0.8)):
         for label, c in (group or {}).items():
-            fig.add_trace(go.Scatter(x=c["v"] * vs, y=c["f"] * fs, mode="lines",
+            fig.add_trace(dict(type="scatter", x=c["v"] * vs, y=c["f"] * fs, mode="lines",
                                      name=label + suffix, opacity=opac,
                                      line=dict(color=c["colour"], dash=dash, width=2),
                                      hovertemplate=f"v = %{{x:.1f}} {vu}<br>F = %{{y:.0f}} {fu}"
                                                    f"<extra>{label}{suffix}</extra>"))
             if not suffix and c.get("knees"):
                 kv, kf = zip(*c["knees"])
-                fig.add_trace(go.Scatter(x=np.array(kv) * vs, y=np.array(kf) * fs,
+                fig.add_trace(dict(type="scatter", x=np.array(kv) * vs, y=np.array(kf) * fs,
                                          mode="markers", name=f"{label} knees",
                                          marker=dict(symbol="diamond", size=9, color=c["colour"],
                                                      line=dict(color="white", width=1)),
                                          hovertemplate=f"knee: %{{x:.1f}} {vu}, %{{y:.0f}} {fu}"
                                                        "<extra></extra>"))
     for label, (v, f, colour) in (dyno or {}).items():
-        fig.add_trace(go.Scatter(x=np.asarray(v) * vs, y=np.asarray(f) * fs, mode="markers",
+        fig.add_trace(dict(type="scatter", x=np.asarray(v) * vs, y=np.asarray(f) * fs, mode="markers",
                                  name=f"{label} dyno points",
                                  marker=dict(symbol="x", size=7, color=colour),
                                  hovertemplate=f"dyno: %{{x:.1f}} {vu}, %{{y:.0f}} {fu}"
                                                "<extra></extra>"))
     where = "at the damper" if at == "damper" else "at the wheel"
-    _base_layout(fig, f"Damper force against velocity {where} (bump +, rebound −)")
-    fig.update_layout(hovermode="closest")
-    fig.add_hline(y=0, line=dict(color="#9aa5b1", width=1))
-    fig.add_vline(x=0, line=dict(color="#9aa5b1", width=1))
-    fig.update_xaxes(title_text=f"velocity {where} [{vu}]")
-    fig.update_yaxes(title_text=f"force {where} [{fu}]")
+    _base_layout(fig, f"Damper force against velocity {where} (bump +, rebound −)",
+                 hovermode="closest", legend=dict(_LEGEND_INSIDE, x=0.01, xanchor="left"),
+                 xaxis=_axis(title=dict(text=f"velocity {where} [{vu}]"), zeroline=True,
+                             zerolinecolor="#9aa5b1"),
+                 yaxis=_axis(title=dict(text=f"force {where} [{fu}]"), zeroline=True,
+                             zerolinecolor="#9aa5b1"))
     return fig
 
 
@@ -346,57 +366,70 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
     ----------
     hist, base : dict
         {corner: {"centres_m_s": [...], "percent": [...], "shares": {ls_bump: %, ...},
-        "fit": {"mean_m_s", "std_m_s"} or None}} (JSON-ready summaries of the core's results).
+        "fit_percent": [...] or None}} (JSON-ready summaries of the core's CornerHistograms).
     zones : dict
-        {corner: v_zone [m/s]}.
+        {corner: (v_zone_rebound, v_zone_bump)} at the damper [m/s].
     """
-    fig = make_subplots(rows=2, cols=2, shared_xaxes=True, horizontal_spacing=0.06,
-                        vertical_spacing=0.12, subplot_titles=[
-                            _hist_title(k, hist.get(k)) for k in ("FL", "FR", "RL", "RR")])
+    fig = _figure()
+    traces, shapes, annotations, axes = [], [], [], {}
+    dom_x = ([0.0, 0.475], [0.525, 1.0])
+    dom_y = ([0.56, 1.0], [0.0, 0.44])
     for n, corner in enumerate(("FL", "FR", "RL", "RR")):
-        row, col = n // 2 + 1, n % 2 + 1
+        row, col = n // 2, n % 2
+        sfx = "" if n == 0 else str(n + 1)
+        xa, ya = "x" + sfx, "y" + sfx
+        axes["xaxis" + sfx] = _axis(domain=dom_x[col], anchor=ya, matches="x" if n else None,
+                                    title=dict(text="damper velocity at the damper [mm/s] "
+                                                    "(end bins hold everything beyond)")
+                                    if row == 1 else None)
+        axes["yaxis" + sfx] = _axis(domain=dom_y[row], anchor=xa, rangemode="tozero",
+                                    title=dict(text="time [%]") if col == 0 else None)
         h = hist.get(corner)
+        annotations.append(dict(text=_hist_title(corner, h), x=sum(dom_x[col]) / 2,
+                                y=dom_y[row][1], xref="paper", yref="paper", xanchor="center",
+                                yanchor="bottom", showarrow=False, font=dict(size=11)))
         if h is None:
             continue
         colour = FRONT if corner[0] == "F" else REAR
         x = np.asarray(h["centres_m_s"]) * 1000.0
-        y = np.asarray(h["percent"])
         width = float(x[1] - x[0]) if x.size > 1 else 4.0
         vz = (zones or {}).get(corner)
         if vz:
             lo, hi = -vz[0] * 1000.0, vz[1] * 1000.0
-            for x0, x1, shade in ((lo, 0, "rgba(0,0,0,0.06)"), (0, hi, "rgba(0,0,0,0.10)")):
-                fig.add_vrect(x0=x0, x1=x1, fillcolor=shade, line_width=0, row=row, col=col)
+            for x0, x1, shade in ((lo, 0.0, "rgba(0,0,0,0.06)"), (0.0, hi, "rgba(0,0,0,0.11)")):
+                shapes.append(dict(type="rect", xref=xa, yref=ya + " domain", x0=x0, x1=x1,
+                                   y0=0, y1=1, fillcolor=shade, line=dict(width=0),
+                                   layer="below"))
             for xv in (lo, hi):
-                fig.add_vline(x=xv, line=dict(color=GREY, width=1, dash="dot"), row=row, col=col)
-        fig.add_trace(go.Bar(x=x, y=y, width=width * 0.95, marker_color=colour,
-                             marker_line_width=0, name=f"{corner}", showlegend=n in (0, 2),
-                             legendgroup=corner[0],
-                             hovertemplate="%{x:.0f} mm/s: %{y:.2f} % of time<extra>" + corner +
-                                           "</extra>"), row=row, col=col)
+                shapes.append(dict(type="line", xref=xa, yref=ya + " domain", x0=xv, x1=xv,
+                                   y0=0, y1=1, line=dict(color=GREY, width=1, dash="dot")))
+        traces.append(dict(type="bar", x=x, y=h["percent"], width=width * 0.95,
+                           marker=dict(color=colour, line=dict(width=0)), name=corner,
+                           legendgroup=corner, xaxis=xa, yaxis=ya,
+                           hovertemplate="%{x:.0f} mm/s: %{y:.2f} % of time<extra>" + corner +
+                                         "</extra>"))
         if base and base.get(corner):
             b = base[corner]
-            fig.add_trace(go.Scatter(x=np.asarray(b["centres_m_s"]) * 1000.0, y=b["percent"],
-                                     mode="lines", line=dict(color="#222", dash=BASE_DASH,
-                                                             width=1.2, shape="hvh"),
-                                     name="baseline", legendgroup="base", showlegend=n == 0,
-                                     hovertemplate="baseline %{x:.0f} mm/s: %{y:.2f} %"
-                                                   "<extra></extra>"), row=row, col=col)
+            traces.append(dict(type="scatter", x=np.asarray(b["centres_m_s"]) * 1000.0,
+                               y=b["percent"], mode="lines", xaxis=xa, yaxis=ya,
+                               line=dict(color="#222", dash=BASE_DASH, width=1.2, shape="hvh"),
+                               name="baseline", legendgroup="base", showlegend=n == 0,
+                               hovertemplate="baseline %{x:.0f} mm/s: %{y:.2f} %"
+                                             "<extra></extra>"))
         if fit and h.get("fit_percent"):
-            ft = h["fit"]
-            fig.add_trace(go.Scatter(x=x, y=h["fit_percent"], mode="lines", name="normal fit",
-                                     legendgroup="fit", showlegend=n == 0,
-                                     line=dict(color="#111", width=1.2, shape="spline"),
-                                     hovertemplate=f"normal fit (mean {ft['mean_m_s'] * 1000:.1f}, "
-                                                   f"sd {ft['std_m_s'] * 1000:.1f} mm/s) "
-                                                   "%{x:.0f} mm/s: %{y:.2f} %<extra></extra>"),
-                          row=row, col=col)
-        fig.update_xaxes(title_text="damper velocity at the damper [mm/s] (end bins: beyond)"
-                         if row == 2 else None, row=row, col=col)
-        fig.update_yaxes(title_text="time [%]" if col == 1 else None, row=row, col=col)
-    _base_layout(fig, title)
-    fig.update_layout(hovermode="closest", bargap=0)
-    fig.update_annotations(font=dict(size=11))
+            ft = h.get("fit") or {}
+            traces.append(dict(type="scatter", x=x, y=h["fit_percent"], mode="lines",
+                               name="normal fit", legendgroup="fit", showlegend=n == 0,
+                               xaxis=xa, yaxis=ya, line=dict(color="#111", width=1.2),
+                               hovertemplate="normal fit (mean %.1f, sd %.1f mm/s) "
+                                             % (ft.get("mean_m_s", 0) * 1000,
+                                                ft.get("std_m_s", 0) * 1000)
+                                             + "%{x:.0f} mm/s: %{y:.2f} %<extra></extra>"))
+    fig.add_traces(traces)
+    _base_layout(fig, title, hovermode="closest", bargap=0, shapes=shapes,
+                 annotations=annotations, margin=dict(l=56, r=16, t=70, b=48),
+                 legend=dict(orientation="h", yanchor="bottom", y=1.04, x=1.0, xanchor="right",
+                             font=dict(size=11)), **axes)
     return fig
 
 
