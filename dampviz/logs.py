@@ -24,6 +24,7 @@ Formats
     are found by their names, or given with ``columns="time=t, FL=pot1, FR=pot2, RL=pot3, RR=pot4"``
     (or a dict); the position unit comes from the units row, from a ``[mm]``/``(mm)`` suffix of the
     name, or from ``position_unit``; ``flip={"FL"}`` inverts sensors mounted the other way round.
+    A lap-number column ("Lap", "Lap Number") gives the laps.
 
 Real logs
 ---------
@@ -387,6 +388,8 @@ _OTHER_NAMES = {
                  _ACC_G, "g"),
     "distance_m": ({"distance", "lap distance", "dist", "distance m", "odometer"},
                    _LENGTH_M | {"km": 1e3}, "m"),
+    "lap_number": ({"lap", "lap number", "lap no", "lap num", "lap count", "laps"},
+                   {"": 1.0, "#": 1.0, "lap": 1.0, "laps": 1.0, "count": 1.0}, ""),
 }
 
 
@@ -955,7 +958,7 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
         if key in _OTHER_NAMES:
             table, default = _OTHER_NAMES[key][1], _OTHER_NAMES[key][2]
             ch[key] = data[col][idx] * _factor(u or default, table, f"channel {col!r}", name)
-            if not u:
+            if not u and default:
                 warn.append(f"{name}: channel {col!r} has no unit; assumed {default}")
         elif key.startswith("vel_"):
             c = key[4:]
@@ -991,6 +994,8 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
         if laps is not None and int(laps["complete"].sum()) == 1:
             one = laps[laps["complete"]].iloc[0]
             lap_time = float(one["t_end_s"] - one["t_start_s"])
+    if laps is None and "lap_number" in ch:
+        laps = _laps_from_numbers(ch["lap_number"], t)
     dvj = meta.pop("dampviz", None)
     if isinstance(dvj, dict):
         if dvj.get("laps"):
@@ -1053,6 +1058,26 @@ def _laps_from_beacons(beacons, t):
         rows.append((f"Lap {k + 1}", float(b[k]), float(b[k + 1]), True))
     if b[-1] < t[-1] - tol:
         rows.append(("In lap", float(b[-1]), float(t[-1]), False))
+    if not rows:
+        return None
+    return pd.DataFrame(rows, columns=["name", "t_start_s", "t_end_s", "complete"])
+
+
+def _laps_from_numbers(num, t):
+    """Laps from a lap-number channel: a lap runs while the number stays the same."""
+    ok = np.isfinite(num)
+    if ok.sum() < 2:
+        return None
+    n, tt = num[ok], t[ok]
+    change = np.flatnonzero(np.diff(n) != 0) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [n.size - 1]])
+    rows = []
+    for k, (a, b) in enumerate(zip(starts, ends)):
+        if tt[b] > tt[a]:
+            v = n[a]
+            label = f"Lap {int(v)}" if float(v).is_integer() else f"Lap {v:g}"
+            rows.append((label, float(tt[a]), float(tt[b]), 0 < k < len(starts) - 1))
     if not rows:
         return None
     return pd.DataFrame(rows, columns=["name", "t_start_s", "t_end_s", "complete"])

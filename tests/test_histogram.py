@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -401,3 +402,17 @@ def test_weighted_median_against_numpy():
             k = rng.integers(1, 4, n)
             assert _wmedian(v, k.astype(float), idx, c.size) == pytest.approx(
                 np.median(np.repeat(v, k)), abs=1e-15)
+
+
+def test_zone_from_setup_knees():
+    root = Path(__file__).resolve().parents[1] / "data" / "dampers"
+    model_f = dv.DamperModel.from_csv(root / "example_front.csv")
+    model_r = dv.DamperModel.from_csv(root / "example_rear.csv")
+    setup = dv.Setup.from_clicks(dv.Vehicle.v8_supercar(), model_f, model_r)
+    z = resolve_zones("knee", dampers=setup)
+    for c in CORNERS:
+        d = setup.corner(c).damper_at_damper
+        assert z[c][:2] == (d.v_knee_bump, d.v_knee_rebound)
+        assert z[c][2] == "damper knee"
+    h = damper_histogram(sine_log(), zone_m_s="knee", dampers=setup)
+    assert h["RL"].v_zone_rebound_m_s == setup.corner("RL").damper_at_damper.v_knee_rebound

@@ -438,3 +438,20 @@ def test_shipped_sample_logs_read():
         # difference on the simulated lap's smooth positions
         hl = dv.damper_histogram(mo, method="logged", zone_m_s=0.0152)
         assert hl["FL"].ls_bump_pct == pytest.approx(hm["FL"].ls_bump_pct, abs=2.0)
+
+
+def test_generic_csv_lap_column_time_in_ms_and_cp1252():
+    rows = ["Time [ms];Lap;Damper Pos FL [mm];Damper Pos FR [mm];Damper Pos RL [mm];"
+            "Damper Pos RR [mm];Brake Temp FL [°C]"]
+    for i in range(12):
+        lap = 1 + i // 4
+        rows.append(f"{10 * i};{lap};{1 + 0.001 * i};{2 - 0.002 * i};{3 + 0.0001 * i};"
+                    f"{4 + 0.003 * i};{300 + i}")
+    raw = ("\n".join(rows) + "\n").encode("cp1252")                  # ° is 0xB0 in cp1252
+    log = read(raw, source="laps.csv")
+    np.testing.assert_allclose(log.time_s, 0.01 * np.arange(12), atol=1e-12)
+    assert list(log.laps["name"]) == ["Lap 1", "Lap 2", "Lap 3"]
+    np.testing.assert_allclose(log.laps["t_start_s"], [0.0, 0.04, 0.08])
+    assert list(log.laps["complete"]) == [False, True, False]
+    np.testing.assert_allclose(log.channels["Brake Temp FL [°C]"], 300 + np.arange(12))
+    assert log.meta["channel_units"]["Brake Temp FL [°C]"] == "°C"
