@@ -50,7 +50,6 @@ names the file, the line and the field.
 from __future__ import annotations
 
 import json
-import json.decoder
 import json.scanner
 import math
 from dataclasses import dataclass
