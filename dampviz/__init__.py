@@ -76,13 +76,13 @@ _LOGS = ["DamperLog", "LogWarning", "read_log", "read_log_bytes", "read_log_text
 # --- lap (issue: track, simulated lap) ---
 from .track import Track, TrackSegment, Kerb
 from .lap import (LapParameters, PointMassLap, RoadProfile, LapInputs, ClickSensitivity,
-                  point_mass_lap, track_road_profile, lap_inputs, simulate_lap,
-                  click_sensitivity, click_sensitivities, roll_gradient_eq_6_7,
-                  default_track)
+                  point_mass_lap, track_road_profile, lap_inputs, load_transfer, simulate_lap,
+                  click_sensitivity, click_sensitivities, verdict_sensitivity,
+                  roll_gradient_eq_6_7, default_track)
 _LAP = ["Track", "TrackSegment", "Kerb", "LapParameters", "PointMassLap", "RoadProfile",
         "LapInputs", "ClickSensitivity", "point_mass_lap", "track_road_profile", "lap_inputs",
-        "simulate_lap", "click_sensitivity", "click_sensitivities", "roll_gradient_eq_6_7",
-        "default_track"]
+        "load_transfer", "simulate_lap", "click_sensitivity", "click_sensitivities",
+        "verdict_sensitivity", "roll_gradient_eq_6_7", "default_track"]
 # --- end lap ---
 
 __all__ = _FOUNDATION + _DAMPERS + _RIG + _LOGS + _LAP

@@ -63,7 +63,8 @@ from .vehicle import G_STANDARD, Vehicle
 
 __all__ = ["LapParameters", "PointMassLap", "RoadProfile", "LapInputs", "ClickSensitivity",
            "point_mass_lap", "track_road_profile", "lap_inputs", "load_transfer", "simulate_lap",
-           "click_sensitivity", "click_sensitivities", "roll_gradient_eq_6_7", "default_track",
+           "click_sensitivity", "click_sensitivities", "verdict_sensitivity", "roll_gradient_eq_6_7",
+           "default_track",
            "DEFAULT_TRACK_PATH", "CORNERS"]
 
 CORNERS = ("FL", "FR", "RL", "RR")
@@ -979,6 +980,27 @@ def click_sensitivities(setup, track: Track | None = None, target: str = "front"
             per_corner={c: {m: sign * (m1[c][m] - m0[c][m]) for m in _METRIC_NAMES}
                         for c in corners})
     return out
+
+
+def verdict_sensitivity(setup, track: Track | None = None, targets=("front",),
+                        adjusters=_ADJUSTERS, zone_m_s=None, sample_rate_hz: float = 500.0,
+                        seed: int = 0, params: LapParameters | None = None, **hist_kwargs
+                        ) -> dict:
+    """Re-simulated click sensitivities in the form the histogram verdict takes.
+
+    ``dv.damper_histogram(log, sensitivity=verdict_sensitivity(setup))`` makes the section 6.3
+    verdict suggest directions measured on the simulated lap (one base lap plus one lap per
+    target and adjuster: 5 laps for the front).
+
+    Returns
+    -------
+    dict
+        Target ("front", "rear" or a corner) -> adjuster -> metric -> change per click harder.
+    """
+    return {tg: {adj: s.for_verdict() for adj, s in
+                 click_sensitivities(setup, track, tg, adjusters, zone_m_s, sample_rate_hz,
+                                     seed, params, **hist_kwargs).items()}
+            for tg in targets}
 
 
 def click_sensitivity(setup, track: Track | None = None, target: str = "front",

@@ -469,6 +469,11 @@ def test_sensitivities_feed_the_verdict_and_click_zero_goes_softer(setup_6_9, tr
     verdict = h["FL"].verdict
     assert verdict.status == "fail"
     assert any(s.adjuster == "ls_rebound" and s.clicks > 0 for s in verdict.suggestions)
+    # the one-call form, keyed by axle, gives the same numbers
+    vs = dv.verdict_sensitivity(setup_6_9, track, adjusters=("ls_bump", "ls_rebound"))
+    assert vs["front"]["ls_rebound"] == pytest.approx(sens["ls_rebound"].for_verdict())
+    h2 = dv.damper_histogram(dv.simulate_lap(soft, track), corners=("FL",), sensitivity=vs)
+    assert h2["FL"].verdict.suggestions == verdict.suggestions
     # at click 0 (fully closed) the comparison is one click softer, sign reversed
     closed = setup_6_9.with_clicks("front", "ls_bump", 0)
     s0 = dv.click_sensitivity(closed, track, adjuster="ls_bump")
