@@ -80,7 +80,7 @@ class LapParameters:
     """Point-mass and load-transfer parameters of the simulated lap (not in the thesis).
 
     The defaults are plausible for a V8 Supercar of the thesis' era (assumptions, chosen so the
-    synthetic 3 km circuit gives a ~70 s lap with a peak a_lat of ~1.4-1.5 g like the thesis'
+    synthetic 3.1 km circuit gives a 68.3 s lap with a peak a_lat of 1.45 g, like the thesis'
     Willowbank lap, Fig. 6-1 / Table 6-1).
 
     Parameters
