@@ -321,10 +321,10 @@ _CORNER_WORDS = {
     "RR": [("rr",), ("rear", "right"), ("right", "rear"), ("r", "r")],
 }
 _DEVICE = {"damper", "dampers", "damp", "susp", "suspension", "sus", "shock", "shocks", "strut",
-           "dmp", "spring", "wheel"}
+           "dmp", "spring"}                         # not "wheel": "Wheel Speed FL" is no damper
 _POS = {"pos", "position", "travel", "trav", "displacement", "disp", "deflection", "defl",
         "stroke", "pot", "length"}
-_VEL = {"vel", "velocity", "speed", "spd", "rate"}
+_VEL = {"vel", "velocity", "speed", "spd"}
 _LOAD = {"load", "force"}
 _TYRE = {"tyre", "tire", "wheel"}
 

@@ -150,7 +150,9 @@ def test_generic_csv_names_and_units_in_header():
     ("DamperPosRR", ("RR", "pos")), ("Suspension Position Rear Right", ("RR", "pos")),
     ("Damper Vel FL", ("FL", "vel")), ("Damper Velocity Front Right", ("FR", "vel")),
     ("Tyre Load RL", ("RL", "load")), ("Brake Temp RR", ("RR", None)),
-    ("Ground Speed", (None, None)),
+    ("Ground Speed", (None, None)), ("Wheel Speed FL", ("FL", None)),
+    ("Wheel Load FR", ("FR", "load")), ("Spring Rate RL", ("RL", None)),
+    ("Damper Force RR", ("RR", None)), ("Shock Speed RR", ("RR", "vel")),
 ])
 def test_channel_names(name, expected):
     assert channel_corner_kind(name) == expected
