@@ -336,11 +336,13 @@ def _tokens(name):
     return [t for t in re.split(r"[^0-9a-zA-Zµ]+", s.lower()) if t]
 
 
-def channel_corner_kind(name):
+def channel_corner_kind(name, unit=""):
     """Classify a channel name: ``(corner, kind)`` with kind "pos", "vel", "load" or None.
 
     Case-insensitive; recognises "Damper Pos FL", "Susp Pos FL", "Damper Position Front Left",
-    "SUS_TRAVEL_FL", "FL Shock Travel", "DamperVelFR", "Tyre Load RR" and the like.
+    "SUS_TRAVEL_FL", "FL Shock Travel", "DamperVelFR", "Tyre Load RR" and the like. A name
+    with only the device ("Damper FL") is a position if ``unit`` is a length (mm, m, in) and a
+    velocity if it is a speed (mm/s, m/s, in/s).
     """
     tok = _tokens(name)
     corner = None
@@ -370,6 +372,11 @@ def channel_corner_kind(name):
         return corner, "vel"
     if words & _POS:
         return corner, "pos"
+    u = (unit or _unit_in_name(name)).strip().lower()
+    if u in _LENGTH_M:
+        return corner, "pos"
+    if u in _VEL_M_S:
+        return corner, "vel"
     return corner, None
 
 
@@ -785,7 +792,7 @@ def _find_columns(names, units, mapping, name, header_line):
         role["time"] = (sec or cands)[0]
     found = {}
     for n in names:
-        corner, kind = channel_corner_kind(n)
+        corner, kind = channel_corner_kind(n, units.get(n, ""))
         if corner and kind:
             found.setdefault((corner, kind), []).append(n)
     notes = []

@@ -158,6 +158,13 @@ def test_channel_names(name, expected):
     assert channel_corner_kind(name) == expected
 
 
+def test_channel_kind_from_unit_when_the_name_has_only_the_device():
+    assert channel_corner_kind("Damper FL", "mm") == ("FL", "pos")
+    assert channel_corner_kind("Damper FL", "mm/s") == ("FL", "vel")
+    assert channel_corner_kind("Shock RR [in]") == ("RR", "pos")
+    assert channel_corner_kind("Damper FL") == ("FL", None)
+
+
 # ------------------------------------------------------------------------------------------
 # content instead of a path (dashboard uploads)
 # ------------------------------------------------------------------------------------------
