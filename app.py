@@ -43,12 +43,17 @@ app = create_app()
 server = app.server
 
 
-def main(argv=None):
+def parse_args(argv=None):
+    """Command line: ``--host`` (default 127.0.0.1), ``--port`` (8050), ``--debug`` (off)."""
     parser = argparse.ArgumentParser(description="Serve the dampviz dashboard.")
     parser.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8050, help="port (default 8050)")
     parser.add_argument("--debug", action="store_true", help="Dash debug mode (dev tools, reload)")
-    args = parser.parse_args(argv)
+    return parser.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
     logging.basicConfig(level=logging.INFO)
     app.run(host=args.host, port=args.port, debug=args.debug)
 

@@ -173,7 +173,7 @@ def _default_model_key(axle: str):
 
 
 def model_ranges(model) -> dict:
-    return {adj: (int(model.ranges[adj][0]), int(model.ranges[adj][1])) for adj in ids.ADJUSTERS}
+    return {adj: [int(model.ranges[adj][0]), int(model.ranges[adj][1])] for adj in ids.ADJUSTERS}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -205,7 +205,7 @@ def default_state(vehicle_key: str = DEFAULT_VEHICLE_KEY, models: dict | None = 
             ranges[axle] = model_ranges(m)
             dflt = {adj: int(m.default_clicks[adj]) for adj in ids.ADJUSTERS}
         else:
-            ranges[axle] = {adj: (0, 0) for adj in ids.ADJUSTERS}
+            ranges[axle] = {adj: [0, 0] for adj in ids.ADJUSTERS}
             dflt = {adj: 0 for adj in ids.ADJUSTERS}
         for corner in ids.AXLE_CORNERS[axle]:
             clicks[corner] = dict(dflt)

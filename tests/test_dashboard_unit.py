@@ -1,0 +1,285 @@
+"""Unit tests of the dashboard: figure builders, state (de)serialisation, the upload cache, and
+callbacks fed malformed requests by hand (Flask test client, no browser)."""
+
+import base64
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dampviz as dv
+from dampviz.dashboard import cache, callbacks, figures, ids, state
+
+from conftest import callback_request
+
+ROOT = Path(__file__).resolve().parents[1]
+SLIDER = json.dumps({"adjuster": "ls_bump", "axle": "front", "type": "click"}, sort_keys=True,
+                    separators=(",", ":"))
+
+
+@pytest.fixture(scope="module")
+def app():
+    import app as appmod
+
+    return appmod.create_app()
+
+
+@pytest.fixture(scope="module")
+def client(app):
+    return app.server.test_client()
+
+
+@pytest.fixture(scope="module")
+def st():
+    return state.default_state()
+
+
+# ---- figure builders ---------------------------------------------------------------------------
+def test_frf_figure_traces_are_the_frf(st):
+    car = dv.Vehicle.v8_supercar()
+    f = np.geomspace(0.3, 30, 200)
+    half = dv.half_car_frf(car, 4250.0, 3000.0, f)
+    quarter = {"front": dv.quarter_car_frf(car, 4250.0, f, axle="front"),
+               "rear": dv.quarter_car_frf(car, 3000.0, f, axle="rear")}
+    cur = figures.frf_series(half, quarter)
+    base = figures.frf_series(dv.half_car_frf(car, 2000.0, 2000.0, f), quarter)
+    modes = dv.half_car_modes(car, 4250.0, 3000.0)
+    fig = figures.frf_figure(f, cur, base, ["front_unsprung", "pitch"], "log", modes)
+    by_name = {}
+    for t in fig.data:
+        by_name.setdefault((t.name, t.yaxis), t)
+    mag = by_name[("front unsprung (half car)", "y")]
+    np.testing.assert_allclose(mag.y, np.abs(half.front_unsprung), rtol=1e-12)
+    ph = by_name[("pitch (half car)", "y2")]
+    np.testing.assert_allclose(ph.y, np.degrees(np.unwrap(np.angle(half.pitch))), rtol=1e-12)
+    assert by_name[("front unsprung (half car) · baseline", "y")].line.dash == "dash"
+    assert mag.line.color == figures.FRONT
+    marks = [t for t in fig.data if t.name.startswith("damped modal")][0]
+    want = [fd for fd, od in zip(modes.damped_hz, modes.overdamped) if not od]
+    np.testing.assert_allclose([x for x in marks.x[::3]], want, rtol=1e-12)
+    assert fig.layout.xaxis2.title.text == "frequency [Hz]"
+    assert "[m/m]" in fig.layout.yaxis.title.text
+    fig.to_json()                                    # serialisable
+
+
+def test_criterion_figure_marks_optimum_and_current():
+    car = dv.Vehicle.v8_supercar()
+    grid = np.arange(1000.0, 8001.0, 50.0)
+    fs = dv.criterion_sweep(car, grid, swept="front", held_c_wheel=3000.0)
+    rs = dv.criterion_sweep(car, grid, swept="rear", held_c_wheel=4000.0)
+    fig = figures.criterion_figure(fs, rs, {"front": 4000.0, "rear": 3000.0}, None, "thesis")
+    opt = [t for t in fig.data if t.name == "front optimum"][0]
+    assert opt.x[0] == fs.c_opt_front and opt.y[0] == pytest.approx(fs.r_min_front, rel=1e-12)
+    cur = [t for t in fig.data if t.name == "rear current"][0]
+    direct = dv.evaluation_criterion(car, 4000.0, 3000.0).rear
+    assert cur.y[0] == pytest.approx(float(direct), rel=2e-3)   # linear interpolation, 50 step
+    assert "[N·s/m]" in fig.layout.xaxis.title.text
+
+
+def test_damper_curves_units_toggle():
+    v = np.linspace(-0.3, 0.3, 7)
+    f = 2000.0 * v
+    curves = {"front": {"v": v, "f": f, "knees": [(0.1, 200.0)], "colour": figures.FRONT}}
+    si = figures.damper_curves_figure(curves, units="si")
+    imp = figures.damper_curves_figure(curves, units="imperial")
+    np.testing.assert_allclose(si.data[0].x, v * 1000.0)
+    np.testing.assert_allclose(imp.data[0].x, v / 0.0254)
+    np.testing.assert_allclose(imp.data[0].y, f / 4.4482216152605)
+    assert "lbf" in imp.layout.yaxis.title.text and "in/s" in imp.layout.xaxis.title.text
+    assert "mm/s" in si.layout.xaxis.title.text
+
+
+def test_histogram_figure_bars_and_zone_shading():
+    centres = np.arange(-0.290, 0.2901, 0.004)
+    pct = np.exp(-0.5 * (centres / 0.03) ** 2)
+    pct = 100.0 * pct / pct.sum()
+    h = {"centres_m_s": centres.tolist(), "percent": pct.tolist(), "fit_percent": pct.tolist(),
+         "fit": {"mean_m_s": 0.0, "std_m_s": 0.03},
+         "shares": {"ls_bump": 20.0, "ls_rebound": 20.0, "hs_bump": 30.0, "hs_rebound": 30.0}}
+    hist = {k: h for k in ids.CORNERS}
+    zones = {k: (0.0152, 0.0152) if k[0] == "F" else (0.0241, 0.0241) for k in ids.CORNERS}
+    fig = figures.histogram_figure(hist, hist, zones, "t")
+    bars = [t for t in fig.data if t.type == "bar"]
+    assert [b.name for b in bars] == list(ids.CORNERS)
+    np.testing.assert_allclose(bars[0].y, pct)
+    rects = [s for s in fig.layout.shapes if s.type == "rect"]
+    assert len(rects) == 8
+    assert sorted(r.x1 for r in rects if r.xref == "x4") == pytest.approx([0.0, 24.1])
+    assert any("LS bump 20.0 %" in a.text for a in fig.layout.annotations)
+    assert sum(t.name == "baseline" for t in fig.data) == 4
+
+
+# ---- state --------------------------------------------------------------------------------------
+def test_default_state_uses_the_models_default_clicks(st):
+    fm = dv.DamperModel.from_csv(ROOT / "data/dampers/example_front.csv")
+    assert st["clicks"]["FL"] == fm.default_clicks == st["clicks"]["FR"]
+    assert st["mode"] == "clicks"
+    assert state.build_setup(st) == dv.Setup.from_clicks(
+        dv.Vehicle.v8_supercar(), fm, dv.DamperModel.from_csv(ROOT / "data/dampers/example_rear.csv"))
+
+
+def test_state_round_trip_through_a_setup(st):
+    new = state.with_clicks(st, "front", "ls_bump", 9)
+    new = state.with_clicks(new, "RR", "hs_rebound", 3)
+    setup = state.build_setup(new)
+    keys = {"front": new["models"]["front"], "rear": new["models"]["rear"]}
+    back = state.state_from_setup(setup, st, keys)
+    assert back["clicks"] == new["clicks"] and back["per_corner"]
+    assert state.build_setup(back) == setup
+    assert json.loads(json.dumps(back)) == back          # JSON-safe for dcc.Store
+
+
+def test_direct_values_convert_between_damper_and_wheel(st):
+    d = dict(st, mode="direct")
+    wheel = callbacks._convert_direct(dict(d, direct=dict(d["direct"], at="damper")), "wheel")
+    back = callbacks._convert_direct(wheel, "damper")
+    for axle in ids.AXLES:
+        for p in state.DAMPER_PARAMS:
+            assert back["direct"][axle][p] == pytest.approx(d["direct"][axle][p], rel=1e-12)
+    car = dv.Vehicle.v8_supercar()
+    assert wheel["direct"]["front"]["c_ls_bump"] == pytest.approx(4250.0 * 0.63 ** 2)
+    setup = state.build_setup(d)                       # at the wheel -> converted at the damper
+    assert setup.corner("FL").damper_at_wheel.c_ls_bump == pytest.approx(4250.0, rel=1e-12)
+    assert setup.corner("FL").mr == car.mr_front
+
+
+def test_check_state_names_the_bad_field(st):
+    with pytest.raises(ValueError, match="front LS bump click must be <= 30"):
+        state.with_clicks(st, "front", "ls_bump", 31)
+    with pytest.raises(ValueError, match="integer number of clicks"):
+        state.with_clicks(st, "front", "ls_bump", 2.5)
+    bad = json.loads(json.dumps(st))
+    bad["clicks"]["FL"]["ls_bump"] = "x"
+    with pytest.raises(ValueError, match="FL LS bump click must be a number"):
+        state.check_state(bad)
+    with pytest.raises(ValueError, match="unknown road PSD"):
+        state.check_state(dict(st, road="moon"))
+    with pytest.raises(ValueError, match="setup state lacks"):
+        state.check_state({"mode": "clicks"})
+    with pytest.raises(ValueError, match="m_u_front_kg"):
+        state.with_vehicle_field(st, "m_u_front_kg", -5)
+
+
+def test_metrics_equal_the_core(st):
+    m = callbacks.compute_metrics(st)
+    car = dv.Vehicle.v8_supercar()
+    d = state.build_setup(st).corner("FL").damper_at_damper
+    c_f = dv.c_wheel_from_damper(d.equivalent_linear(v_rms_m_s=0.05).c_ns_m, car.mr_front)
+    assert m["c_eq"]["front"] == pytest.approx(c_f, rel=1e-12)
+    r = dv.evaluation_criterion(car, m["c_eq"]["front"], m["c_eq"]["rear"],
+                                road=dv.road_psd("thesis-script"), method="thesis")
+    assert m["r"]["front"] == pytest.approx(float(r.front), rel=1e-12)
+    assert m["r"]["rear"] == pytest.approx(float(r.rear), rel=1e-12)
+
+
+def test_setup_sheet_text_round_trips_with_results(st):
+    setup = state.build_setup(state.with_clicks(st, "rear", "ls_bump", 7))
+    m = callbacks.compute_metrics(state.with_clicks(st, "rear", "ls_bump", 7))
+    text = callbacks.setup_csv_text(setup, m, None, "notes here")
+    assert dv.Setup.from_csv_text(text) == setup
+    assert "result_R_thesis" in text and "notes here" in text
+    assert callbacks.sheet_filename(setup).startswith("setup_V8_Supercar_thesis_default_")
+
+
+def test_summary_strip_shows_deltas(st):
+    m = callbacks.compute_metrics(st)
+    b = callbacks.compute_metrics(state.with_clicks(st, "front", "ls_bump", 10))
+    kids = callbacks.summary_children(m, b, None, None)
+    text = " ".join(_texts(kids))
+    d = m["r"]["front"] - b["r"]["front"]
+    assert f"Δ {d:+.4f}" in text
+
+
+def _texts(node):
+    if isinstance(node, str):
+        yield node
+    elif isinstance(node, (list, tuple)):
+        for n in node:
+            yield from _texts(n)
+    elif hasattr(node, "children"):
+        yield from _texts(node.children)
+
+
+# ---- upload cache ----------------------------------------------------------------------------
+def test_upload_cache_is_keyed_by_content_hash(tmp_path, monkeypatch):
+    monkeypatch.setenv("DAMPVIZ_CACHE_DIR", str(tmp_path))
+    raw = b"time,FL\n0,1\n"
+    key = cache.put_bytes("upload", raw, "a.csv")
+    assert key == "upload:" + hashlib.sha256(raw).hexdigest()
+    assert cache.get_bytes(key) == (raw, "a.csv")
+    assert cache.materialise(key).read_bytes() == raw
+    with pytest.raises(ValueError, match="no longer in the server cache"):
+        cache.get_bytes("upload:" + "0" * 64)
+
+
+def test_upload_decoding_limits():
+    data = "data:text/csv;base64," + base64.b64encode(b"x" * 2000).decode()
+    assert cache.decode_upload(data, "f.csv") == b"x" * 2000
+    with pytest.raises(ValueError, match="f.csv: file is larger than the upload limit"):
+        cache.decode_upload(data, "f.csv", max_bytes=1000)
+    with pytest.raises(ValueError, match="not a base64 data URL"):
+        cache.decode_upload("hello", "f.csv")
+    with pytest.raises(ValueError, match="not valid base64"):
+        cache.decode_upload("data:text/csv;base64,@@@@", "f.csv")
+    assert cache.MAX_UPLOAD_BYTES == 50 * 1024 * 1024
+
+
+# ---- callbacks fed by hand ---------------------------------------------------------------------
+def test_out_of_range_slider_answers_with_an_error_message(app, client):
+    body = callback_request(app, "store-setup.data", values={(SLIDER, "value"): 999},
+                            changed=[SLIDER + ".value"])
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200
+    ans = r.get_json()
+    assert "front LS bump click must be <= 30, got 999" in \
+        ans["sideUpdate"]["alert-error"]["children"]
+    assert ans["response"] == {}                       # nothing changes: previous state kept
+
+
+def test_in_range_slider_updates_the_store(app, client):
+    body = callback_request(app, "store-setup.data", values={(SLIDER, "value"): 7},
+                            changed=[SLIDER + ".value"])
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200
+    data = r.get_json()["response"]["store-setup"]["data"]
+    assert data["clicks"]["FL"]["ls_bump"] == data["clicks"]["FR"]["ls_bump"] == 7
+
+
+@pytest.mark.parametrize("payload", [
+    "{not json", json.dumps({"output": "store-metrics.data"}), json.dumps([1, 2, 3]),
+    json.dumps({"output": "nope.children", "outputs": {"id": "nope", "property": "children"},
+                "inputs": [], "changedPropIds": []})])
+def test_malformed_callback_requests_never_500(client, payload):
+    r = client.post("/_dash-update-component", data=payload, content_type="application/json")
+    assert r.status_code != 500
+    assert 400 <= r.status_code < 500
+    assert "Traceback" not in r.get_data(as_text=True)
+
+
+@pytest.mark.parametrize("output,values,message", [
+    ("store-metrics.data", {("store-setup", "data"): {"mode": "clicks"}}, "setup state lacks"),
+    ("graph-frf.figure", {("radio-frf-xscale", "value"): "sideways",
+                          ("tabs-views", "value"): "tab-frf"}, "frequency scale must be"),
+    ("graph-damper-curves.figure", {("radio-curves-units", "value"): "furlongs",
+                                    ("tabs-views", "value"): "tab-curves"}, "units si|imperial"),
+    ("store-lap.data", {("radio-hist-source", "value"): "tea"}, "histogram source must be"),
+])
+def test_bad_values_answer_with_alert_error(app, client, st, output, values, message):
+    changed = [f"{k[0]}.{k[1]}" for k in values]
+    values = {("store-metrics", "data"): callbacks.compute_metrics(st),
+              ("store-setup", "data"): st, **values}
+    body = callback_request(app, output, values=values, changed=changed)
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200
+    assert message in r.get_json()["sideUpdate"]["alert-error"]["children"]
+
+
+def test_debug_is_off_and_binds_localhost_by_default():
+    import app as appmod
+
+    args = appmod.parse_args([])
+    assert (args.host, args.port, args.debug) == ("127.0.0.1", 8050, False)
+    assert appmod.parse_args(["--debug", "--port", "9000"]).debug is True
+    assert appmod.server is appmod.app.server
