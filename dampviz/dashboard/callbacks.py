@@ -417,34 +417,26 @@ def register(app):
         base = (*sweeps_of(bm), bm["c_eq"]) if bm else None
         return figures.criterion_figure(fs, rs, m["c_eq"], base, _method_title(m))
 
-    @app.callback(Output(ids.STORE_RMAP, "data"), Input(ids.CRIT_MAP_BUTTON, "n_clicks"),
+    @app.callback(Output(ids.STORE_RMAP, "data"),
+                  Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
+                  Input(ids.CRIT_MAP_BUTTON, "n_clicks"),
                   State(ids.STORE_METRICS, "data"), prevent_initial_call=True)
     def compute_rmap(_n, m):
+        # the figure output sits in a dcc.Loading, which shows progress while this runs
         car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
         cmap = dv.criterion_map(car, road=_road_of_metrics(m), method=m["r_method"], n=71)
-        return {"signature": _signature(m), "c_front": cmap.c_front_grid.tolist(),
-                "c_rear": cmap.c_rear_grid.tolist(), "front": np.round(cmap.front, 6).tolist(),
-                "rear": np.round(cmap.rear, 6).tolist(), "method": cmap.method,
-                "method_label": cmap.method_label}
+        rm = {"signature": _signature(m), "c_front": cmap.c_front_grid.tolist(),
+              "c_rear": cmap.c_rear_grid.tolist(), "front": np.round(cmap.front, 6).tolist(),
+              "rear": np.round(cmap.rear, 6).tolist(), "method": cmap.method,
+              "method_label": cmap.method_label}
+        return rm, rmap_figure_of(rm, m)
 
     @app.callback(Output(ids.GRAPH_RMAP, "figure"), Input(ids.STORE_RMAP, "data"),
                   Input(ids.STORE_METRICS, "data"), Input(ids.TABS, "value"))
     def update_rmap(rm, m, tab):
         if tab != ids.TAB_CRITERION:
             raise PreventUpdate
-        if not rm or not m:
-            return figures.empty_figure("press “Compute R map 71 × 71”")
-        cmap = dv.CriterionMap(c_front_grid=np.asarray(rm["c_front"]),
-                               c_rear_grid=np.asarray(rm["c_rear"]), front=np.asarray(rm["front"]),
-                               rear=np.asarray(rm["rear"]), method=rm["method"],
-                               method_label=rm["method_label"]) \
-            if hasattr(dv, "CriterionMap") else _SimpleMap(rm)
-        fig = figures.rmap_figure(cmap, m["c_eq"])
-        if rm["signature"] != _signature(m):
-            fig.add_annotation(text="map computed for another vehicle/road/method: recompute",
-                               x=0.5, y=1.0, xref="paper", yref="paper", showarrow=False,
-                               bgcolor="#fff3cd", font=dict(color="#7a4d00"))
-        return fig
+        return rmap_figure_of(rm, m)
 
     @app.callback(Output(ids.TABLE_ITERATION, "children"), Input(ids.CRIT_ITER_BUTTON, "n_clicks"),
                   State(ids.STORE_METRICS, "data"), prevent_initial_call=True)
@@ -742,13 +734,20 @@ def _signature(m):
     return [m["vehicle"], m["road"], m["road_speed_kmh"], m["r_method"]]
 
 
-class _SimpleMap:
-    def __init__(self, rm):
-        self.c_front_grid = np.asarray(rm["c_front"])
-        self.c_rear_grid = np.asarray(rm["c_rear"])
-        self.front = np.asarray(rm["front"])
-        self.rear = np.asarray(rm["rear"])
-        self.method = rm["method"]
+def rmap_figure_of(rm, m):
+    """The R map figure of a stored map and the current metrics."""
+    if not rm or not m:
+        return figures.empty_figure("press “Compute R map 71 × 71”")
+    cmap = dv.CriterionMap(c_front_grid=np.asarray(rm["c_front"]),
+                           c_rear_grid=np.asarray(rm["c_rear"]), front=np.asarray(rm["front"]),
+                           rear=np.asarray(rm["rear"]), method=rm["method"],
+                           method_label=rm["method_label"])
+    fig = figures.rmap_figure(cmap, m["c_eq"])
+    if rm["signature"] != _signature(m):
+        fig.add_annotation(text="map computed for another vehicle/road/method: recompute",
+                           x=0.5, y=1.0, xref="paper", yref="paper", showarrow=False,
+                           bgcolor="#fff3cd", font=dict(color="#7a4d00"))
+    return fig
 
 
 def _method_title(m):
