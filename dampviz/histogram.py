@@ -489,7 +489,7 @@ def resolve_zones(zone_m_s=None, log=None, car=None, dampers=None, corners=CORNE
 # ------------------------------------------------------------------------------------------
 # results
 # ------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)                 # holds arrays
 class NormalFit:
     """Normal distribution fitted to the time-weighted velocities (moments = MLE).
 
@@ -514,7 +514,7 @@ class NormalFit:
         return np.exp(-0.5 * z * z) / (self.std_m_s * math.sqrt(2 * math.pi))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)                 # holds arrays
 class CornerHistogram:
     """Histogram and zone shares of one corner's damper velocity (at the damper, bump +).
 
@@ -899,7 +899,7 @@ def damper_histograms_by_segment(log, by="name", **kwargs):
 # ------------------------------------------------------------------------------------------
 # comparison
 # ------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)                 # holds arrays
 class CornerComparison:
     """Two histograms of one corner: ``diff_percent`` = b - a per bin [percentage points];
     ``zone_diff_pct`` and ``stat_diff`` hold b - a of the zone shares and statistics."""

@@ -638,11 +638,11 @@ def _parse_motec(raw, enc, text_head, name, columns):
             break
     nonblank = [i for i in range(data_idx if data_idx is not None else len(rows))
                 if not _blank(rows[i])]
-    if data_idx is None or len(nonblank) < 2:
-        # no data row: find header rows anyway for a useful message
+    if data_idx is None or not nonblank:
         raise DampvizError(f"{name}: line {len(rows) + 1}: no numeric data rows found after the "
                            f"MoTeC channel-name and units rows")
-    i_units, i_names = nonblank[-1], nonblank[-2]
+    i_units = nonblank[-1]
+    i_names = nonblank[-2] if len(nonblank) > 1 else nonblank[-1]
     names_row, units_row = rows[i_names], rows[i_units]
     if _norm(units_row[0]) in _TIME_NAMES:      # no units row
         i_names, names_row, units_row = i_units, rows[i_units], [""] * len(rows[i_units])
