@@ -52,6 +52,9 @@ def main(argv=None):
                     help="also save <out>-<tab>.png for every tab (for reviewing the views)")
     ap.add_argument("--wait", type=float, default=30.0, help="max seconds to wait for rendering")
     ap.add_argument("--url", default=None, help="use a running app instead of starting one")
+    ap.add_argument("--demo", action="store_true",
+                    help="pin the default setup as baseline, then soften the front LS bump by "
+                         "two clicks, so the views show a comparison")
     args = ap.parse_args(argv)
 
     proc = None
@@ -81,6 +84,22 @@ def main(argv=None):
                 time.sleep(0.5)
         wait = WebDriverWait(driver, args.wait)
         wait.until(ec.text_to_be_present_in_element((By.ID, "summary-strip"), "R front"))
+        if args.demo:
+            from selenium.webdriver.common.keys import Keys
+
+            driver.find_element(By.ID, "button-pin-baseline").click()
+            wait.until(ec.text_to_be_present_in_element((By.ID, "baseline-label"), "pinned "))
+            wait.until(ec.text_to_be_present_in_element((By.ID, "summary-strip"), "Δ"))
+            rid = '{"adjuster":"ls_bump","axle":"front","type":"click-readout"}'
+            thumb = driver.execute_script(
+                "return document.getElementById(arguments[0]).querySelector('[role=slider]');",
+                '{"adjuster":"ls_bump","axle":"front","type":"click"}')
+            start = int(float(thumb.get_attribute("aria-valuenow")))
+            thumb.send_keys(Keys.ARROW_RIGHT)
+            thumb.send_keys(Keys.ARROW_RIGHT)
+            wait.until(lambda d: d.execute_script(
+                "return document.getElementById(arguments[0]).textContent;", rid)
+                .startswith(f"{start + 2} clicks"))
         if args.tab:
             driver.find_element(By.ID, args.tab).click()
         wait.until(lambda d: d.execute_script(

@@ -283,3 +283,88 @@ def test_debug_is_off_and_binds_localhost_by_default():
     assert (args.host, args.port, args.debug) == ("127.0.0.1", 8050, False)
     assert appmod.parse_args(["--debug", "--port", "9000"]).debug is True
     assert appmod.server is appmod.app.server
+
+
+# ---- uploads through the callbacks --------------------------------------------------------------
+def _data_url(raw: bytes) -> str:
+    return "data:application/octet-stream;base64," + base64.b64encode(raw).decode()
+
+
+def _post(app, client, output, values, changed):
+    body = callback_request(app, output, values=values, changed=changed)
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200, r.get_data(as_text=True)[:300]
+    return r.get_json()
+
+
+def test_vehicle_upload_adds_an_option_and_proposes_the_vehicle(app, client, st):
+    car = dv.Vehicle.v8_supercar().replace(name="Heavier car", m_total_kg=1600.0)
+    raw = json.dumps(car.to_dict()).encode()
+    ans = _post(app, client, "store-models.data",
+                {("upload-vehicle", "contents"): _data_url(raw),
+                 ("upload-vehicle", "filename"): "heavy.json", ("store-setup", "data"): st},
+                ["upload-vehicle.contents"])
+    resp = ans["response"]
+    key = "vehicle:" + hashlib.sha256(raw).hexdigest()
+    assert any(o["value"] == key for o in resp["select-vehicle"]["options"])
+    proposed = resp["store-pending"]["data"]["state"]
+    assert proposed["vehicle"]["m_total_kg"] == 1600.0 and proposed["vehicle_key"] == key
+    assert state.check_state(proposed) is proposed
+
+
+def test_bad_model_upload_shows_the_core_message(app, client, st):
+    ans = _post(app, client, "store-models.data",
+                {("upload-model-front", "contents"): _data_url(b"not,a\nmodel,file\n"),
+                 ("upload-model-front", "filename"): "junk_model.csv",
+                 ("store-setup", "data"): st}, ["upload-model-front.contents"])
+    assert "junk_model.csv" in ans["sideUpdate"]["alert-error"]["children"]
+    assert ans["response"] == {}
+
+
+def test_log_upload_then_histograms_of_the_log(app, client, st):
+    sample = ROOT / "data" / "logs" / "simulated_lap_motec.csv"
+    if not sample.exists():
+        pytest.skip("sample log not shipped")
+    ans = _post(app, client, "store-log-key.data",
+                {("upload-log", "contents"): _data_url(sample.read_bytes()),
+                 ("upload-log", "filename"): sample.name}, ["upload-log.contents"])
+    key = ans["response"]["store-log-key"]["data"]
+    assert key == "upload:" + hashlib.sha256(sample.read_bytes()).hexdigest()
+    assert ans["response"]["radio-hist-source"]["value"] == "log"
+    lap = _post(app, client, "store-lap.data",
+                {("store-setup", "data"): st, ("radio-hist-source", "value"): "log",
+                 ("store-log-key", "data"): key}, ["store-log-key.data"])
+    data = lap["response"]["store-lap"]["data"]
+    assert data["source"] == f"uploaded log {sample.name}"
+    h = dv.damper_histogram(dv.read_log(sample))
+    assert data["corners"]["FL"]["shares"]["ls_bump"] == pytest.approx(h["FL"].ls_bump_pct,
+                                                                       rel=1e-12)
+
+
+def test_bad_log_upload_names_the_file(app, client):
+    ans = _post(app, client, "store-log-key.data",
+                {("upload-log", "contents"): _data_url(b"\x00\x01\x02binary\xff" * 50),
+                 ("upload-log", "filename"): "garbage.ld"}, ["upload-log.contents"])
+    assert "garbage.ld" in ans["sideUpdate"]["alert-error"]["children"]
+    assert ans["response"] == {}
+
+
+def test_corner_slider_splits_left_and_right(app, client, st):
+    cid = json.dumps({"adjuster": "hs_bump", "corner": "RR", "type": "click"}, sort_keys=True,
+                     separators=(",", ":"))
+    ans = _post(app, client, "store-setup.data", {(cid, "value"): 9, ("store-setup", "data"): st},
+                [cid + ".value"])
+    data = ans["response"]["store-setup"]["data"]
+    assert data["clicks"]["RR"]["hs_bump"] == 9
+    assert data["clicks"]["RL"]["hs_bump"] == st["clicks"]["RL"]["hs_bump"]
+    setup = state.build_setup(data)
+    assert not setup.linked and setup.corner("RR").clicks["hs_bump"] == 9
+
+
+def test_direct_mode_metrics_use_the_entered_linear_damping(st):
+    d = dict(st, mode="direct")
+    m = callbacks.compute_metrics(d)
+    assert m["c_eq"] == {"front": pytest.approx(4250.0, rel=1e-12),
+                         "rear": pytest.approx(3000.0, rel=1e-12)}
+    r = dv.evaluation_criterion(dv.Vehicle.v8_supercar(), 4250.0, 3000.0)
+    assert m["r"]["front"] == pytest.approx(float(r.front), rel=1e-12)

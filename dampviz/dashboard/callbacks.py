@@ -407,7 +407,7 @@ def register(app):
         return fig, eq_info_text(m)
 
     # ---- evaluation criterion --------------------------------------------------------------
-    @app.callback(Output(ids.GRAPH_CRITERION, "figure"),
+    @app.callback(Output(ids.GRAPH_CRITERION, "figure"), Output(ids.CRIT_INFO, "children"),
                   Input(ids.STORE_METRICS, "data"), Input(ids.STORE_BASELINE_METRICS, "data"),
                   Input(ids.TABS, "value"))
     def update_criterion(m, bm, tab):
@@ -415,7 +415,11 @@ def register(app):
             raise PreventUpdate
         fs, rs = sweeps_of(m)
         base = (*sweeps_of(bm), bm["c_eq"]) if bm else None
-        return figures.criterion_figure(fs, rs, m["c_eq"], base, _method_title(m))
+        info = (f"R method: {m['r']['method_label']}. Road: {m['road_label']}. Current points "
+                f"use the equivalent linear coefficients at the wheel (front "
+                f"{m['c_eq']['front']:.0f}, rear {m['c_eq']['rear']:.0f} N·s/m); stars are the "
+                f"optima of each sweep.")
+        return figures.criterion_figure(fs, rs, m["c_eq"], base, _method_title(m)), info
 
     @app.callback(Output(ids.STORE_RMAP, "data"),
                   Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
@@ -541,6 +545,17 @@ def register(app):
                                        title=f"Damper velocity histograms — {lap['source']}"
                                              f"{', ' + sel if sel else ''}")
         return fig, verdict_children(lap), hist_info_text(lap), lap.get("pick_options", no_update)
+
+    @app.callback(Output(ids.HIST_RESIM, "children"), Input(ids.HIST_RESIM_BUTTON, "n_clicks"),
+                  Input(ids.STORE_SETUP, "data"), prevent_initial_call=True)
+    def resimulate_clicks(_n, st):
+        if ctx.triggered_id == ids.STORE_SETUP:
+            return "setup changed: press the button to re-simulate the click sensitivities"
+        _need("lap")
+        state.check_state(st)
+        if st["mode"] != "clicks":
+            raise DampvizError("click sensitivities need click mode (a damper model per axle)")
+        return resim_children(state.build_setup(st))
 
     # ---- setup sheet ---------------------------------------------------------------------------
     @app.callback(Output(ids.TABLE_SETUP, "children"), Input(ids.STORE_SETUP, "data"),
@@ -751,7 +766,7 @@ def rmap_figure_of(rm, m):
 
 
 def _method_title(m):
-    return f"method “{m['r_method']}” ({m['r']['method_label']}), road {m['road_label']}"
+    return f"method “{m['r_method']}”, road {m['road_label'].split(':')[0]}"
 
 
 @functools.lru_cache(maxsize=32)
@@ -821,12 +836,17 @@ def eq_info_text(m):
             f"N·s/m at the wheel (equivalent linear, source: {src}{vtxt}).")
 
 
-def _delta(cur, base, fmt, unit="", better_low=True):
+def _delta(cur, base, fmt, unit="", better_low=True, target=None):
+    """Value and its change from the baseline; green when it improved (lower, or closer to
+    ``target`` when one is given), red when it got worse."""
     txt = [html.Span(f"{cur:{fmt}}{unit}", className="val")]
     if base is not None:
         d = cur - base
-        cls = "delta zero" if abs(d) < 1e-12 else (
-            "delta good" if (d < 0) == better_low else "delta bad")
+        if target is not None:
+            better = abs(cur - target) < abs(base - target)
+        else:
+            better = (d < 0) == better_low
+        cls = "delta zero" if abs(d) < 1e-12 else ("delta good" if better else "delta bad")
         txt.append(html.Span(f" Δ {d:+{fmt}}{unit}", className=cls))
     return txt
 
@@ -837,9 +857,10 @@ def summary_children(m, bm, lap, blap):
         return "…"
     items = []
 
-    def item(label, cur, base, fmt, unit="", colour="", better_low=True):
+    def item(label, cur, base, fmt, unit="", colour="", better_low=True, target=None):
         items.append(html.Div(className=f"sum-item {colour}", children=[
-            html.Span(label, className="lab"), *_delta(cur, base, fmt, unit, better_low)]))
+            html.Span(label, className="lab"), *_delta(cur, base, fmt, unit, better_low,
+                                                       target)]))
 
     items.append(html.Div(className="sum-item", children=[
         html.Span("R method", className="lab"), html.Span(m["r_method"], className="val")]))
@@ -859,9 +880,9 @@ def summary_children(m, bm, lap, blap):
             s = lap["corners"][corner]["shares"]
             bs = blap["corners"][corner]["shares"] if blap and "corners" in blap else None
             item(f"{corner} LS bump", s["ls_bump"], bs["ls_bump"] if bs else None, ".1f", " %",
-                 "front", better_low=False)
+                 "front", target=20.0)
             item(f"{corner} LS reb", s["ls_rebound"], bs["ls_rebound"] if bs else None, ".1f",
-                 " %", "front", better_low=False)
+                 " %", "front", target=20.0)
     else:
         items.append(html.Div(className="sum-item missing", children=[
             html.Span("front LS shares", className="lab"),
@@ -990,6 +1011,36 @@ def verdict_children(lap):
         out.append(html.Div(className=f"verdict {axle} {status.replace(' ', '-')}", children=[
             html.B(f"{corner}: {status.upper()} "), *body]))
     return out
+
+
+def resim_children(setup):
+    """Front click sensitivities by re-simulation and the verdict that uses them."""
+    t0 = time.perf_counter()
+    sens = dv.click_sensitivities(setup, target="front")
+    sv = {adj: s.for_verdict() for adj, s in sens.items()}
+    hist = dv.damper_histogram(dv.simulate_lap(setup), car=setup.vehicle, sensitivity=sv)
+    rows = []
+    for adj in ids.ADJUSTERS:
+        d = sv[adj]
+        rows.append(html.Tr([html.Td(ids.ADJUSTER_LABELS[adj]),
+                             html.Td(f"{d['ls_bump_pct']:+.2f}"),
+                             html.Td(f"{d['ls_rebound_pct']:+.2f}"),
+                             html.Td(f"{d['skewness']:+.3f}")]))
+    verdicts = []
+    for k in ("FL", "FR"):
+        v = hist[k].verdict
+        verdicts.append(html.Div(className=f"verdict front {v.status}", children=[
+            html.B(f"{k}: {v.status.upper()} "),
+            html.Span("→ " + v.direction if v.direction else "no change needed")]))
+    ms = 1000.0 * (time.perf_counter() - t0)
+    return html.Div([
+        html.Div(className="table-title", children=(
+            f"Front click sensitivities, one click harder, by re-simulation ({ms:.0f} ms)")),
+        html.Table(className="data-table", children=[
+            html.Thead(html.Tr([html.Th("adjuster"), html.Th("Δ LS bump [% pts]"),
+                                html.Th("Δ LS rebound [% pts]"), html.Th("Δ skewness [-]")])),
+            html.Tbody(rows)]),
+        html.Div(className="verdict-row", children=verdicts)])
 
 
 def hist_info_text(lap):

@@ -199,7 +199,7 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
                             line=dict(width=2, color=colour)),
                 hovertemplate=f"{axle} current{label}: c_eq = %{{x:.0f}} N·s/m at the wheel, "
                               "R = %{y:.4g}<extra></extra>"))
-    _base_layout(fig, f"Evaluation criterion R per tyre — {method_label}", hovermode="closest",
+    _base_layout(fig, f"R per tyre — {method_label}", hovermode="closest",
                  legend=_LEGEND_INSIDE,
                  xaxis=_axis(title=dict(text="damping at the wheel of the swept axle [N·s/m]")),
                  yaxis=_axis(title=dict(text="R = σ_F / static corner load [-]")))

@@ -196,7 +196,9 @@ def _tab_criterion():
     return dcc.Tab(label="Evaluation criterion R", value=ids.TAB_CRITERION, id=ids.TAB_CRITERION, className="tab",
                    children=[
         html.Div(className="two-col", children=[
-            html.Div(className="col", children=[_graph(ids.GRAPH_CRITERION, "calc(100vh - 230px)")]),
+            html.Div(className="col", children=[
+                html.Div(id=ids.CRIT_INFO, className="info-line"),
+                _graph(ids.GRAPH_CRITERION, "calc(100vh - 230px)")]),
             html.Div(className="col", children=[
                 html.Div(className="view-controls", children=[
                     html.Button("Compute R map 71 × 71", id=ids.CRIT_MAP_BUTTON, className="btn"),
@@ -252,6 +254,13 @@ def _tab_hist():
                          value="all", clearable=False, className="sel-dropdown narrow")]),
         html.Div(id=ids.HIST_INFO, className="info-line"),
         html.Div(id=ids.HIST_VERDICT, className="verdict-row"),
+        html.Div(className="view-controls", children=[
+            html.Button("Suggest front clicks by re-simulation", id=ids.HIST_RESIM_BUTTON,
+                        className="btn"),
+            dcc.Loading(type="dot", children=html.Div(id=ids.HIST_RESIM, className="info-line",
+                        children="re-simulates the lap one click harder per front adjuster "
+                                 "(≈ 1 s) and takes the suggested direction from how the "
+                                 "shares actually move"))]),
         dcc.Loading(type="dot", delay_show=400, children=[
             _graph(ids.GRAPH_HISTOGRAM, "calc(100vh - 290px)")])])
 
