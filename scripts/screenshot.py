@@ -1,6 +1,7 @@
 """Screenshot of the real dashboard in headless Chromium -> docs/screenshot.png.
 
-Usage: python scripts/screenshot.py [--tab tab-frf] [--out docs/screenshot.png] [--wait 25]
+Usage: python scripts/screenshot.py [--demo] [--tab tab-frf] [--out docs/screenshot.png] [--all-tabs]
+(docs/screenshot.png is made with --demo --tab tab-frf)
 
 Starts ``app.py`` on a free local port in a subprocess, opens it at 1920x1080 in Debian's
 headless Chromium (chromedriver from PATH or SE_CHROMEDRIVER), waits until the summary strip and

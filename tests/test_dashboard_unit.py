@@ -59,6 +59,7 @@ def test_frf_figure_traces_are_the_frf(st):
     marks = [t for t in fig.data if t.name.startswith("damped modal")][0]
     want = [fd for fd, od in zip(modes.damped_hz, modes.overdamped) if not od]
     np.testing.assert_allclose([x for x in marks.x[::3]], want, rtol=1e-12)
+    np.testing.assert_allclose([10 ** a.x for a in fig.layout.annotations], want, rtol=1e-12)
     assert fig.layout.xaxis2.title.text == "frequency [Hz]"
     assert "[m/m]" in fig.layout.yaxis.title.text
     fig.to_json()                                    # serialisable

@@ -124,18 +124,22 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
                 name=name + label_suffix, legendgroup=group, showlegend=False, opacity=opacity,
                 xaxis="x2", yaxis="y2", line=dict(color=colour, dash=dash, width=1.4),
                 hovertemplate=f"%{{y:.1f}}°<extra>{name}{label_suffix}</extra>"))
+    notes = []
     if modes is not None and dofs:
         top = max(float(np.max(np.abs(current[d]))) for d in dofs) * 1.05
-        xs, ys, texts = [], [], []
+        xs, ys = [], []
         for name, fd, od in zip(modes.names, modes.damped_hz, modes.overdamped):
             if od or not np.isfinite(fd) or fd <= 0:
                 continue
             xs += [float(fd), float(fd), None]
             ys += [0.0, top, None]
-            texts += ["", f"{name} {fd:.2f} Hz", ""]
+            # annotation x on a log axis is log10 of the value (plotly convention)
+            notes.append(dict(x=float(np.log10(fd)) if xscale == "log" else float(fd), y=1.0,
+                              xref="x", yref="y domain", text=f"{name} {fd:.2f} Hz",
+                              showarrow=False, xanchor="left", yanchor="top", xshift=3,
+                              font=dict(size=10, color=GREY)))
         over = [n for n, od in zip(modes.names, modes.overdamped) if od]
-        traces.append(dict(type="scatter", x=xs, y=ys, mode="lines+text", text=texts,
-                           textposition="top left", textfont=dict(size=10, color=GREY),
+        traces.append(dict(type="scatter", x=xs, y=ys, mode="lines",
                            line=dict(color=GREY, dash="dot", width=1), xaxis="x", yaxis="y",
                            name="damped modal frequencies" + (
                                f" (overdamped: {', '.join(over)})" if over else ""),
@@ -151,7 +155,7 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
                  xaxis2=_axis(type=xscale, anchor="y2", domain=[0, 1], matches="x",
                               title=dict(text="frequency [Hz]"), **ticks),
                  yaxis2=_axis(title=dict(text="phase [deg]"), domain=[0.0, 0.33], dtick=90,
-                              anchor="x2"))
+                              anchor="x2"), annotations=notes)
     return fig
 
 
