@@ -19,6 +19,13 @@ def _mr(mr):
     return mr
 
 
+def _nonneg(x, name, unit):
+    x = np.asarray(x, dtype=float)
+    if np.any(~np.isfinite(x)) or np.any(x < 0):
+        raise DampvizError(f"{name} must be finite and >= 0 {unit}, got {x}")
+    return x
+
+
 def _out(x):
     return float(x) if np.ndim(x) == 0 else x
 
@@ -38,22 +45,26 @@ def c_wheel_from_damper(c_damper_ns_m, mr):
     float or ndarray
         c_wheel = c_damper * MR^2 [N*s/m].
     """
-    return _out(np.asarray(c_damper_ns_m, dtype=float) * _mr(mr) ** 2)
+    c = _nonneg(c_damper_ns_m, "damping coefficient c_damper_ns_m", "N*s/m")
+    return _out(c * _mr(mr) ** 2)
 
 
 def c_damper_from_wheel(c_wheel_ns_m, mr):
     """Damping coefficient at the damper from the one at the wheel, inverse of eq. 1.5 [N*s/m]."""
-    return _out(np.asarray(c_wheel_ns_m, dtype=float) / _mr(mr) ** 2)
+    c = _nonneg(c_wheel_ns_m, "damping coefficient c_wheel_ns_m", "N*s/m")
+    return _out(c / _mr(mr) ** 2)
 
 
 def k_wheel_from_spring(k_spring_n_m, mr):
     """Wheel rate from the spring rate at the spring, eq. 1.4: k_wheel = k_spring*MR^2 [N/m]."""
-    return _out(np.asarray(k_spring_n_m, dtype=float) * _mr(mr) ** 2)
+    k = _nonneg(k_spring_n_m, "spring rate k_spring_n_m", "N/m")
+    return _out(k * _mr(mr) ** 2)
 
 
 def k_spring_from_wheel(k_wheel_n_m, mr):
     """Spring rate at the spring from the wheel rate, inverse of eq. 1.4 [N/m]."""
-    return _out(np.asarray(k_wheel_n_m, dtype=float) / _mr(mr) ** 2)
+    k = _nonneg(k_wheel_n_m, "wheel rate k_wheel_n_m", "N/m")
+    return _out(k / _mr(mr) ** 2)
 
 
 def v_wheel_from_damper(v_damper_m_s, mr):

@@ -231,6 +231,8 @@ class Vehicle:
     def static_corner_load_n(self, axle: str, g: float = G_STANDARD) -> float:
         """Static load of one tyre: m_total*(axle share)/2*g [N] (395.2 kg front, 367.8 kg rear
         for the thesis car). The only static load in dampviz, except ``method="thesis"``."""
+        if not (math.isfinite(g) and g > 0):
+            raise DampvizError(f"gravity g must be finite and > 0 m/s^2, got {g}")
         return self.m_total_kg * self.axle_share(axle) / 2.0 * g
 
     def corner_sprung_mass_kg(self, axle: str) -> float:

@@ -122,6 +122,25 @@ def test_conversions_round_trip_and_tables():
         dv.c_wheel_from_damper(1000.0, 0.0)
 
 
+@pytest.mark.parametrize("fn, value, match", [
+    (dv.c_wheel_from_damper, -1000.0, r"c_damper_ns_m must be finite and >= 0 N\*s/m, got -1000"),
+    (dv.c_wheel_from_damper, np.nan, r"c_damper_ns_m must be finite and >= 0 N\*s/m, got nan"),
+    (dv.c_damper_from_wheel, [100.0, -1.0], r"c_wheel_ns_m must be finite and >= 0"),
+    (dv.k_wheel_from_spring, -5.0, r"spring rate k_spring_n_m must be finite and >= 0 N/m"),
+    (dv.k_spring_from_wheel, np.inf, r"wheel rate k_wheel_n_m must be finite and >= 0 N/m"),
+])
+def test_conversions_reject_negative_or_nan(fn, value, match):
+    with pytest.raises(ValueError, match=match):
+        fn(value, 0.63)
+
+
+@pytest.mark.parametrize("g", [0.0, -9.81, np.nan])
+def test_static_corner_load_rejects_bad_gravity(g):
+    car = dv.Vehicle.v8_supercar()
+    with pytest.raises(ValueError, match=r"gravity g must be finite and > 0 m/s\^2"):
+        car.static_corner_load_n("front", g=g)
+
+
 @pytest.mark.parametrize("axle, c, zeta", [
     ("front", 4250, 0.49), ("front", 3200, 0.37), ("front", 3840, 0.44), ("front", 12247, 1.41),
     ("rear", 3000, 0.38), ("rear", 2000, 0.25), ("rear", 2400, 0.30),
