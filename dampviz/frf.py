@@ -259,11 +259,19 @@ def half_car_matrices(car, c_front_wheel, c_rear_wheel):
     These are the real matrices behind eqs. 2.43-2.52: A(w) = K - w^2 M + j w C. Tyre terms are
     included, so the system is grounded through the tyres.
 
+    Parameters
+    ----------
+    car : Vehicle
+    c_front_wheel, c_rear_wheel : float
+        Suspension damping at the wheel [N*s/m], finite and >= 0.
+
     Returns
     -------
     M, C, K : ndarray (4, 4)
         [kg, kg*m^2], [N*s/m, N*s, N*m*s], [N/m, N, N*m].
     """
+    c_front_wheel = float(_damping(c_front_wheel, "c_front_wheel"))
+    c_rear_wheel = float(_damping(c_rear_wheel, "c_rear_wheel"))
     lf, lr = car.l_front_m, car.l_rear_m
 
     def build(s_f, s_r, t_f, t_r):
@@ -277,7 +285,7 @@ def half_car_matrices(car, c_front_wheel, c_rear_wheel):
     m = np.diag([car.m_u_front_kg, car.m_u_rear_kg, car.m_half_kg, car.i_pitch_half_kg_m2])
     k = build(car.k_wheel_front_n_m, car.k_wheel_rear_n_m, car.k_tyre_front_n_m,
               car.k_tyre_rear_n_m)
-    c = build(float(c_front_wheel), float(c_rear_wheel), car.c_tyre_front_ns_m,
+    c = build(c_front_wheel, c_rear_wheel, car.c_tyre_front_ns_m,
               car.c_tyre_rear_ns_m)
     return m, c, k
 

@@ -173,3 +173,7 @@ def test_bad_inputs():
         dv.quarter_car_frf(CAR, 3000.0, [1.0], axle="left")
     with pytest.raises(ValueError, match="sdof_frf needs m_kg > 0"):
         dv.sdof_frf(0.0, 1.0, 1.0, 1.0)
+    with pytest.raises(ValueError, match="damping c_front_wheel must be finite and >= 0"):
+        dv.half_car_modes(CAR, -500.0, 500.0)
+    with pytest.raises(ValueError, match="damping c_rear_wheel must be finite and >= 0"):
+        dv.half_car_matrices(CAR, 500.0, np.nan)
