@@ -411,6 +411,9 @@ def _linear_cpl(car, c_corners, mode, f_min, f_max, v, a, df_f, df_r, n_f, symme
     """Linear method. c_corners (nb, 4). Returns f, amplitude (nb, nf, 4), cpl (nb, 4), static."""
     model = full_car_model(car)
     static = model.static_tyre_loads(df_f, df_r)
+    if np.any(static <= 0):
+        raise DampvizError(f"static tyre loads with downforce must be > 0 N, got {static} "
+                           f"(downforce_front_n={df_f}, downforce_rear_n={df_r})")
     f = np.linspace(f_min, f_max, n_f)
     f_knee = v / (2.0 * np.pi * a)
     if f_min < f_knee < f_max:

@@ -258,6 +258,11 @@ def test_bad_arguments():
         dv.seven_post_cpl(CAR, c_front_wheel=3000.0)
     with pytest.raises(ValueError, match="c_front_wheel must be > 0"):
         dv.seven_post_cpl(CAR, -1.0, 2300.0)
+    # lift larger than the car's weight: no positive static load to normalise CPL_% by
+    for method in ("linear", "time"):
+        with pytest.raises(ValueError, match="static tyre loads with downforce must be > 0 N"):
+            dv.seven_post_cpl(CAR, 3000.0, 2300.0, downforce_front_n=-2.0e4, method=method,
+                              duration_s=1.0)
     with pytest.raises(ValueError, match="method='time' takes scalar"):
         dv.seven_post_cpl(CAR, [3000.0, 4000.0], 2300.0, method="time")
     with pytest.raises(ValueError, match="hold must be None, 'front' or 'rear'"):
