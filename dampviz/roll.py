@@ -80,6 +80,8 @@ def roll_gradient_rad_per_g(car, mass="total", g=G_ROLL):
     g : float
         [m/s^2]; the thesis writes 9.8.
     """
+    if not (np.isfinite(g) and g > 0):
+        raise DampvizError(f"gravity g must be finite and > 0 m/s^2, got {g}")
     m = _roll_mass(car, mass)
     k_s = car.k_wheel_front_n_m + car.k_wheel_rear_n_m          # eq. 6.1
     arm = car.h_cog_m - car.h_rc_m

@@ -34,5 +34,7 @@ def test_bad_roll_inputs():
         dv.roll_damper_velocity(dv.Vehicle(), a_lat_max_g=-1.0)
     with pytest.raises(ValueError, match="mass must be 'total'"):
         dv.roll_damper_velocity(dv.Vehicle(), mass="unsprung")
+    with pytest.raises(ValueError, match=r"gravity g must be finite and > 0 m/s\^2, got 0"):
+        dv.roll_damper_velocity(dv.Vehicle(), g=0.0)
     with pytest.raises(ValueError, match="roll-centre height h_rc_m must be < h_cog_m"):
         dv.Vehicle().replace(h_rc_m=0.6)
