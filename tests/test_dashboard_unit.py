@@ -369,3 +369,16 @@ def test_direct_mode_metrics_use_the_entered_linear_damping(st):
                          "rear": pytest.approx(3000.0, rel=1e-12)}
     r = dv.evaluation_criterion(dv.Vehicle.v8_supercar(), 4250.0, 3000.0)
     assert m["r"]["front"] == pytest.approx(float(r.front), rel=1e-12)
+
+
+def test_refined_r_sweep_finds_the_fine_grid_optimum(st):
+    m = callbacks.compute_metrics(st)
+    fs, rs = callbacks.sweeps_of(m)
+    car = dv.Vehicle.v8_supercar()
+    grid = np.arange(500.0, fs.c_grid[-1] + 1.0, 10.0)
+    ref_f = dv.criterion_sweep(car, grid, swept="front", held_c_wheel=m["c_eq"]["rear"])
+    ref_r = dv.criterion_sweep(car, grid, swept="rear", held_c_wheel=m["c_eq"]["front"])
+    assert fs.c_opt_front == ref_f.c_opt_front and rs.c_opt_rear == ref_r.c_opt_rear
+    assert fs.r_min_front == pytest.approx(ref_f.r_min_front, rel=1e-12)
+    i = np.searchsorted(grid, fs.c_grid)
+    np.testing.assert_allclose(fs.front, ref_f.front[i], rtol=1e-12)

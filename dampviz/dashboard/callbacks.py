@@ -789,13 +789,27 @@ def frf_of(m, f):
 
 @functools.lru_cache(maxsize=64)
 def _sweep_cached(vehicle_json, road, speed_kmh, method, swept, held, top):
-    """One R sweep (pure function of its arguments; memoised so that moving a front slider only
-    recomputes the rear-tyre sweep, whose held front value changed)."""
+    """One R sweep for the plot: every 100 N·s/m, refined every 10 N·s/m within ±100 of the
+    coarse optimum (R is smooth in c, so the curve is exact at its points and the optimum is
+    found to 10 N·s/m at a third of the cost of a uniform 20 N·s/m grid). Pure function of its
+    arguments, memoised so that moving a front slider only recomputes the rear-tyre sweep."""
+    import dataclasses
+
     car = dv.Vehicle.from_dict(json.loads(vehicle_json), "vehicle")
-    grid = np.arange(500.0, top + 1.0, 50.0)
-    return dv.criterion_sweep(car, grid, road=_road_of_metrics(
-        {"road": road, "road_speed_kmh": speed_kmh}), method=method, swept=swept,
-        held_c_wheel=held)
+    kw = dict(road=_road_of_metrics({"road": road, "road_speed_kmh": speed_kmh}), method=method,
+              swept=swept, held_c_wheel=held)
+    coarse = dv.criterion_sweep(car, np.arange(500.0, top + 1.0, 100.0), **kw)
+    c0 = coarse.c_opt_front if swept == "front" else coarse.c_opt_rear
+    fine_grid = np.arange(max(c0 - 100.0, 100.0), c0 + 101.0, 10.0)
+    fine = dv.criterion_sweep(car, fine_grid, **kw)
+    c = np.concatenate([coarse.c_grid, fine.c_grid])
+    c, idx = np.unique(c, return_index=True)
+    front = np.concatenate([coarse.front, fine.front])[idx]
+    rear = np.concatenate([coarse.rear, fine.rear])[idx]
+    i_f, i_r = int(np.argmin(front)), int(np.argmin(rear))
+    return dataclasses.replace(coarse, c_grid=c, front=front, rear=rear,
+                               c_opt_front=float(c[i_f]), c_opt_rear=float(c[i_r]),
+                               r_min_front=float(front[i_f]), r_min_rear=float(rear[i_r]))
 
 
 @functools.lru_cache(maxsize=64)
@@ -914,15 +928,27 @@ def iteration_table(table, m):
         html.Table(className="data-table", children=[html.Thead(head), html.Tbody(rows)])])
 
 
+_RIG_COLUMNS = {"static_load_n": ("static load [N]", 1.0), "cpl_rms_n": ("CPL_rms [N]", 1.0),
+                "cpl_pct": ("CPL [% of static]", 1.0), "min_load_n": ("minimum load [N]", 1.0),
+                "airborne_pct": ("lift-off [% of time]", 1.0),
+                "jacking_m": ("jacking, mean damper shift [mm]", 1000.0)}
+
+
 def rig_time_table(rig, mode, ms):
     pt = rig.per_tyre
     cols = list(pt.columns)
-    head = html.Tr([html.Th("tyre")] + [html.Th(c) for c in cols])
+    head = html.Tr([html.Th("tyre")] + [html.Th(_RIG_COLUMNS.get(c, (c, 1.0))[0]) for c in cols])
     rows = []
     for idx, r in pt.iterrows():
-        rows.append(html.Tr([html.Td(str(idx))] + [
-            html.Td(f"{r[c]:.4g}" if isinstance(r[c], (float, np.floating)) else str(r[c]))
-            for c in cols]))
+        cells = [html.Td(str(idx))]
+        for c in cols:
+            v = r[c]
+            if isinstance(v, (float, np.floating, int, np.integer)):
+                v = float(v) * _RIG_COLUMNS.get(c, (c, 1.0))[1]
+                cells.append(html.Td(f"{v:.1f}" if abs(v) >= 1 else f"{v:.3g}"))
+            else:
+                cells.append(html.Td(str(v)))
+        rows.append(html.Tr(cells))
     return html.Div([
         html.Div(className="table-title", children=(
             f"Time-domain CPL of the clicked non-linear dampers, {mode} sweep — CPL_rms front "
