@@ -641,11 +641,18 @@ def _parse_motec(raw, enc, text_head, name, columns):
     if data_idx is None or not nonblank:
         raise DampvizError(f"{name}: line {len(rows) + 1}: no numeric data rows found after the "
                            f"MoTeC channel-name and units rows")
+    # a data row with a text cell is not all-numeric, so it would pass for the units row (and
+    # the units row for the names): a units row never holds a number, so such rows are data,
+    # and the text cell is reported below with its line and column
+    while len(nonblank) > 1 and any(_is_num(c) for c in rows[nonblank[-1]]):
+        data_idx = nonblank.pop()
     i_units = nonblank[-1]
     i_names = nonblank[-2] if len(nonblank) > 1 else nonblank[-1]
     names_row, units_row = rows[i_names], rows[i_units]
+    units_line = i_units + 1
     if _norm(units_row[0]) in _TIME_NAMES:      # no units row
         i_names, names_row, units_row = i_units, rows[i_units], [""] * len(rows[i_units])
+        units_line = i_names + 1
     meta = {"format": "motec"}
     beacons = []
     for r in rows[:min(i_names, i_units)]:
@@ -686,7 +693,8 @@ def _parse_motec(raw, enc, text_head, name, columns):
     colno = {n: j + 1 for j, n in enumerate(names)}
     num, _ = _numeric(df, name, first_line, colno)
     return dict(data=num, units=units, role=None, first_line=first_line, colno=colno, meta=meta,
-                beacons=beacons, rename={}, header_line=i_names + 1, explicit_units={})
+                beacons=beacons, rename={}, header_line=i_names + 1, units_line=units_line,
+                explicit_units={})
 
 
 def _dedupe(names):
@@ -717,11 +725,13 @@ def _parse_csv(raw, enc, text_head, name, columns):
     rows = _csv_rows("\n".join(lines[hi:hi + 50]), delim)
     names = _dedupe([c.strip() for c in rows[0]])
     units_row = None
+    units_line = hi + 1
     k = 1
     while k < len(rows) and _blank(rows[k]):
         k += 1
     if k < len(rows) and not any(_is_num(c) for c in rows[k]):
         units_row = rows[k]
+        units_line = hi + k + 1
         k += 1
     while k < len(rows) and _blank(rows[k]):
         k += 1
@@ -732,7 +742,7 @@ def _parse_csv(raw, enc, text_head, name, columns):
     colno = {n: j + 1 for j, n in enumerate(names)}
     return dict(df=df, data=None, units=units, role=None, first_line=skip + 1, colno=colno,
                 meta={"format": "csv", "delimiter": delim}, beacons=None, rename={},
-                header_line=hi + 1, explicit_units={})
+                header_line=hi + 1, units_line=units_line, explicit_units={})
 
 
 # ------------------------------------------------------------------------------------------
@@ -915,10 +925,19 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
             data = p["data"]
     units = p["units"]
     first_line = p["first_line"]
+    units_line = p.get("units_line", header_line)
+
+    def unit_where(col, given=None):
+        """Where a unit came from, for errors: the argument, or the units row's cell."""
+        if given:
+            return f"{name}: {given} argument"
+        return f"{name}: line {units_line}, column {p['colno'][col]}"
+
     # --- time ---------------------------------------------------------------------------------
     tcol = role["time"]
     t_unit = time_unit or units.get(tcol, "") or "s"
-    t = data[tcol] * _factor(t_unit, _TIME_S, f"time column {tcol!r}", name)
+    t = data[tcol] * _factor(t_unit, _TIME_S, f"time column {tcol!r}",
+                             unit_where(tcol, "time_unit" if time_unit else None))
     n_rows = t.size
     line_no = first_line + np.arange(n_rows)
     # blank lines / all-NaN rows, then rows with no time
@@ -953,7 +972,8 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
             raise DampvizError(f"{name}: line {header_line}, column {p['colno'][col]} ({col!r}): "
                                f"the position unit is not given (no units row or [mm] suffix); "
                                f"pass position_unit='mm', 'm' or 'in'")
-        f = _factor(u, _LENGTH_M, f"position column {col!r} (for {c})", name)
+        f = _factor(u, _LENGTH_M, f"position column {col!r} (for {c})",
+                    unit_where(col, "position_unit" if position_unit else None))
         pos[c] = data[col][idx] * f * (-1.0 if flips.get(c) else 1.0)
     # --- other channels -----------------------------------------------------------------------
     ch = {}
@@ -964,7 +984,8 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
         u = units.get(col, "") or _unit_in_name(col)
         if key in _OTHER_NAMES:
             table, default = _OTHER_NAMES[key][1], _OTHER_NAMES[key][2]
-            ch[key] = data[col][idx] * _factor(u or default, table, f"channel {col!r}", name)
+            ch[key] = data[col][idx] * _factor(u or default, table, f"channel {col!r}",
+                                               unit_where(col))
             if not u and default:
                 warn.append(f"{name}: channel {col!r} has no unit; assumed {default}")
         elif key.startswith("vel_"):
@@ -973,11 +994,13 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
             if not uu:
                 raise DampvizError(f"{name}: line {header_line}, column {p['colno'][col]} "
                                    f"({col!r}): damper velocity channel without a unit")
-            ch[f"vel_{c}_m_s"] = (data[col][idx] * _factor(uu, _VEL_M_S, f"channel {col!r}", name)
+            ch[f"vel_{c}_m_s"] = (data[col][idx] * _factor(uu, _VEL_M_S, f"channel {col!r}",
+                                                           unit_where(col))
                                   * (-1.0 if flips.get(c) else 1.0))
         elif key.startswith("tyre_load_"):
             ch[f"tyre_load_{key[10:]}_n"] = data[col][idx] * _factor(u or "N", _FORCE_N,
-                                                                     f"channel {col!r}", name)
+                                                                     f"channel {col!r}",
+                                                                     unit_where(col))
         ch_units[col] = u
     used_cols = set(role.values())
     for col, arr in data.items():

@@ -328,6 +328,36 @@ def test_bad_text_where_number():
         dv.read_log(DATA / "bad_motec_text.csv")
 
 
+@pytest.mark.parametrize("row, col, name", [(1, 4, "Damper Pos RL"), (1, 1, "Time"),
+                                            (2, 2, "Damper Pos FL")])
+def test_bad_text_in_the_first_motec_data_rows(tmp_path, row, col, name):
+    """Text in the first data rows is reported at its cell, not taken for the header rows."""
+    lines = (DATA / "bad_motec_text.csv").read_text().splitlines()
+    lines[12] = '"0.020","1.2","1.0","1.0","1.0"'      # the shipped bad cell repaired
+    first = 10                                      # 0-based index of the first data row
+    cells = lines[first + row - 1].split(",")
+    cells[col - 1] = '"oops"'
+    lines[first + row - 1] = ",".join(cells)
+    p = tmp_path / "early_text.csv"
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=rf"early_text\.csv: line {first + row}, column {col} "
+                                         rf"\('{name}'\): expected a number, got text 'oops'"):
+        read(p)
+
+
+def test_bad_unit_names_line_and_column(tmp_path):
+    lines = (DATA / "bad_motec_text.csv").read_text().splitlines()
+    lines[12] = '"0.020","1.2","1.0","1.0","1.0"'
+    lines[7] = '"s","mm","furlong","mm","mm"'
+    p = tmp_path / "unit.csv"
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=r"unit\.csv: line 8, column 3: unit 'furlong' of "
+                                         r"position column 'Damper Pos FR' \(for FR\)"):
+        read(p)
+    with pytest.raises(ValueError, match=r"unit\.csv: position_unit argument: unit 'yd'"):
+        read(p, position_unit="yd")
+
+
 def test_bad_non_monotonic_time():
     with pytest.raises(ValueError, match=r"bad_nonmonotonic\.txt: line 4, column 2 \('col2'\): "
                                          r"time is not monotonic: 0\.015 s follows 0\.02 s "
