@@ -382,3 +382,28 @@ def test_refined_r_sweep_finds_the_fine_grid_optimum(st):
     assert fs.r_min_front == pytest.approx(ref_f.r_min_front, rel=1e-12)
     i = np.searchsorted(grid, fs.c_grid)
     np.testing.assert_allclose(fs.front, ref_f.front[i], rtol=1e-12)
+
+
+def test_self_consistent_equivalent_linear_is_the_cores(st):
+    sc = dict(st, eq_source="self-consistent", road="iso8608-B", road_speed_kmh=144.0)
+    m = callbacks.compute_metrics(sc)
+    car = dv.Vehicle.v8_supercar()
+    road = dv.road_psd("iso8608", road_class="B", speed_m_s=40.0)
+    d = state.build_setup(sc).corner("RL").damper_at_damper
+    eq = d.equivalent_linear(car=car, road=road, axle="rear")
+    assert m["c_eq"]["rear"] == pytest.approx(dv.c_wheel_from_damper(eq.c_ns_m, car.mr_rear),
+                                              rel=1e-12)
+    assert m["eq_info"]["source"] == "self-consistent"
+    with pytest.raises(ValueError, match="equivalent linear source must be"):
+        state.check_state(dict(st, eq_source="guess"))
+
+
+def test_rear_targets_give_the_rear_a_verdict(st):
+    lap = callbacks.compute_lap(dict(st, rear_targets=[12.0, 12.0]))
+    assert lap["corners"]["RL"]["verdict"]["status"] in ("pass", "fail")
+    assert lap["corners"]["RL"]["verdict"]["checks"][0]["lo"] == pytest.approx(9.5)
+    plain = callbacks.compute_lap(st)
+    assert plain["corners"]["RL"]["verdict"]["status"] == "no rule"
+    assert plain["corners"]["FL"]["verdict"]["status"] in ("pass", "fail")
+    with pytest.raises(ValueError, match="rear LS bump target"):
+        state.check_state(dict(st, rear_targets=[120.0, 10.0]))

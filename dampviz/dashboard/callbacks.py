@@ -178,7 +178,8 @@ def compute_lap(st, pick="all") -> dict:
     setup = state.build_setup(st)
     t0 = time.perf_counter()
     lap = dv.simulate_lap(setup)
-    hist = dv.damper_histogram(lap, car=setup.vehicle, **_pick_kwargs(pick))
+    hist = dv.damper_histogram(lap, car=setup.vehicle, targets=state.histogram_targets(st),
+                               **_pick_kwargs(pick))
     return histogram_summary(hist, f"simulated lap ({lap.source or 'synthetic track'})", {
         "lap_time_s": None if lap.lap_time_s is None else float(lap.lap_time_s),
         "compute_ms": 1000.0 * (time.perf_counter() - t0), "pick": pick,
@@ -195,11 +196,12 @@ def load_log(key):
     return obj
 
 
-def log_summary(key, pick="all") -> dict:
+def log_summary(key, pick="all", st=None) -> dict:
     _need("logs")
     lg = load_log(key)
     name = cache.get_bytes(key)[1]
-    hist = dv.damper_histogram(lg, **_pick_kwargs(pick))
+    targets = state.histogram_targets(st) if st else "default"
+    hist = dv.damper_histogram(lg, targets=targets, **_pick_kwargs(pick))
     return histogram_summary(hist, f"uploaded log {name}", {
         "pick": pick, "pick_options": _pick_options(lg),
         "lap_time_s": None if lg.lap_time_s is None else float(lg.lap_time_s),
@@ -242,6 +244,9 @@ def register(app):
         Input(ids.INPUT_ROAD_SPEED, "value"),
         Input(ids.RADIO_R_METHOD, "value"),
         Input(ids.INPUT_V_RMS, "value"),
+        Input(ids.RADIO_EQ_SOURCE, "value"),
+        Input(ids.INPUT_REAR_TARGET_BUMP, "value"),
+        Input(ids.INPUT_REAR_TARGET_REBOUND, "value"),
         Input(ids.BUTTON_RESET, "n_clicks"),
         Input(ids.SELECT_MODEL_FRONT, "value"),
         Input(ids.SELECT_MODEL_REAR, "value"),
@@ -299,6 +304,19 @@ def register(app):
         elif trig == ids.INPUT_V_RMS:
             new = dict(st, v_rms_mm_s=state._num(value_of(ids.INPUT_V_RMS),
                                                  "RMS damper velocity [mm/s]", 1, 1000))
+        elif trig == ids.RADIO_EQ_SOURCE:
+            new = dict(st, eq_source=value_of(ids.RADIO_EQ_SOURCE))
+        elif trig in (ids.INPUT_REAR_TARGET_BUMP, ids.INPUT_REAR_TARGET_REBOUND):
+            b = value_of(ids.INPUT_REAR_TARGET_BUMP)
+            r = value_of(ids.INPUT_REAR_TARGET_REBOUND)
+            if b is None and r is None:
+                new = dict(st, rear_targets=None)
+            elif b is None or r is None:
+                raise PreventUpdate                  # wait for the second value
+            else:
+                new = dict(st, rear_targets=[state._num(b, "rear LS bump target [%]", 0, 100),
+                                             state._num(r, "rear LS rebound target [%]", 0,
+                                                        100)])
         elif trig == ids.BUTTON_RESET:
             new = state.reset_clicks(st) if clicks_ok else dict(
                 st, direct=state.default_direct(state.vehicle_of(st)))
@@ -512,13 +530,10 @@ def register(app):
                   Input(ids.HIST_SOURCE, "value"), Input(ids.STORE_LOG_KEY, "data"),
                   Input(ids.HIST_PICK, "value"))
     def update_lap(st, source, log_key, pick):
-        trig = ctx.triggered_id
         if source == "log":
             if not log_key:
                 return {"source": "none", "message": "no log uploaded yet: use “upload log”"}
-            if trig == ids.STORE_SETUP:
-                raise PreventUpdate                  # a log does not change with the clicks
-            return log_summary(log_key, pick)
+            return log_summary(log_key, pick, st)   # clicks don't change a log; targets may
         if source != "lap":
             raise DampvizError(f"histogram source must be 'lap' or 'log', got {source!r}")
         missing = [p for p in ("dampers", "lap", "logs") if not state.core_status()[p]]

@@ -90,6 +90,7 @@ SELECT_ROAD = "select-road"
 INPUT_ROAD_SPEED = "input-road-speed"
 RADIO_R_METHOD = "radio-r-method"
 INPUT_V_RMS = "input-v-rms"           # RMS damper velocity for the equivalent linear coefficient
+RADIO_EQ_SOURCE = "radio-eq-source"   # "gaussian" | "self-consistent"
 
 # --- damper controls ---------------------------------------------------------------------------------
 RADIO_MODE = "radio-mode"             # "clicks" | "direct"
@@ -129,6 +130,8 @@ HIST_VERDICT = "hist-verdict"
 HIST_INFO = "hist-info"
 HIST_RESIM_BUTTON = "button-hist-resim"
 HIST_RESIM = "hist-resim"
+INPUT_REAR_TARGET_BUMP = "input-rear-target-ls-bump"
+INPUT_REAR_TARGET_REBOUND = "input-rear-target-ls-rebound"
 TABLE_SETUP = "table-setup"
 SHEET_NOTES = "input-sheet-notes"
 STATUS_CORE = "status-core"

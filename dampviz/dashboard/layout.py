@@ -146,10 +146,17 @@ def control_column(st, options):
                            options=[{"label": "thesis", "value": "thesis"},
                                     {"label": "spectral", "value": "spectral"}])]),
         html.Div(className="sel-row", children=[
-            html.Label("Eq. linear at", className="sel-label"),
+            html.Label("Eq. linear", className="sel-label"),
+            dcc.RadioItems(id=ids.RADIO_EQ_SOURCE, value=st["eq_source"], inline=True,
+                           className="radio",
+                           options=[{"label": "Gaussian at", "value": "gaussian"},
+                                    {"label": "self-consistent on the road", "value":
+                                     "self-consistent"}])]),
+        html.Div(className="sel-row", children=[
+            html.Label("", className="sel-label"),
             dcc.Input(id=ids.INPUT_V_RMS, type="number", value=st["v_rms_mm_s"], min=1,
                       max=1000, debounce=True, className="num-input small"),
-            html.Span("mm/s RMS at the damper (Gaussian)", className="unit")]),
+            html.Span("mm/s RMS at the damper (Gaussian source)", className="unit")]),
         html.Hr(),
         html.Div(className="mode-row", children=[
             dcc.RadioItems(id=ids.RADIO_MODE, value=st["mode"], inline=True, className="radio",
@@ -249,6 +256,12 @@ def _tab_hist():
             dcc.Upload(id=ids.UPLOAD_LOG, className="upload-mini wide",
                        max_size=state.max_upload_bytes(), multiple=False,
                        children=html.Span("upload log (B.5 / MoTeC CSV / CSV)")),
+            html.Span("rear targets LS bump / LS rebound", className="unit"),
+            dcc.Input(id=ids.INPUT_REAR_TARGET_BUMP, type="number", min=0, max=100,
+                      debounce=True, placeholder="none", className="num-input small"),
+            dcc.Input(id=ids.INPUT_REAR_TARGET_REBOUND, type="number", min=0, max=100,
+                      debounce=True, placeholder="none", className="num-input small"),
+            html.Span("% (empty: no published rule)", className="unit"),
             html.Span("lap / segment", className="unit"),
             dcc.Dropdown(id=ids.HIST_PICK, options=[{"label": "whole log", "value": "all"}],
                          value="all", clearable=False, className="sel-dropdown narrow")]),

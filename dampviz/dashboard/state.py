@@ -223,6 +223,8 @@ def default_state(vehicle_key: str = DEFAULT_VEHICLE_KEY, models: dict | None = 
         "road_speed_kmh": 150.0,
         "r_method": "thesis",
         "v_rms_mm_s": 50.0,
+        "eq_source": "gaussian",
+        "rear_targets": None,
     }
 
 
@@ -260,6 +262,15 @@ def check_state(st) -> dict:
         raise DampvizError(f"unknown road PSD {st['road']!r}")
     _num(st.get("road_speed_kmh", 150.0), "road speed [km/h]", 1.0, 400.0)
     _num(st.get("v_rms_mm_s", 50.0), "RMS damper velocity [mm/s]", 1.0, 1000.0)
+    if st.get("eq_source", "gaussian") not in ("gaussian", "self-consistent"):
+        raise DampvizError(f"equivalent linear source must be 'gaussian' or 'self-consistent', "
+                           f"got {st.get('eq_source')!r}")
+    rt = st.get("rear_targets")
+    if rt is not None:
+        if not isinstance(rt, (list, tuple)) or len(rt) != 2:
+            raise DampvizError(f"rear targets must be [LS bump %, LS rebound %] or null, got {rt!r}")
+        for name, v in zip(("rear LS bump target [%]", "rear LS rebound target [%]"), rt):
+            _num(v, name, 0.0, 100.0)
     if not isinstance(st["clicks"], dict) or set(st["clicks"]) != set(ids.CORNERS):
         raise DampvizError("clicks must hold the corners FL, FR, RL, RR")
     for corner, adjs in st["clicks"].items():
@@ -276,6 +287,17 @@ def check_state(st) -> dict:
         for p in DAMPER_PARAMS:
             _num(d[axle][p], f"direct {axle} {p}", 1e-9, 1e7)
     return st
+
+
+def histogram_targets(st):
+    """``targets`` for dv.damper_histogram: the front rule of section 6.3, and at the rear the
+    user's targets if set (else no rule)."""
+    rt = st.get("rear_targets")
+    front = dv.HistogramTargets()
+    rear = None if rt is None else dv.HistogramTargets(
+        ls_bump_pct=float(rt[0]), ls_rebound_pct=float(rt[1]),
+        source=f"user targets for the rear ({rt[0]:g} % LS bump, {rt[1]:g} % LS rebound)")
+    return {"front": front, "rear": rear}
 
 
 def vehicle_of(st):
@@ -345,11 +367,14 @@ def equivalent_linear(st, car, dampers=None) -> dict:
         return out
     dampers = dampers or corner_dampers(st, car)
     v_rms = st["v_rms_mm_s"] / 1000.0
+    self_consistent = st.get("eq_source", "gaussian") == "self-consistent"
+    road = road_of(st) if self_consistent else None
     out, info = {}, {}
     for axle in ids.AXLES:
         cs = []
         for k in ids.AXLE_CORNERS[axle]:
-            eq = dampers[k].equivalent_linear(v_rms_m_s=v_rms)
+            eq = (dampers[k].equivalent_linear(car=car, road=road, axle=axle) if self_consistent
+                  else dampers[k].equivalent_linear(v_rms_m_s=v_rms))
             cs.append(dv.c_wheel_from_damper(eq.c_ns_m, car.mr(axle)))
             info = {"source": eq.source, "v_rms_m_s": eq.v_rms_m_s}
         out[axle] = float(np.mean(cs))
