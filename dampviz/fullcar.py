@@ -757,6 +757,19 @@ def _run(car, dp, posts, dt_s, loads=None, downforce_front_n=0.0, downforce_rear
                    static_load_n=static, static_pos_m=model.mr * (model.j_susp @ q0))
 
 
+def _history_columns(raw, posts_m=None):
+    """The time-history columns of a run: DOFs, then (if given) ``post_{corner}_m``, then per
+    corner damper position and velocity (at the damper, bump +), tyre load and airborne flag."""
+    cols = {name: raw.q[:, j] for j, name in enumerate(DOF_NAMES)}
+    groups = ([] if posts_m is None else [("post_{}_m", posts_m)]) + [
+        ("damper_pos_{}_m", raw.pos), ("damper_vel_{}_m_s", raw.vel),
+        ("tyre_load_{}_n", raw.load), ("airborne_{}", raw.air)]
+    for pattern, arr in groups:
+        for i, c in enumerate(CORNERS):
+            cols[pattern.format(c)] = arr[:, i]
+    return cols
+
+
 def simulate_full_car(car, dampers, posts_m, dt_s, loads=None, downforce_front_n=0.0,
                       downforce_rear_n=0.0, *, max_step_s=1e-3) -> pd.DataFrame:
     """Simulate the 7-DOF full car over post (road) inputs with the non-linear 4-way dampers.
@@ -802,17 +815,7 @@ def simulate_full_car(car, dampers, posts_m, dt_s, loads=None, downforce_front_n
     dp = damper_params_at_wheel(car, dampers)
     raw = _run(car, dp, posts_m, dt_s, loads, downforce_front_n, downforce_rear_n, max_step_s)
     n_t = raw.q.shape[0]
-    cols = {}
-    for j, name in enumerate(DOF_NAMES):
-        cols[name] = raw.q[:, j]
-    for i, c in enumerate(CORNERS):
-        cols[f"damper_pos_{c}_m"] = raw.pos[:, i]
-    for i, c in enumerate(CORNERS):
-        cols[f"damper_vel_{c}_m_s"] = raw.vel[:, i]
-    for i, c in enumerate(CORNERS):
-        cols[f"tyre_load_{c}_n"] = raw.load[:, i]
-    for i, c in enumerate(CORNERS):
-        cols[f"airborne_{c}"] = raw.air[:, i]
+    cols = _history_columns(raw)
     index = pd.Index(np.arange(n_t) * float(dt_s), name="time_s")
     df = pd.DataFrame(cols, index=index, copy=False)
     df.attrs["airborne_time_s"] = {c: float(raw.air_time_s[i]) for i, c in enumerate(CORNERS)}

@@ -50,8 +50,8 @@ import pandas as pd
 from numba import njit
 
 from .errors import DampvizError
-from .fullcar import (CORNERS, DOF_NAMES, _run, _tyre_deflection_linear, damper_params_at_wheel,
-                      full_car_model)
+from .fullcar import (CORNERS, _history_columns, _run, _tyre_deflection_linear,
+                      damper_params_at_wheel, full_car_model)
 
 __all__ = ["RIG_MODES", "CPL_DEFINITION", "TABLE_5_1_NOTE", "RigResult", "CplSweep",
            "CplIteration", "CplClickSteps", "seven_post_cpl", "cpl_sweep", "cpl_iteration",
@@ -471,17 +471,7 @@ def _time_cpl(car, dp, mode, f_min, f_max, v, a, df_f, df_r, duration_s, dt_s, k
     f_c, amp = _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz)
     history = None
     if keep_history:
-        cols = {name: raw.q[:, j] for j, name in enumerate(DOF_NAMES)}
-        for i, c in enumerate(CORNERS):
-            cols[f"post_{c}_m"] = posts[:, i]
-        for i, c in enumerate(CORNERS):
-            cols[f"damper_pos_{c}_m"] = raw.pos[:, i]
-        for i, c in enumerate(CORNERS):
-            cols[f"damper_vel_{c}_m_s"] = raw.vel[:, i]
-        for i, c in enumerate(CORNERS):
-            cols[f"tyre_load_{c}_n"] = raw.load[:, i]
-        for i, c in enumerate(CORNERS):
-            cols[f"airborne_{c}"] = raw.air[:, i]
+        cols = _history_columns(raw, posts)
         cols["f_inst_hz"] = f_inst
         history = pd.DataFrame(cols, index=pd.Index(t, name="time_s"))
     return f_c, amp, cpl, mins, air, jack, raw.static_load_n, history
