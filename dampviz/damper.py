@@ -427,10 +427,18 @@ def self_consistent_equivalent_linear(damper, car, road, axle="front", f_max_hz=
         ``source="self-consistent"``, ``v_rms_m_s`` the RMS damper velocity (at the damper),
         ``iterations`` the number of map evaluations, ``road`` the road's label.
     """
-    from .road import road_psd
+    from .road import RoadPSD, road_psd
 
     if isinstance(road, str):
         road = road_psd(road)
+    if not isinstance(road, RoadPSD):
+        raise DampvizError(f"road must be a RoadPSD (dampviz.road_psd(...)) or a preset name, "
+                           f"got {type(road).__name__}")
+    if not (isinstance(rtol, (int, float)) and math.isfinite(rtol) and 1e-15 <= rtol < 1):
+        raise DampvizError(f"rtol must be in [1e-15, 1) (relative tolerance on the RMS damper "
+                           f"velocity), got {rtol!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 0:
+        raise DampvizError(f"max_iter must be an integer >= 0, got {max_iter!r}")
     if not (f_max_hz > 0 and df_hz > 0 and f_max_hz / df_hz <= 1e6):
         raise DampvizError(f"need f_max_hz > 0 Hz and 0 < df_hz [Hz] with at most 1e6 bands, got "
                            f"{f_max_hz}, {df_hz}")

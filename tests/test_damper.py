@@ -295,6 +295,9 @@ def test_self_consistent_linear_damper_and_bracket_path():
     ({"samples_m_s": [0.1, 0.2], "weights": [1.0, -1.0]}, "weights must be finite, >= 0"),
     ({"v_rms_m_s": 0.05, "weights": [1.0]}, "weights need samples_m_s"),
     ({"road": "thesis-script"}, "needs car"),
+    ({"road": 5, "car": CAR}, r"road must be a RoadPSD .* got int"),
+    ({"road": "thesis-script", "car": CAR, "rtol": -1.0}, r"rtol must be in \[1e-15, 1\)"),
+    ({"road": "thesis-script", "car": CAR, "max_iter": -1}, "max_iter must be an integer >= 0"),
 ])
 def test_equivalent_linear_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
