@@ -71,6 +71,22 @@ def _road(road):
     return road
 
 
+def _damping_array(c, name):
+    """Damping at the wheel as a float array, finite and >= 0 [N*s/m]; the message names the
+    first bad value (not the whole array)."""
+    try:
+        arr = np.asarray(c, dtype=float)
+    except (TypeError, ValueError):
+        raise DampvizError(f"{name} must be a number or an array of numbers [N*s/m], got "
+                           f"{c!r}") from None
+    bad = ~np.isfinite(arr) | (arr < 0)
+    if np.any(bad):
+        first = float(arr[bad].ravel()[0])
+        raise DampvizError(f"{name} must be finite and >= 0 N*s/m, got {first!r}"
+                           + (f" ({int(bad.sum())} of {arr.size} values bad)" if arr.ndim else ""))
+    return arr
+
+
 def _g(g):
     if not (np.isfinite(g) and g > 0):
         raise DampvizError(f"g must be > 0 m/s^2, got {g}")
@@ -231,14 +247,15 @@ def evaluation_criterion(car, c_front_wheel, c_rear_wheel, road=None, method="th
     g = _g(g)
     road = _road(road)
     f = _grid(f_hz)
-    cf = np.asarray(c_front_wheel, dtype=float)
-    cr = np.asarray(c_rear_wheel, dtype=float)
-    for name, c in (("c_front_wheel", cf), ("c_rear_wheel", cr)):
-        if np.any(~np.isfinite(c)) or np.any(c < 0):
-            raise DampvizError(f"{name} must be finite and >= 0 N*s/m, got {c}")
+    cf = _damping_array(c_front_wheel, "c_front_wheel")
+    cr = _damping_array(c_rear_wheel, "c_rear_wheel")
     if speed_m_s is not None and not (np.isfinite(speed_m_s) and speed_m_s > 0):
         raise DampvizError(f"speed_m_s must be > 0 m/s or None, got {speed_m_s}")
-    cf_b, cr_b = np.broadcast_arrays(cf, cr)
+    try:
+        cf_b, cr_b = np.broadcast_arrays(cf, cr)
+    except ValueError:
+        raise DampvizError(f"c_front_wheel and c_rear_wheel must broadcast together, got shapes "
+                           f"{cf.shape} and {cr.shape}") from None
     shape = cf_b.shape
     w = 2.0 * np.pi * f
     road_r = (np.ones_like(w, dtype=complex) if speed_m_s is None
@@ -362,7 +379,8 @@ def criterion_sweep(car, c_grid=None, road=None, method="thesis", swept="both",
     -------
     CriterionSweep
     """
-    c = np.arange(1000.0, 8001.0, 20.0) if c_grid is None else np.asarray(c_grid, float).ravel()
+    c = (np.arange(1000.0, 8001.0, 20.0) if c_grid is None
+         else _damping_array(c_grid, "c_grid").ravel())
     if c.size < 1:
         raise DampvizError("c_grid must hold at least one damping value")
     if swept == "both":
@@ -370,7 +388,11 @@ def criterion_sweep(car, c_grid=None, road=None, method="thesis", swept="both",
     elif swept in ("front", "rear"):
         if held_c_wheel is None:
             raise DampvizError(f"swept='{swept}' needs held_c_wheel [N*s/m]")
-        held = float(held_c_wheel)
+        held_arr = _damping_array(held_c_wheel, "held_c_wheel")
+        if held_arr.ndim != 0:
+            raise DampvizError(f"held_c_wheel must be one damping value [N*s/m], got shape "
+                               f"{held_arr.shape}")
+        held = float(held_arr)
         cf, cr = (c, np.full_like(c, held)) if swept == "front" else (np.full_like(c, held), c)
     else:
         raise DampvizError(f"swept must be 'both', 'front' or 'rear', got {swept!r}")
@@ -423,8 +445,16 @@ def criterion_map(car, c_front_grid=None, c_rear_grid=None, road=None, method="t
     -------
     CriterionMap
     """
-    cfg = np.linspace(1000.0, 8000.0, n) if c_front_grid is None else np.asarray(c_front_grid, float)
-    crg = np.linspace(1000.0, 8000.0, n) if c_rear_grid is None else np.asarray(c_rear_grid, float)
+    if (c_front_grid is None or c_rear_grid is None) and not (
+            isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 2):
+        raise DampvizError(f"n (grid points per axis) must be an integer >= 2, got {n!r}")
+    cfg = (np.linspace(1000.0, 8000.0, n) if c_front_grid is None
+           else _damping_array(c_front_grid, "c_front_grid").ravel())
+    crg = (np.linspace(1000.0, 8000.0, n) if c_rear_grid is None
+           else _damping_array(c_rear_grid, "c_rear_grid").ravel())
+    for name, grid in (("c_front_grid", cfg), ("c_rear_grid", crg)):
+        if grid.size < 1:
+            raise DampvizError(f"{name} must hold at least one damping value [N*s/m]")
     cf, cr = np.meshgrid(cfg, crg)
     res = evaluation_criterion(car, cf, cr, road=road, method=method, g=g, f_hz=f_hz,
                                speed_m_s=speed_m_s)

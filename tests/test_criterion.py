@@ -143,6 +143,21 @@ def test_bad_arguments():
         dv.evaluation_criterion(CAR, 1000.0, 1000.0, f_hz=[1.0, 0.5])
     with pytest.raises(ValueError, match="swept='front' needs held_c_wheel"):
         dv.criterion_sweep(CAR, swept="front")
+    with pytest.raises(ValueError, match=r"held_c_wheel must be a number or an array of numbers"):
+        dv.criterion_sweep(CAR, swept="front", held_c_wheel="abc")
+    with pytest.raises(ValueError, match=r"held_c_wheel must be finite and >= 0 N\*s/m, got nan"):
+        dv.criterion_sweep(CAR, swept="rear", held_c_wheel=float("nan"))
+    with pytest.raises(ValueError, match=r"held_c_wheel must be one damping value"):
+        dv.criterion_sweep(CAR, swept="rear", held_c_wheel=[3000.0, 4000.0])
+    with pytest.raises(ValueError, match=r"c_grid must be finite and >= 0 N\*s/m, got -20.0 "
+                                         r"\(1 of 3 values bad\)"):
+        dv.criterion_sweep(CAR, c_grid=[1000.0, -20.0, 3000.0])
+    with pytest.raises(ValueError, match=r"n \(grid points per axis\) must be an integer >= 2"):
+        dv.criterion_map(CAR, n=0)
+    with pytest.raises(ValueError, match="c_rear_grid must hold at least one damping value"):
+        dv.criterion_map(CAR, c_front_grid=[3000.0], c_rear_grid=[])
+    with pytest.raises(ValueError, match=r"must broadcast together, got shapes \(3,\) and \(4,\)"):
+        dv.evaluation_criterion(CAR, np.full(3, 3000.0), np.full(4, 3000.0))
     with pytest.raises(ValueError, match="max_rows must be an integer >= 1"):
         dv.optimise_linear_damping(CAR, max_rows=0)
     with pytest.raises(ValueError, match="road must be a RoadPSD"):
