@@ -50,35 +50,113 @@ def c_wheel_from_damper(c_damper_ns_m, mr):
 
 
 def c_damper_from_wheel(c_wheel_ns_m, mr):
-    """Damping coefficient at the damper from the one at the wheel, inverse of eq. 1.5 [N*s/m]."""
+    """Damping coefficient at the damper from the one at the wheel, inverse of eq. 1.5.
+
+    Parameters
+    ----------
+    c_wheel_ns_m : float or ndarray
+        Damping coefficient at the wheel [N*s/m], >= 0.
+    mr : float or ndarray
+        Motion ratio, damper (spring) travel per unit wheel travel [-], > 0.
+
+    Returns
+    -------
+    float or ndarray
+        c_damper = c_wheel / MR^2 [N*s/m].
+    """
     c = _nonneg(c_wheel_ns_m, "damping coefficient c_wheel_ns_m", "N*s/m")
     return _out(c / _mr(mr) ** 2)
 
 
 def k_wheel_from_spring(k_spring_n_m, mr):
-    """Wheel rate from the spring rate at the spring, eq. 1.4: k_wheel = k_spring*MR^2 [N/m]."""
+    """Wheel rate from the spring rate at the spring, eq. 1.4.
+
+    Parameters
+    ----------
+    k_spring_n_m : float or ndarray
+        Spring rate at the spring [N/m], >= 0.
+    mr : float or ndarray
+        Motion ratio, damper (spring) travel per unit wheel travel [-], > 0.
+
+    Returns
+    -------
+    float or ndarray
+        k_wheel = k_spring * MR^2, at the wheel [N/m].
+    """
     k = _nonneg(k_spring_n_m, "spring rate k_spring_n_m", "N/m")
     return _out(k * _mr(mr) ** 2)
 
 
 def k_spring_from_wheel(k_wheel_n_m, mr):
-    """Spring rate at the spring from the wheel rate, inverse of eq. 1.4 [N/m]."""
+    """Spring rate at the spring from the wheel rate, inverse of eq. 1.4.
+
+    Parameters
+    ----------
+    k_wheel_n_m : float or ndarray
+        Wheel rate, at the wheel [N/m], >= 0.
+    mr : float or ndarray
+        Motion ratio, damper (spring) travel per unit wheel travel [-], > 0.
+
+    Returns
+    -------
+    float or ndarray
+        k_spring = k_wheel / MR^2, at the spring [N/m].
+    """
     k = _nonneg(k_wheel_n_m, "wheel rate k_wheel_n_m", "N/m")
     return _out(k / _mr(mr) ** 2)
 
 
 def v_wheel_from_damper(v_damper_m_s, mr):
-    """Velocity at the wheel from the velocity at the damper, eq. 1.6: v_wheel = v_damper/MR [m/s]."""
+    """Velocity at the wheel from the velocity at the damper, eq. 1.6.
+
+    Parameters
+    ----------
+    v_damper_m_s : float or ndarray
+        Velocity at the damper [m/s], bump positive (NaN passes through, as in log gaps).
+    mr : float or ndarray
+        Motion ratio, damper (spring) travel per unit wheel travel [-], > 0.
+
+    Returns
+    -------
+    float or ndarray
+        v_wheel = v_damper / MR [m/s].
+    """
     return _out(np.asarray(v_damper_m_s, dtype=float) / _mr(mr))
 
 
 def v_damper_from_wheel(v_wheel_m_s, mr):
-    """Velocity at the damper from the velocity at the wheel: v_damper = v_wheel*MR [m/s]."""
+    """Velocity at the damper from the velocity at the wheel, inverse of eq. 1.6.
+
+    Parameters
+    ----------
+    v_wheel_m_s : float or ndarray
+        Velocity at the wheel [m/s], bump positive (NaN passes through).
+    mr : float or ndarray
+        Motion ratio, damper (spring) travel per unit wheel travel [-], > 0.
+
+    Returns
+    -------
+    float or ndarray
+        v_damper = v_wheel * MR [m/s].
+    """
     return _out(np.asarray(v_wheel_m_s, dtype=float) * _mr(mr))
 
 
 def critical_damping_wheel(car, axle="front"):
-    """Critical damping of one corner at the wheel, 2*sqrt(k_wheel*m_corner) [N*s/m]."""
+    """Critical damping of one corner at the wheel (the denominator of eq. 1.3).
+
+    Parameters
+    ----------
+    car : Vehicle
+        Uses the wheel rate (at the wheel) and the corner sprung mass (static corner load / g
+        minus m_u: 345.2 kg front, 284.8 kg rear for the thesis car).
+    axle : {"front", "rear"}
+
+    Returns
+    -------
+    float
+        c_crit = 2*sqrt(k_wheel*m_corner), at the wheel [N*s/m].
+    """
     return 2.0 * np.sqrt(car.k_wheel(axle) * car.corner_sprung_mass_kg(axle))
 
 

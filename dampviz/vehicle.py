@@ -229,8 +229,22 @@ class Vehicle:
         return self.weight_dist_front if axle == "front" else 1.0 - self.weight_dist_front
 
     def static_corner_load_n(self, axle: str, g: float = G_STANDARD) -> float:
-        """Static load of one tyre: m_total*(axle share)/2*g [N] (395.2 kg front, 367.8 kg rear
-        for the thesis car). The only static load in dampviz, except ``method="thesis"``."""
+        """Static load of one tyre: m_total*(axle share)/2*g [N].
+
+        395.2 kg front and 367.8 kg rear for the thesis car. The only static load in dampviz,
+        except ``method="thesis"`` of the evaluation criterion (Appendix B's normalisation).
+
+        Parameters
+        ----------
+        axle : {"front", "rear"}
+        g : float
+            Gravity [m/s^2], > 0; default 9.81.
+
+        Returns
+        -------
+        float
+            Static corner load [N].
+        """
         if not (math.isfinite(g) and g > 0):
             raise DampvizError(f"gravity g must be finite and > 0 m/s^2, got {g}")
         return self.m_total_kg * self.axle_share(axle) / 2.0 * g
