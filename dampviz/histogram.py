@@ -393,6 +393,17 @@ def a_lat_rise(log, smooth_s=0.2):
 def zone_from_a_lat(log, car=None, smooth_s=0.2, mass="total"):
     """v_zone per axle from the log's own a_lat peak and rise time, by section 6.1's method.
 
+    Parameters
+    ----------
+    log : DamperLog
+        Must have an ``a_lat_g`` channel [g].
+    car : Vehicle, optional
+        Vehicle for eqs. 6.7-6.15; default the thesis' V8 Supercar.
+    smooth_s : float
+        Moving-mean width applied to a_lat before the peak and rise are found [s].
+    mass : {"total", "sprung"}
+        Mass in eq. 6.7 (see :func:`dampviz.roll.roll_gradient_rad_per_g`).
+
     Returns
     -------
     ALatRise
@@ -626,6 +637,19 @@ def histogram_bins(bin_m_s=0.004, range_m_s=0.290):
 
     ``2*range/bin`` must be a whole number. The default gives 146 centres -290 ... 290 mm/s and
     an edge at 0.
+
+    Parameters
+    ----------
+    bin_m_s : float
+        Bin width, damper velocity at the damper [m/s], > 0 (B.5: 0.004).
+    range_m_s : float
+        Centre of the outermost bins [m/s], > 0 (B.5: 0.290); the end bins also gather all
+        values beyond.
+
+    Returns
+    -------
+    centres, edges : ndarray
+        Bin centres (n,) and nominal edges (n + 1,) [m/s].
     """
     if not (np.isfinite(bin_m_s) and bin_m_s > 0):
         raise DampvizError(f"bin_m_s must be > 0 m/s, got {bin_m_s}")

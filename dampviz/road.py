@@ -109,6 +109,16 @@ class RoadPSD:
 
         Tamboli: (a/b)*(exp(-b f_lo) - exp(-b f_hi)), also for f_lo < 0 as the thesis' band
         around f = 0 needs. ISO 8608: the closed form of the n^-2 law clipped to its band.
+
+        Parameters
+        ----------
+        f_lo_hz, f_hi_hz : float or ndarray
+            Band edges in temporal frequency [Hz], broadcast together, f_hi >= f_lo.
+
+        Returns
+        -------
+        float or ndarray
+            Mean-square road displacement in the band [m^2].
         """
         lo = np.asarray(f_lo_hz, dtype=float)
         hi = np.asarray(f_hi_hz, dtype=float)
@@ -126,7 +136,18 @@ class RoadPSD:
         return float(out) if np.ndim(out) == 0 else out
 
     def band_rms(self, f_lo_hz, f_hi_hz):
-        """Exact RMS displacement in a band [m], eq. 4.4."""
+        """Exact RMS road displacement in a band, eq. 4.4.
+
+        Parameters
+        ----------
+        f_lo_hz, f_hi_hz : float or ndarray
+            Band edges [Hz], f_hi >= f_lo.
+
+        Returns
+        -------
+        float or ndarray
+            sqrt(:meth:`band_ms`) [m].
+        """
         return np.sqrt(self.band_ms(f_lo_hz, f_hi_hz))
 
 
