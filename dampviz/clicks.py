@@ -437,10 +437,21 @@ class DamperModel:
         return out
 
     def coefficient(self, adjuster, click):
-        """Coefficient AT THE DAMPER given by ``adjuster`` at integer ``click`` [N*s/m].
+        """Coefficient AT THE DAMPER given by ``adjuster`` at integer ``click``.
 
         Tabulated clicks return the tabulated value exactly; others the monotone PCHIP
         interpolation. A click outside the range raises.
+
+        Parameters
+        ----------
+        adjuster : {"ls_bump", "hs_bump", "ls_rebound", "hs_rebound"}
+        click : int
+            Clicks from fully closed (0 = hardest), inside the adjuster's range [clicks].
+
+        Returns
+        -------
+        float
+            Damping coefficient at the damper [N*s/m].
         """
         if adjuster not in ADJUSTERS:
             raise DampvizError(f"adjuster must be one of {list(ADJUSTERS)}, got {adjuster!r}")
@@ -466,7 +477,18 @@ class DamperModel:
         return float(out) if out.ndim == 0 else out
 
     def damper(self, ls_bump=None, hs_bump=None, ls_rebound=None, hs_rebound=None):
-        """The :class:`~dampviz.damper.Damper` AT THE DAMPER at these clicks (None = default)."""
+        """The :class:`~dampviz.damper.Damper` AT THE DAMPER at these clicks.
+
+        Parameters
+        ----------
+        ls_bump, hs_bump, ls_rebound, hs_rebound : int, optional
+            Clicks from fully closed (0 = hardest) [clicks]; None = the model's default click.
+
+        Returns
+        -------
+        Damper
+            Coefficients [N*s/m] and the model's knees [m/s], all at the damper.
+        """
         given = {"ls_bump": ls_bump, "hs_bump": hs_bump, "ls_rebound": ls_rebound,
                  "hs_rebound": hs_rebound}
         clicks = self.check_clicks({k: v for k, v in given.items() if v is not None})

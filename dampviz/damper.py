@@ -159,10 +159,20 @@ class Damper:
     # --- construction -----------------------------------------------------------------------
     @classmethod
     def linear(cls, c_ns_m, v_knee_bump=0.1, v_knee_rebound=0.1):
-        """A linear damper: all four coefficients equal ``c_ns_m`` [N*s/m].
+        """A linear damper: all four coefficients equal ``c_ns_m``.
 
-        The knees [m/s] do not change the force of a linear damper; they only matter if the
-        coefficients are later adjusted apart.
+        Parameters
+        ----------
+        c_ns_m : float
+            Damping coefficient [N*s/m], > 0, at the damper (or at the wheel if the damper is
+            meant at the wheel; convert with :meth:`at_damper`).
+        v_knee_bump, v_knee_rebound : float
+            Knee velocities [m/s] > 0. They do not change the force of a linear damper; they
+            only matter if the coefficients are later adjusted apart.
+
+        Returns
+        -------
+        Damper
         """
         return cls(c_ns_m, c_ns_m, c_ns_m, c_ns_m, v_knee_bump, v_knee_rebound)
 
