@@ -205,13 +205,15 @@ def test_malformed(dash_duo, tmp_path):
     no_console_errors(dash_duo)
 
 
-def test_log(dash_duo):
-    """Upload the shipped sample log: the histograms show it."""
-    samples = sorted(p for p in (ROOT / "data" / "logs").glob("*") if p.is_file()
+SAMPLE_LOGS = sorted(p.name for p in (ROOT / "data" / "logs").glob("*") if p.is_file()
                      and p.suffix.lower() in (".csv", ".txt", ".dat", ".b5"))
-    if not samples:
-        pytest.skip("no sample log shipped in data/logs yet (issue 5)")
-    sample = samples[0]
+
+
+@pytest.mark.parametrize("name", SAMPLE_LOGS or ["<none shipped>"])
+def test_log(dash_duo, name):
+    """Upload a shipped sample log (B.5 and MoTeC CSV): the histograms show it."""
+    sample = ROOT / "data" / "logs" / name
+    assert sample.is_file(), "no sample log shipped in data/logs (issue 5)"
     start(dash_duo)
     open_tab(dash_duo, "tab-hist", "graph-histogram")
     upload(dash_duo, "upload-log", sample)

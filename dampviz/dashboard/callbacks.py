@@ -727,7 +727,7 @@ def _state_outputs(new, old, sync_sliders, sync_direct, sync_vehicle, clicks_ok)
     if sync_direct:
         d_ids = [o["id"] for o in ctx.outputs_list[9 if clicks_ok else 1]]
         out.append([round(new["direct"][i["axle"]][i["param"]] *
-                          (1000.0 if i["param"].startswith("v_") else 1.0), 6) for i in d_ids])
+                          (1000.0 if i["param"].startswith("v_") else 1.0), 3) for i in d_ids])
     else:
         out.append([no_update] * n_direct)
     if sync_vehicle:

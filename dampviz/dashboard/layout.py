@@ -90,7 +90,7 @@ def _direct_panel(st):
             val = st["direct"][axle][p]
             shown = val * 1000.0 if p.startswith("v_") else val
             cells.append(dcc.Input(id=ids.direct_input(axle, p), type="number",
-                                   value=round(shown, 6), debounce=True, min=0,
+                                   value=round(shown, 3), debounce=True, min=0,
                                    className=f"num-input {axle}"))
         rows.append(html.Div(className="direct-row", children=cells))
     return html.Div(id=ids.PANEL_DIRECT, style={"display": "none"}, className="direct-panel",
