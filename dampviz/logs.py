@@ -447,6 +447,9 @@ def _load(path_or_content, source, max_bytes):
             raise DampvizError(f"{name}: the stream is over the size limit max_bytes="
                                f"{max_bytes} (line 1, column 1 not read)")
         return raw, str(name)
+    if not isinstance(path_or_content, (str, os.PathLike)):
+        raise DampvizError(f"{source or 'log'}: expected a file path, bytes, text or a stream, "
+                           f"got {type(path_or_content).__name__}")
     p = Path(os.fspath(path_or_content))
     name = source or str(p)
     if not p.is_file():
@@ -1050,6 +1053,8 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
 
 def read_log_bytes(data, filename, **kwargs):
     """:func:`read_log` on uploaded bytes; ``filename`` names the file in messages."""
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise DampvizError(f"{filename}: uploaded data must be bytes, got {type(data).__name__}")
     return read_log(bytes(data), source=filename, **kwargs)
 
 

@@ -345,6 +345,13 @@ def test_bad_text_in_the_first_motec_data_rows(tmp_path, row, col, name):
         read(p)
 
 
+def test_bad_source_types():
+    with pytest.raises(ValueError, match=r"up\.csv: uploaded data must be bytes, got NoneType"):
+        dv.read_log_bytes(None, "up.csv")
+    with pytest.raises(ValueError, match=r"expected a file path, bytes, text or a stream, got int"):
+        dv.read_log(42)
+
+
 def test_bad_unit_names_line_and_column(tmp_path):
     lines = (DATA / "bad_motec_text.csv").read_text().splitlines()
     lines[12] = '"0.020","1.2","1.0","1.0","1.0"'
