@@ -156,7 +156,15 @@ class DamperLog:
         if missing:
             raise DampvizError(f"DamperLog {self.source!r}: position_m lacks corner column(s) "
                                f"{missing}; it needs FL, FR, RL, RR")
-        pos = pos[list(CORNERS)].astype(float).reset_index(drop=True)
+        try:
+            pos = pos[list(CORNERS)].astype(float).reset_index(drop=True)
+        except (TypeError, ValueError) as exc:
+            raise DampvizError(f"DamperLog {self.source!r}: position_m must hold numbers [m] "
+                               f"({exc})") from None
+        if np.isinf(pos.to_numpy()).any():
+            i, j = map(int, np.argwhere(np.isinf(pos.to_numpy()))[0])
+            raise DampvizError(f"DamperLog {self.source!r}: position_m[{CORNERS[j]!r}] sample "
+                               f"{i} is infinite (NaN marks a gap; inf is not a position)")
         if len(pos) != t.size:
             raise DampvizError(f"DamperLog {self.source!r}: position_m has {len(pos)} rows, "
                                f"time_s has {t.size}")

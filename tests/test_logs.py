@@ -426,6 +426,12 @@ def test_damperlog_validation():
         dv.DamperLog(t, pos.iloc[:4])
     with pytest.raises(ValueError, match="laps lacks column"):
         dv.DamperLog(t, pos, laps=pd.DataFrame({"name": ["a"]}))
+    with pytest.raises(ValueError, match=r"position_m must hold numbers \[m\]"):
+        dv.DamperLog(t, pos.assign(FR=["a"] * 5))
+    with pytest.raises(ValueError, match=r"position_m\['RL'\] sample 2 is infinite"):
+        dv.DamperLog(t, pos.assign(RL=[0.0, 0.0, np.inf, 0.0, 0.0]))
+    # NaN is a gap, not an error
+    assert np.isnan(dv.DamperLog(t, pos.assign(RL=[0.0, np.nan, 0, 0, 0])).position_m.RL[1])
 
 
 def test_damperlog_windows_and_select():
