@@ -58,6 +58,7 @@ from .fullcar import simulate_full_car
 from .histogram import damper_histogram
 from .logs import DamperLog
 from .road import iso8608_spatial_psd
+from .roll import roll_gradient_rad_per_g
 from .track import ROAD_CLASSES, Track
 from .vehicle import G_STANDARD, Vehicle
 
@@ -183,18 +184,9 @@ def roll_gradient_eq_6_7(car: Vehicle, mass: str = "sprung", g: float = G_STANDA
     g : float
         Gravity [m/s^2] (the thesis writes 19.6 = 2*9.8).
     """
-    if mass == "sprung":
-        m = _sprung_mass_kg(car)
-    elif mass == "total":
-        m = car.m_total_kg
-    else:
+    if mass not in ("sprung", "total"):
         raise DampvizError(f"mass must be 'sprung' or 'total', got {mass!r}")
-    k_s = car.k_wheel_front_n_m + car.k_wheel_rear_n_m
-    return 2.0 * g * m * (car.h_cog_m - car.h_rc_m) / (k_s * car.track_m ** 2)
-
-
-def _sprung_mass_kg(car: Vehicle) -> float:
-    return 2.0 * (car.corner_sprung_mass_kg("front") + car.corner_sprung_mass_kg("rear"))
+    return roll_gradient_rad_per_g(car, mass=mass, g=g)
 
 
 # ------------------------------------------------------------------------------------------
