@@ -180,7 +180,7 @@ def test_setup_sheet_text_round_trips_with_results(st):
     m = callbacks.compute_metrics(state.with_clicks(st, "rear", "ls_bump", 7))
     text = callbacks.setup_csv_text(setup, m, None, "notes here")
     assert dv.Setup.from_csv_text(text) == setup
-    assert "result_R_thesis" in text and "notes here" in text
+    assert "result_R_thesis_g9.81" in text and "notes here" in text
     assert callbacks.sheet_filename(setup).startswith("setup_V8_Supercar_thesis_default_")
 
 
@@ -407,3 +407,38 @@ def test_rear_targets_give_the_rear_a_verdict(st):
     assert plain["corners"]["FL"]["verdict"]["status"] in ("pass", "fail")
     with pytest.raises(ValueError, match="rear LS bump target"):
         state.check_state(dict(st, rear_targets=[120.0, 10.0]))
+
+
+def test_iteration_reproduces_table_4_2_with_the_script_g(st):
+    """The 'Run section 4.3 iteration' table with g = 9.18 is the core's Table 4-2 iteration."""
+    m = callbacks.compute_metrics(dict(st, g=9.18))
+    car = dv.Vehicle.v8_supercar()
+    table = dv.optimise_linear_damping(car, road=dv.road_psd("thesis-script"), method="thesis",
+                                       g=9.18)
+    div = callbacks.iteration_table(table, m)
+    text = " ".join(_texts(div))
+    assert "g = 9.18" in text
+    assert f"{table['r_front_min'].iloc[0]:.4f}" in text
+    assert abs(table["c_front_opt_ns_m"].iloc[0] - 4000.0) <= 150          # Table 4-2 row 1
+    assert abs(table["r_front_min"].iloc[0] - 2.25) <= 0.02 * 2.25
+    with pytest.raises(ValueError, match="g must be 9.81 or 9.18"):
+        state.check_state(dict(st, g=10.0))
+
+
+def test_layout_has_every_id_automation_relies_on():
+    import app as appmod
+
+    from conftest import layout_values
+
+    comps = layout_values(appmod.create_app().layout())
+    for cid in ("graph-frf", "graph-criterion", "graph-rig", "graph-damper-curves",
+                "graph-histogram", "summary-strip", "button-export-csv", "download-setup",
+                "upload-setup", "upload-log", "alert-error"):
+        assert cid in comps, cid
+    for axle in ("front", "rear"):
+        for adj in ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound"):
+            assert json.dumps({"adjuster": adj, "axle": axle, "type": "click"},
+                              separators=(",", ":")) in comps
+    for corner in ("FL", "FR", "RL", "RR"):
+        assert json.dumps({"adjuster": "ls_bump", "corner": corner, "type": "click"},
+                          separators=(",", ":")) in comps

@@ -94,10 +94,11 @@ def compute_metrics(st, rig_mode="heave") -> dict:
     road = state.road_of(st)
     eq = state.equivalent_linear(st, car)
     out = {"vehicle": st["vehicle"], "road": st["road"], "road_speed_kmh": st["road_speed_kmh"],
-           "road_label": road.label, "r_method": st["r_method"],
+           "road_label": road.label, "r_method": st["r_method"], "g": float(st.get("g", 9.81)),
            "c_eq": {"front": eq["front"], "rear": eq["rear"]}, "eq_info": eq["info"],
            "mode": st["mode"], "cpl": None}
-    r = dv.evaluation_criterion(car, eq["front"], eq["rear"], road=road, method=st["r_method"])
+    r = dv.evaluation_criterion(car, eq["front"], eq["rear"], road=road, method=st["r_method"],
+                                g=out["g"])
     out["r"] = {"front": float(r.front), "rear": float(r.rear), "method": r.method,
                 "method_label": r.method_label}
     if state.core_status()["rig"]:
@@ -243,6 +244,7 @@ def register(app):
         Input(ids.SELECT_ROAD, "value"),
         Input(ids.INPUT_ROAD_SPEED, "value"),
         Input(ids.RADIO_R_METHOD, "value"),
+        Input(ids.RADIO_G, "value"),
         Input(ids.INPUT_V_RMS, "value"),
         Input(ids.RADIO_EQ_SOURCE, "value"),
         Input(ids.INPUT_REAR_TARGET_BUMP, "value"),
@@ -301,6 +303,8 @@ def register(app):
                                                      "road speed [km/h]", 1, 400))
         elif trig == ids.RADIO_R_METHOD:
             new = dict(st, r_method=value_of(ids.RADIO_R_METHOD))
+        elif trig == ids.RADIO_G:
+            new = dict(st, g=value_of(ids.RADIO_G))
         elif trig == ids.INPUT_V_RMS:
             new = dict(st, v_rms_mm_s=state._num(value_of(ids.INPUT_V_RMS),
                                                  "RMS damper velocity [mm/s]", 1, 1000))
@@ -446,7 +450,8 @@ def register(app):
     def compute_rmap(_n, m):
         # the figure output sits in a dcc.Loading, which shows progress while this runs
         car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
-        cmap = dv.criterion_map(car, road=_road_of_metrics(m), method=m["r_method"], n=71)
+        cmap = dv.criterion_map(car, road=_road_of_metrics(m), method=m["r_method"], n=71,
+                                g=m["g"])
         rm = {"signature": _signature(m), "c_front": cmap.c_front_grid.tolist(),
               "c_rear": cmap.c_rear_grid.tolist(), "front": np.round(cmap.front, 6).tolist(),
               "rear": np.round(cmap.rear, 6).tolist(), "method": cmap.method,
@@ -464,7 +469,8 @@ def register(app):
                   State(ids.STORE_METRICS, "data"), prevent_initial_call=True)
     def run_iteration(_n, m):
         car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
-        table = dv.optimise_linear_damping(car, road=_road_of_metrics(m), method=m["r_method"])
+        table = dv.optimise_linear_damping(car, road=_road_of_metrics(m), method=m["r_method"],
+                                           g=m["g"])
         return iteration_table(table, m)
 
     # ---- rig ---------------------------------------------------------------------------------
@@ -761,7 +767,7 @@ def _road_of_metrics(m):
 
 
 def _signature(m):
-    return [m["vehicle"], m["road"], m["road_speed_kmh"], m["r_method"]]
+    return [m["vehicle"], m["road"], m["road_speed_kmh"], m["r_method"], m["g"]]
 
 
 def rmap_figure_of(rm, m):
@@ -781,7 +787,8 @@ def rmap_figure_of(rm, m):
 
 
 def _method_title(m):
-    return f"method “{m['r_method']}”, road {m['road_label'].split(':')[0]}"
+    return (f"method “{m['r_method']}”, road {m['road_label'].split(':')[0]}, "
+            f"g = {m['g']:g} m/s²")
 
 
 @functools.lru_cache(maxsize=32)
@@ -803,7 +810,7 @@ def frf_of(m, f):
 
 
 @functools.lru_cache(maxsize=64)
-def _sweep_cached(vehicle_json, road, speed_kmh, method, swept, held, top):
+def _sweep_cached(vehicle_json, road, speed_kmh, method, g, swept, held, top):
     """One R sweep for the plot: every 100 N·s/m, refined every 10 N·s/m within ±100 of the
     coarse optimum (R is smooth in c, so the curve is exact at its points and the optimum is
     found to 10 N·s/m at a third of the cost of a uniform 20 N·s/m grid). Pure function of its
@@ -812,7 +819,7 @@ def _sweep_cached(vehicle_json, road, speed_kmh, method, swept, held, top):
 
     car = dv.Vehicle.from_dict(json.loads(vehicle_json), "vehicle")
     kw = dict(road=_road_of_metrics({"road": road, "road_speed_kmh": speed_kmh}), method=method,
-              swept=swept, held_c_wheel=held)
+              swept=swept, held_c_wheel=held, g=g)
     coarse = dv.criterion_sweep(car, np.arange(500.0, top + 1.0, 100.0), **kw)
     c0 = coarse.c_opt_front if swept == "front" else coarse.c_opt_rear
     fine_grid = np.arange(max(c0 - 100.0, 100.0), c0 + 101.0, 10.0)
@@ -846,7 +853,7 @@ def sweeps_of(m):
     top = float(np.ceil(max(8000.0, 1.25 * max(m["c_eq"]["front"], m["c_eq"]["rear"])) / 1000.0)
                 * 1000.0)
     key = (json.dumps(m["vehicle"], sort_keys=True), m["road"], float(m["road_speed_kmh"]),
-           m["r_method"])
+           m["r_method"], float(m["g"]))
     fs = _sweep_cached(*key, "front", float(m["c_eq"]["rear"]), top)
     rs = _sweep_cached(*key, "rear", float(m["c_eq"]["front"]), top)
     return fs, rs
@@ -1161,7 +1168,8 @@ def setup_csv_text(setup, m, lap, notes):
     """The setup sheet CSV text, with the analysis results of the views in labelled columns."""
     results = {}
     if m:
-        results[f"R_{m['r_method']}"] = {"front": m["r"]["front"], "rear": m["r"]["rear"]}
+        results[f"R_{m['r_method']}_g{m['g']:g}"] = {"front": m["r"]["front"],
+                                                      "rear": m["r"]["rear"]}
         results["R_road"] = m["road_label"]
         if m.get("cpl"):
             results["CPL_linear_heave_n"] = {"front": m["cpl"]["front"], "rear": m["cpl"]["rear"]}

@@ -89,6 +89,7 @@ UPLOAD_MODEL_REAR = "upload-model-rear"
 SELECT_ROAD = "select-road"
 INPUT_ROAD_SPEED = "input-road-speed"
 RADIO_R_METHOD = "radio-r-method"
+RADIO_G = "radio-g"                   # gravity used by R: 9.81, or the thesis script's 9.18
 INPUT_V_RMS = "input-v-rms"           # RMS damper velocity for the equivalent linear coefficient
 RADIO_EQ_SOURCE = "radio-eq-source"   # "gaussian" | "self-consistent"
 

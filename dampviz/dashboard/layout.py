@@ -144,7 +144,10 @@ def control_column(st, options):
             dcc.RadioItems(id=ids.RADIO_R_METHOD, value=st["r_method"], inline=True,
                            className="radio",
                            options=[{"label": "thesis", "value": "thesis"},
-                                    {"label": "spectral", "value": "spectral"}])]),
+                                    {"label": "spectral", "value": "spectral"}]),
+            dcc.RadioItems(id=ids.RADIO_G, value=st["g"], inline=True, className="radio",
+                           options=[{"label": "g 9.81", "value": 9.81},
+                                    {"label": "9.18 (App. B, Table 4-2)", "value": 9.18}])]),
         html.Div(className="sel-row", children=[
             html.Label("Eq. linear", className="sel-label"),
             dcc.RadioItems(id=ids.RADIO_EQ_SOURCE, value=st["eq_source"], inline=True,

@@ -222,6 +222,7 @@ def default_state(vehicle_key: str = DEFAULT_VEHICLE_KEY, models: dict | None = 
         "road": "thesis-script",
         "road_speed_kmh": 150.0,
         "r_method": "thesis",
+        "g": 9.81,
         "v_rms_mm_s": 50.0,
         "eq_source": "gaussian",
         "rear_targets": None,
@@ -261,6 +262,9 @@ def check_state(st) -> dict:
     if st["road"] not in ROAD_VALUES:
         raise DampvizError(f"unknown road PSD {st['road']!r}")
     _num(st.get("road_speed_kmh", 150.0), "road speed [km/h]", 1.0, 400.0)
+    if st.get("g", 9.81) not in (9.81, 9.18):
+        raise DampvizError(f"g must be 9.81 or 9.18 m/s^2 (the thesis script's value), "
+                           f"got {st.get('g')!r}")
     _num(st.get("v_rms_mm_s", 50.0), "RMS damper velocity [mm/s]", 1.0, 1000.0)
     if st.get("eq_source", "gaussian") not in ("gaussian", "self-consistent"):
         raise DampvizError(f"equivalent linear source must be 'gaussian' or 'self-consistent', "
