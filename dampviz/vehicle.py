@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,6 +39,18 @@ _FRACTION = "fraction"        # in (0, 1)
 def _f(default, unit, doc, check=_POSITIVE, required=True):
     return field(default=default, metadata={"unit": unit, "doc": doc, "check": check,
                                             "required": required})
+
+
+def _top_level_key_lines(text, data):
+    """Line (1-based) of each top-level key of a JSON object, for error messages."""
+    if not isinstance(data, dict):
+        return {}
+    out = {}
+    for key in data:
+        m = re.search(r'"' + re.escape(json.dumps(key)[1:-1]) + r'"\s*:', text)
+        if m:
+            out[key] = text.count("\n", 0, m.start()) + 1
+    return out
 
 
 @dataclass(frozen=True)
@@ -143,9 +156,15 @@ class Vehicle:
                 for fl in dataclasses.fields(cls)]
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "vehicle data") -> "Vehicle":
+    def from_dict(cls, data: dict, source: str = "vehicle data", _lines=None) -> "Vehicle":
         """Build a vehicle from a JSON-like dict (``schema_version``, ``notes`` and keys starting
-        with ``_`` are metadata). Raises ValueError naming ``source`` and the field."""
+        with ``_`` are metadata). Raises ValueError naming ``source`` and the field (and, for
+        JSON text, the field's line)."""
+        lines = _lines or {}
+
+        def at(key):
+            return f" (line {lines[key]})" if key in lines else ""
+
         if not isinstance(data, dict):
             raise DampvizError(f"{source}: top level must be a JSON object, got "
                                f"{type(data).__name__}")
@@ -155,14 +174,14 @@ class Vehicle:
             raise DampvizError(f"{source}: missing required key 'schema_version'")
         if version != SCHEMA_VERSION:
             raise DampvizError(f"{source}: field 'schema_version' must be {SCHEMA_VERSION}, "
-                               f"got {version!r}")
+                               f"got {version!r}{at('schema_version')}")
         data.pop("notes", None)
         for key in [k for k in data if k.startswith("_")]:
             data.pop(key)
         flds = {fl.name: fl for fl in dataclasses.fields(cls)}
         unknown = sorted(set(data) - set(flds))
         if unknown:
-            raise DampvizError(f"{source}: unknown key(s) {unknown}")
+            raise DampvizError(f"{source}: unknown key(s) {unknown}{at(unknown[0])}")
         missing = sorted(n for n, fl in flds.items() if fl.metadata["required"] and n not in data)
         if missing:
             raise DampvizError(f"{source}: missing required key(s) {missing}")
@@ -176,12 +195,16 @@ class Vehicle:
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise DampvizError(f"{source}: field '{key}' must be a number "
-                                   f"[{flds[key].metadata['unit']}], got {value!r}")
+                                   f"[{flds[key].metadata['unit']}], got {value!r}{at(key)}")
             clean[key] = float(value)
         try:
             return cls(**clean)
         except DampvizError as exc:
-            raise DampvizError(f"{source}: {exc}") from None
+            named = re.search(r"field '(\w+)'", str(exc))
+            found = [(m.start(), k) for k in flds
+                     for m in [re.search(rf"\b{k}\b", str(exc))] if m]
+            key = named.group(1) if named else (min(found)[1] if found else None)
+            raise DampvizError(f"{source}: {exc}{at(key) if key else ''}") from None
 
     @classmethod
     def from_json(cls, path) -> "Vehicle":
@@ -203,7 +226,7 @@ class Vehicle:
         except json.JSONDecodeError as exc:
             raise DampvizError(f"{source}: line {exc.lineno}, column {exc.colno}: invalid JSON "
                                f"({exc.msg})") from None
-        return cls.from_dict(data, source=source)
+        return cls.from_dict(data, source=source, _lines=_top_level_key_lines(text, data))
 
     def to_dict(self) -> dict:
         out = {"schema_version": SCHEMA_VERSION}

@@ -102,6 +102,20 @@ def test_json_errors(tmp_path):
         dv.Vehicle.from_json(p)
     with pytest.raises(ValueError, match=r"unknown vehicle field\(s\) \['bogus'\]"):
         dv.Vehicle().replace(bogus=1)
+    # field errors from a JSON file also give the field's line
+    text = json.dumps({**good, "m_u_rear_kg": -83, }, indent=2)
+    line = text.splitlines().index('  "m_u_rear_kg": -83,') + 1
+    with pytest.raises(ValueError, match=rf"bad.json: vehicle field 'm_u_rear_kg' must be > 0 kg, "
+                                         rf"got -83.0 \(line {line}\)"):
+        dv.Vehicle.from_json_text(text, "bad.json")
+    text = json.dumps({**good, "h_rc_m": 0.6}, indent=2)
+    line = text.splitlines().index('  "h_rc_m": 0.6,') + 1
+    with pytest.raises(ValueError, match=rf"bad.json: roll-centre height h_rc_m .* \(line {line}\)"):
+        dv.Vehicle.from_json_text(text, "bad.json")
+    text = json.dumps({**good, "spring_rate": 1}, indent=2)
+    with pytest.raises(ValueError, match=rf"unknown key\(s\) \['spring_rate'\] \(line "
+                                         rf"{len(text.splitlines()) - 1}\)"):
+        dv.Vehicle.from_json_text(text, "bad.json")
     p.write_bytes(b"\x89PNG\x00\xff\xfe")
     with pytest.raises(ValueError, match=r"bad.json: not a UTF-8 text"):
         dv.Vehicle.from_json(p)
