@@ -919,7 +919,9 @@ def read_setup_sheet_text(text, source="setup.csv", models=None, allow_model_mis
         table[corner] = (line, row)
     absent = [c for c in CORNERS if c not in table]
     if absent:
-        raise DampvizError(f"{source}: missing corner row(s) {absent}")
+        last = rows[-1][0] if rows else hline
+        raise DampvizError(f"{source}: line {last}, field 'corner': missing corner row(s) "
+                           f"{absent} (the corner table of line {hline} ends here)")
     # models
     warnings = []
     resolved = {}
