@@ -507,8 +507,24 @@ class DamperModel:
         return p.loc[mask].reset_index(drop=True)
 
     def curves(self, mr, clicks=None, v_max_m_s=0.3, n=601):
-        """Plotting arrays of the damper at ``clicks`` with its dyno points, see
-        :func:`dampviz.damper.damper_curves`; ``mr`` the motion ratio [-]."""
+        """Plotting arrays of the damper at ``clicks`` with its dyno points.
+
+        Parameters
+        ----------
+        mr : float
+            Motion ratio of the corner, damper travel per wheel travel [-].
+        clicks : dict, optional
+            Adjuster -> click [clicks]; missing adjusters take the default click.
+        v_max_m_s : float
+            Velocity range at the damper, -v_max..+v_max [m/s].
+        n : int
+            Number of curve points.
+
+        Returns
+        -------
+        DamperCurves
+            See :func:`dampviz.damper.damper_curves` (at the damper and at the wheel).
+        """
         d = self.damper(**self.check_clicks(clicks))
         return damper_curves(d, mr, v_max_m_s=v_max_m_s, n=n,
                              dyno_points=self.dyno_points_at(clicks))

@@ -116,7 +116,17 @@ class FullCarModel:
 
     def generalized_force(self, heave_n=0.0, pitch_nm=0.0, roll_nm=0.0, downforce_front_n=0.0,
                           downforce_rear_n=0.0) -> np.ndarray:
-        """Generalised force vector (7,) of sprung-mass loads and downforce [N, N*m]."""
+        """Generalised force vector (7,) of sprung-mass loads and downforce [N, N*m].
+
+        Parameters
+        ----------
+        heave_n : float
+            Force on the sprung mass at the CoG, up positive [N].
+        pitch_nm, roll_nm : float
+            Pitch moment (nose-down +) and roll moment (right side down +) [N*m].
+        downforce_front_n, downforce_rear_n : float
+            Downforce at the front and rear axle lines, down positive [N].
+        """
         f = np.zeros(7)
         f[0] = heave_n - downforce_front_n - downforce_rear_n
         f[1] = pitch_nm + downforce_front_n * self.l_front_m - downforce_rear_n * self.l_rear_m
@@ -124,13 +134,28 @@ class FullCarModel:
         return f
 
     def static_deflection(self, downforce_front_n=0.0, downforce_rear_n=0.0) -> np.ndarray:
-        """Static equilibrium q0 (7,) under constant downforce: solves K q0 = F [m, rad]."""
+        """Static equilibrium q0 (7,) under constant downforce: solves K q0 = F [m, rad].
+
+        Parameters
+        ----------
+        downforce_front_n, downforce_rear_n : float
+            Downforce at the front and rear axle lines [N].
+        """
         f = self.generalized_force(downforce_front_n=downforce_front_n,
                                    downforce_rear_n=downforce_rear_n)
         return np.linalg.solve(self.k_matrix, f)
 
     def static_tyre_loads(self, downforce_front_n=0.0, downforce_rear_n=0.0) -> np.ndarray:
-        """Static tyre loads (4,) with downforce: corner loads plus the tyres' share [N]."""
+        """Static tyre loads (4,) FL, FR, RL, RR with downforce [N].
+
+        The static corner loads ``car.static_corner_load_n(axle)`` plus each tyre's share of
+        the downforce.
+
+        Parameters
+        ----------
+        downforce_front_n, downforce_rear_n : float
+            Downforce at the front and rear axle lines [N].
+        """
         q0 = self.static_deflection(downforce_front_n, downforce_rear_n)
         return self.static_tyre_load_n - self.k_tyre_n_m * (self.j_tyre @ q0)
 

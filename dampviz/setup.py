@@ -356,6 +356,17 @@ class Setup:
 
         "front"/"rear" set both corners of the axle. Raises in direct mode and for a click outside
         the model's range.
+
+        Parameters
+        ----------
+        target : {"front", "rear", "FL", "FR", "RL", "RR"}
+        adjuster : {"ls_bump", "hs_bump", "ls_rebound", "hs_rebound"}
+        click : int
+            Clicks from fully closed (0 = hardest) [clicks].
+
+        Returns
+        -------
+        Setup
         """
         if self.mode != "clicks":
             raise DampvizError("with_clicks needs a clicks-mode setup (this one is direct); use "
