@@ -93,10 +93,18 @@ def _g(g):
     return float(g)
 
 
+def _band_edges(f):
+    """Band edges around each grid point: half a step either side on a uniform grid (the
+    thesis' h = 0.01 Hz bands, the first one [-h/2, h/2] around f = 0); on an uneven grid the
+    midpoints between neighbours, so the bands tile the range without gaps or overlaps [Hz]."""
+    mid = 0.5 * (f[1:] + f[:-1])
+    return np.concatenate([[f[0] - (mid[0] - f[0])], mid, [f[-1] + (f[-1] - mid[-1])]])
+
+
 def _band_weights(f, road):
-    """Thesis band weights Z1bar^2 (eq. 4.4) for bands of width h centred on each grid point."""
-    h = np.gradient(f)  # uniform grid: the step; uneven: half the neighbour spacing sum
-    return road.band_ms(f - h / 2.0, f + h / 2.0)
+    """Thesis band weights Z1bar^2 (eq. 4.4): the exact road mean square in each band [m^2]."""
+    e = _band_edges(f)
+    return road.band_ms(e[:-1], e[1:])
 
 
 def _trapz_weights(f):

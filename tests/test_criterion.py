@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import dampviz as dv
-from dampviz.criterion import default_f_grid, thesis_static_load_n
+from dampviz.criterion import _band_edges, _band_weights, default_f_grid, thesis_static_load_n
 
 CAR = dv.Vehicle.v8_supercar()
 ROAD = dv.road_psd("thesis-script")
@@ -94,6 +94,26 @@ def test_normalisations():
     assert res_s.static_load_front_n == pytest.approx(1526 * 0.518 / 2 * 9.81)
     assert res_s.static_load_rear_n == pytest.approx(1526 * 0.482 / 2 * 9.81)
     assert res_s.front == pytest.approx(res_s.sigma_front_n / res_s.static_load_front_n)
+
+
+def test_thesis_bands_tile_an_uneven_grid():
+    """The band method's bands partition the frequency range on any grid, so the road mean
+    squares sum to the exact integral (no gaps or double counting on an uneven grid)."""
+    f = np.array([0.0, 0.5, 0.7, 1.5, 4.0, 4.1, 10.0])
+    e = _band_edges(f)
+    w = _band_weights(f, ROAD)
+    assert w.sum() == pytest.approx(ROAD.band_ms(e[0], e[-1]), rel=1e-12)
+    np.testing.assert_allclose(e, [-0.25, 0.25, 0.6, 1.1, 2.75, 4.05, 7.05, 12.95], rtol=1e-15)
+    # on the thesis' uniform grid: bands of h = 0.01 Hz centred on each point, [-h/2, h/2] first
+    fu = default_f_grid()
+    np.testing.assert_allclose(_band_edges(fu), np.arange(-0.5, 2401) * 0.01, atol=1e-12)
+    # the thesis method on the uneven grid: Z1 from those bands, independent numpy evaluation
+    q = dv.quarter_car_frf(CAR, 4000.0, f)
+    z1 = np.sqrt(ROAD.band_ms(e[:-1], e[1:]))
+    ref = 305000 * np.sqrt(np.sum((z1 - np.abs(q.unsprung) * z1) ** 2))
+    load = (CAR.corner_sprung_mass_kg("front") + 50.0) * 9.81
+    assert dv.quarter_car_criterion(CAR, 4000.0, road=ROAD, f_hz=f) == pytest.approx(ref / load,
+                                                                                     rel=1e-12)
 
 
 def test_phase_aware_integrand_bounds_magnitude_only():
