@@ -155,7 +155,8 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
                  xaxis2=_axis(type=xscale, anchor="y2", domain=[0, 1], matches="x",
                               title=dict(text="frequency [Hz]"), **ticks),
                  yaxis2=_axis(title=dict(text="phase [deg]"), domain=[0.0, 0.33], dtick=90,
-                              anchor="x2"), annotations=notes)
+                              anchor="x2"), annotations=notes,
+                 margin=dict(l=64, r=20, t=88 if baseline else 62, b=48))
     return fig
 
 

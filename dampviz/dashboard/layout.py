@@ -47,6 +47,7 @@ def _select(label, select_id, options, value, upload_id=None, upload_label="uplo
     if upload_id is not None:
         row.append(dcc.Upload(id=upload_id, children=html.Span(upload_label),
                               className="upload-mini", max_size=state.max_upload_bytes(),
+                              style_reject={"borderColor": "#b3261e", "color": "#b3261e"},
                               multiple=False))
     return html.Div(className="sel-row", children=row)
 
@@ -144,10 +145,13 @@ def control_column(st, options):
             dcc.RadioItems(id=ids.RADIO_R_METHOD, value=st["r_method"], inline=True,
                            className="radio",
                            options=[{"label": "thesis", "value": "thesis"},
-                                    {"label": "spectral", "value": "spectral"}]),
+                                    {"label": "spectral", "value": "spectral"}])]),
+        html.Div(className="sel-row", children=[
+            html.Label("g [m/s²]", className="sel-label"),
             dcc.RadioItems(id=ids.RADIO_G, value=st["g"], inline=True, className="radio",
-                           options=[{"label": "g 9.81", "value": 9.81},
-                                    {"label": "9.18 (App. B, Table 4-2)", "value": 9.18}])]),
+                           options=[{"label": "9.81", "value": 9.81},
+                                    {"label": "9.18 (App. B script, Table 4-2)",
+                                     "value": 9.18}])]),
         html.Div(className="sel-row", children=[
             html.Label("Eq. linear", className="sel-label"),
             dcc.RadioItems(id=ids.RADIO_EQ_SOURCE, value=st["eq_source"], inline=True,
@@ -258,7 +262,8 @@ def _tab_hist():
                                     {"label": "uploaded log", "value": "log"}]),
             dcc.Upload(id=ids.UPLOAD_LOG, className="upload-mini wide",
                        max_size=state.max_upload_bytes(), multiple=False,
-                       children=html.Span("upload log (B.5 / MoTeC CSV / CSV)")),
+                       children=html.Span(f"upload log (B.5 / MoTeC CSV / CSV, ≤ "
+                                          f"{state.max_upload_bytes() // 2 ** 20} MB)")),
             html.Span("rear targets LS bump / LS rebound", className="unit"),
             dcc.Input(id=ids.INPUT_REAR_TARGET_BUMP, type="number", min=0, max=100,
                       debounce=True, placeholder="none", className="num-input small"),
