@@ -757,8 +757,11 @@ def _run(car, dp, posts, dt_s, loads=None, downforce_front_n=0.0, downforce_rear
                            f"{posts.shape}")
     if not np.all(np.isfinite(posts)):
         raise DampvizError("posts_m must be finite (no NaN or inf)")
-    if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and dt_s > 0):
+    if isinstance(dt_s, bool) or not isinstance(dt_s, (int, float, np.integer, np.floating)):
+        raise DampvizError(f"dt_s must be a number [s], got {dt_s!r}")
+    if not (math.isfinite(dt_s) and dt_s > 0):
         raise DampvizError(f"dt_s must be > 0 s, got {dt_s}")
+    dt_s = float(dt_s)
     if not (math.isfinite(max_step_s) and max_step_s > 0):
         raise DampvizError(f"max_step_s must be > 0 s, got {max_step_s}")
     for name, val in (("downforce_front_n", downforce_front_n),

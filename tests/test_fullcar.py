@@ -1,6 +1,7 @@
 """Tests of the 7-DOF full-car model: half-car equivalence, statics, convergence, lift-off, live axle."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import dampviz as dv
@@ -261,6 +262,12 @@ def test_bad_arguments():
         dv.simulate_full_car(CAR, LINEAR, np.full((10, 4), np.nan), 1e-3)
     with pytest.raises(ValueError, match="dt_s must be > 0"):
         dv.simulate_full_car(CAR, LINEAR, posts, 0.0)
+    with pytest.raises(ValueError, match=r"dt_s must be a number \[s\], got '1ms'"):
+        dv.simulate_full_car(CAR, LINEAR, posts, "1ms")
+    # a numpy float32 step is a valid step (it used to be refused as "must be > 0")
+    a = dv.simulate_full_car(CAR, LINEAR, posts, np.float32(1e-3))
+    b = dv.simulate_full_car(CAR, LINEAR, posts, float(np.float32(1e-3)))
+    pd.testing.assert_frame_equal(a, b)
     with pytest.raises(ValueError, match="must have the keys FL, FR, RL, RR"):
         dv.simulate_full_car(CAR, {"FL": 1.0, "FR": 1.0, "RL": 1.0}, posts, 1e-3)
     with pytest.raises(ValueError, match=r"dampers\['FL'\]: linear coefficient"):
