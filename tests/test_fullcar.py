@@ -159,6 +159,34 @@ def test_constant_loads_balance_exactly():
     assert last["roll_rad"] == pytest.approx(roll / (k_front + k_rear), rel=1e-6)
 
 
+def test_sign_conventions_of_the_damper_channels():
+    """Up +, pitch nose-down +, roll right side down +, damper travel bump + at the damper."""
+    n = 3001
+    ramp = np.clip(np.arange(n) / 500.0, 0.0, 1.0)
+    last = {}
+    for key in ("pitch_nm", "roll_nm"):
+        sim = dv.simulate_full_car(CAR, LINEAR, np.zeros((n, 4)), 1e-3,
+                                   loads={key: 2000.0 * ramp})
+        last[key] = sim.iloc[-1]
+    p = last["pitch_nm"]
+    assert p["pitch_rad"] > 0                                  # nose down
+    assert p["damper_pos_FL_m"] > 0 and p["damper_pos_FR_m"] > 0       # front in bump
+    assert p["damper_pos_RL_m"] < 0 and p["damper_pos_RR_m"] < 0       # rear in rebound
+    r = last["roll_nm"]
+    assert r["roll_rad"] > 0                                   # right side down
+    assert r["damper_pos_FR_m"] > 0 > r["damper_pos_FL_m"]
+    assert r["damper_pos_RR_m"] > 0 > r["damper_pos_RL_m"]
+    # raising the FL post: FL damper in bump while it rises, left up = roll +, nose up = pitch -
+    posts = np.zeros((n, 4))
+    posts[:, 0] = 0.01 * ramp
+    sim = dv.simulate_full_car(CAR, LINEAR, posts, 1e-3)
+    rising = sim.index < 0.5
+    assert (sim["damper_vel_FL_m_s"][rising][1:] > 0).all()
+    end = sim.iloc[-1]
+    assert end["roll_rad"] > 0 and end["pitch_rad"] < 0 and end["heave_m"] > 0
+    assert end["tyre_load_FL_n"] > sim.attrs["static_tyre_load_n"]["FL"]
+
+
 def test_tyre_load_transfer_goes_straight_to_the_tyres():
     n = 3001
     ramp = np.clip(np.arange(n) / 500, 0, 1)[:, None]
