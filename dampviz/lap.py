@@ -939,6 +939,15 @@ def click_sensitivities(setup, track: Track | None = None, target: str = "front"
                         ) -> dict:
     """:func:`click_sensitivity` for several adjusters, sharing the base lap.
 
+    Parameters
+    ----------
+    setup, track, target, zone_m_s, sample_rate_hz, seed, params, **hist_kwargs
+        As :func:`click_sensitivity` (``zone_m_s`` at the damper [m/s], ``sample_rate_hz``
+        [Hz]).
+    adjusters : sequence of str
+        Adjusters to step one click harder each ("ls_bump", "hs_bump", "ls_rebound",
+        "hs_rebound").
+
     Returns
     -------
     dict
@@ -983,6 +992,16 @@ def verdict_sensitivity(setup, track: Track | None = None, targets=("front",),
     ``dv.damper_histogram(log, sensitivity=verdict_sensitivity(setup))`` makes the section 6.3
     verdict suggest directions measured on the simulated lap (one base lap plus one lap per
     target and adjuster: 5 laps for the front).
+
+    Parameters
+    ----------
+    setup, track, zone_m_s, sample_rate_hz, seed, params, **hist_kwargs
+        As :func:`click_sensitivity` (``zone_m_s`` at the damper [m/s], ``sample_rate_hz``
+        [Hz]).
+    targets : sequence of str
+        "front", "rear" or corners; each gets its own sensitivities.
+    adjusters : sequence of str
+        As :func:`click_sensitivities`.
 
     Returns
     -------
