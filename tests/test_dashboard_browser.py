@@ -101,7 +101,17 @@ def screen_setup(duo):
                                 rear={j: vals[("rear", j)] for j in ADJ})
 
 
+def idle(driver):
+    """True when the Dash renderer has no callback in flight."""
+    return driver.execute_script(
+        "return !document.querySelector('[data-dash-is-loading=\"true\"]') && "
+        "!document.querySelector('._dash-loading-callback');")
+
+
 def no_console_errors(duo):
+    # let in-flight callbacks finish first: their errors would otherwise be missed, and the
+    # server would be stopped under a pending request
+    until(lambda: idle(duo.driver), timeout=SLOW)
     logs = duo.get_logs()
     assert not logs, logs
 
