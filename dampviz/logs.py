@@ -960,6 +960,20 @@ def read_log(path, format="auto", columns=None, position_unit=None, flip=None, *
     if no_time.any():
         warn.append(f"{name}: {int(no_time.sum())} row(s) without a time value dropped (first at "
                     f"line {int(line_no[no_time][0])})")
+    order = sorted(data, key=lambda c: p["colno"].get(c, 0))
+    cand = np.flatnonzero(keep & np.isnan(data[order[-1]])) if len(order) > 1 else []
+    if len(cand):
+        # rows that stop early (a truncated line): every cell present up to some column, none
+        # after it. They are read as gaps like any NaN, but the user should know.
+        present = np.column_stack([~np.isnan(data[c][cand]) for c in order])
+        k = present.shape[1]
+        last = k - 1 - np.argmax(present[:, ::-1], axis=1)
+        short = present.sum(axis=1) == last + 1
+        if short.any():
+            j = int(np.flatnonzero(short)[0])
+            warn.append(f"{name}: {int(short.sum())} row(s) end before the last column (first "
+                        f"at line {int(line_no[cand[j]])}: {int(last[j]) + 1} of {k} fields; or "
+                        f"their last cells are empty); the missing cells are read as gaps")
     keep &= ~np.isnan(t)
     if keep.sum() < 2:
         raise DampvizError(f"{name}: line {first_line}: fewer than 2 data rows with a time value "

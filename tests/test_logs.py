@@ -1,6 +1,7 @@
 """Tests of dampviz.logs: DamperLog, the three readers on hand-written edge-case files, writers."""
 
 import io
+import re
 import warnings
 from pathlib import Path
 
@@ -343,6 +344,24 @@ def test_bad_text_in_the_first_motec_data_rows(tmp_path, row, col, name):
     with pytest.raises(ValueError, match=rf"early_text\.csv: line {first + row}, column {col} "
                                          rf"\('{name}'\): expected a number, got text 'oops'"):
         read(p)
+
+
+def test_short_rows_are_gaps_with_a_warning(tmp_path):
+    lines = (DATA / "bad_motec_text.csv").read_text().splitlines()
+    lines[12] = '"0.020","1.2","1.0"'                  # truncated: RL and RR missing
+    p = tmp_path / "short.csv"
+    p.write_text("\n".join(lines) + "\n")
+    log = read(p)
+    short = [w for w in log.warnings if "end before" in w]
+    assert len(short) == 1
+    assert re.search(r"short\.csv: 1 row\(s\) end before the last column \(first at line 13: "
+                     r"3 of 5 fields", short[0])
+    assert np.isnan(log.position_m["RL"][2]) and np.isnan(log.position_m["RR"][2])
+    assert log.position_m["FR"][2] == pytest.approx(1.0e-3)
+    # a NaN dropout inside a row is not a short row
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LogWarning)
+        assert not any("end before" in w for w in read(DATA / "b5_export.txt").warnings)
 
 
 def test_bad_source_types():
