@@ -124,7 +124,12 @@ class Check:
 
 @dataclass(frozen=True)
 class Suggestion:
-    """A suggested click change: ``clicks`` > 0 harder, < 0 softer (click 0 = hardest)."""
+    """A suggested click change.
+
+    ``clicks`` counts steps **harder** (> 0 harder, < 0 softer). Because click 0 is fully
+    closed (the hardest), the change of the click *number* is the opposite sign: use
+    :attr:`click_delta` to apply it (``new_click = click + s.click_delta``).
+    """
 
     check: str
     adjuster: str
@@ -133,12 +138,18 @@ class Suggestion:
     from_resimulation: bool
     expected_change: float | None = None
 
+    @property
+    def click_delta(self):
+        """Change of the click number that carries the suggestion out (click 0 = hardest) [-]."""
+        return -self.clicks
+
 
 @dataclass(frozen=True)
 class CornerVerdict:
     """Pass/low/high per check and suggested directions for one corner.
 
-    ``status`` is "pass", "fail" or "no rule"; ``direction`` is the first suggestion's text
+    ``status`` is "pass", "fail", "incomplete" (a check could not be evaluated, e.g. the
+    skewness of a stationary log) or "no rule"; ``direction`` is the first suggestion's text
     ("" when everything passes).
     """
 
@@ -237,12 +248,13 @@ def histogram_verdict(h, targets=None, sensitivity=None):
         _band_check("ls_rebound_pct", h.ls_rebound_pct, tg.ls_rebound_pct,
                     tg.ls_rebound_tol_pct),
         _band_check("ls_difference_pct", diff, 0.0, tg.max_ls_difference_pct),
-        Check(**{**_band_check("skewness", h.skewness if np.isfinite(h.skewness) else 0.0, 0.0,
-                               tg.max_abs_skewness).__dict__, "unit": "-"}),
+        (Check(**{**_band_check("skewness", h.skewness, 0.0, tg.max_abs_skewness).__dict__,
+                  "unit": "-"}) if np.isfinite(h.skewness) else
+         Check("skewness", math.nan, 0.0, -tg.max_abs_skewness, tg.max_abs_skewness, "n/a", "-")),
     )
     sens = _parse_sensitivity(sensitivity, h.corner)
     # most violated first (excess over the band, in tolerances)
-    failing = [c for c in checks if c.status != "pass"]
+    failing = [c for c in checks if c.status not in ("pass", "n/a")]
     failing.sort(key=lambda c: -(max(c.lo - c.value, c.value - c.hi)
                                  / max(c.hi - c.target, 1e-9)))
     sugg = []
@@ -282,6 +294,8 @@ def histogram_verdict(h, targets=None, sensitivity=None):
                 continue
             sugg.append(Suggestion(c.name, adj, clicks, _clicks_text(adj, clicks, False), False))
     status = "pass" if not failing else "fail"
+    if status == "pass" and any(c.status == "n/a" for c in checks):
+        status = "incomplete"      # e.g. a stationary log: no spread, no skewness to judge
     direction = next((s.text for s in sugg if s.adjuster), sugg[0].text if sugg else "")
     note = tg.source
     return CornerVerdict(corner=h.corner, status=status, checks=checks, suggestions=tuple(sugg),

@@ -296,6 +296,15 @@ def test_verdict_low_high_and_directions(base):
     assert "re-simulate" in v.suggestions[0].text
 
 
+def test_verdict_with_undefined_skewness_is_incomplete_not_pass(base):
+    tg = HistogramTargets()
+    v = histogram_verdict(with_shares(base, 20.0, 20.0, skew=math.nan), tg)
+    assert v.check("skewness").status == "n/a" and math.isnan(v.check("skewness").value)
+    assert v.status == "incomplete" and v.suggestions == ()
+    v = histogram_verdict(with_shares(base, 15.0, 20.0, skew=math.nan), tg)
+    assert v.status == "fail" and v.check("ls_bump_pct").status == "low"
+
+
 def test_verdict_uses_measured_sensitivity(base):
     tg = HistogramTargets()
     # re-simulation: one click harder moves LS rebound share by +2.0 points, LS bump by +1.5
@@ -304,6 +313,7 @@ def test_verdict_uses_measured_sensitivity(base):
     assert v.direction == "more LS rebound damping (2 clicks harder)"
     s = v.suggestions[0]
     assert s.from_resimulation and s.clicks == 2 and s.expected_change == pytest.approx(4.0)
+    assert s.click_delta == -2          # two clicks harder = click number down by 2 (0 = hardest)
     # a measured response opposite to the usual one flips the advice
     v = histogram_verdict(with_shares(base, 20.0, 16.0), tg, sensitivity={"ls_rebound": -1.0})
     assert v.direction == "less LS rebound damping (4 clicks softer)"
