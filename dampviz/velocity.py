@@ -37,7 +37,6 @@ from __future__ import annotations
 import numba
 import numpy as np
 import pandas as pd
-from scipy.signal import savgol_filter
 
 from .errors import DampvizError
 from .logs import CORNERS
@@ -181,6 +180,7 @@ def _savgol(t, x, gap, window_s, order, uniform_dt):
         short_s, short_e = [], []
         for s, e in zip(starts, ends):
             if e - s >= w:
+                from scipy.signal import savgol_filter  # imported here: scipy.signal is slow to import
                 v[s:e] = savgol_filter(x[s:e], w, order, deriv=1, delta=uniform_dt,
                                        mode="interp")
             else:
