@@ -174,13 +174,13 @@ def _savgol(t, x, gap, window_s, order, uniform_dt):
     keep = fin[starts] & (ends - starts >= 1)
     starts, ends = starts[keep], ends[keep]
     if uniform_dt is not None:
+        from scipy.signal import savgol_filter  # here, not at module level: slow to import
         w = int(round(window_s / uniform_dt))
         w = max(w + (1 - w % 2), order + 2 + (order % 2))   # odd, > order
         v = np.full(n, np.nan)
         short_s, short_e = [], []
         for s, e in zip(starts, ends):
             if e - s >= w:
-                from scipy.signal import savgol_filter  # imported here: scipy.signal is slow to import
                 v[s:e] = savgol_filter(x[s:e], w, order, deriv=1, delta=uniform_dt,
                                        mode="interp")
             else:
