@@ -291,3 +291,33 @@ def _other_value(driver, axle, adj):
     return int(float(driver.execute_script(
         "return document.getElementById(arguments[0]).querySelector('[role=\"slider\"]')"
         ".getAttribute('aria-valuenow');", slider_id(axle, adj))))
+
+
+def test_oversized_upload(dash_duo, tmp_path, monkeypatch):
+    """A file over the upload cap, which the browser refuses without any callback, gets a clear
+    message in alert-error, and nothing changes (log, sliders, summary)."""
+    from dampviz.dashboard import cache
+
+    monkeypatch.setattr(cache, "MAX_UPLOAD_BYTES", 1024 * 1024)      # 1 MB cap for this test
+    start(dash_duo)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    dash_duo.wait_for_contains_text("#hist-info", "simulated lap", timeout=SLOW)
+    info0, summary0, sliders0 = (text_of(dash_duo, "#hist-info"),
+                                 text_of(dash_duo, "#summary-strip"), slider_values(dash_duo))
+    big = tmp_path / "too_big_log.csv"
+    big.write_bytes(b"0" * (2 * 1024 * 1024 + 10))
+    upload(dash_duo, "upload-log", big)
+    dash_duo.wait_for_contains_text("#alert-error", "too_big_log.csv: file is 2.0 MB, larger "
+                                    "than the upload limit of 1.0 MB", timeout=10)
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    assert text_of(dash_duo, "#hist-info") == info0
+    assert text_of(dash_duo, "#summary-strip") == summary0
+    # the same for a setup sheet: the sliders stay where they were
+    sheet = tmp_path / "too_big_sheet.csv"
+    sheet.write_bytes(b"x" * (3 * 1024 * 1024))
+    open_tab(dash_duo, "tab-sheet")
+    upload(dash_duo, "upload-setup", sheet)
+    dash_duo.wait_for_contains_text("#alert-error", "too_big_sheet.csv: file is 3.0 MB",
+                                    timeout=10)
+    assert slider_values(dash_duo) == sliders0
+    no_console_errors(dash_duo)

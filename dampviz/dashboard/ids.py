@@ -136,3 +136,4 @@ INPUT_REAR_TARGET_REBOUND = "input-rear-target-ls-rebound"
 TABLE_SETUP = "table-setup"
 SHEET_NOTES = "input-sheet-notes"
 STATUS_CORE = "status-core"
+UPLOAD_LIMIT = "upload-limit"        # hidden; data-max-bytes is read by assets/upload_limit.js

@@ -303,6 +303,9 @@ def main_area():
     return html.Div(className="main-area", children=[
         html.Div(id=ids.ALERT_ERROR, className="alert-error", role="alert",
                  title="click to dismiss"),
+        # the upload cap for assets/upload_limit.js, which reports files the browser refuses
+        html.Div(id=ids.UPLOAD_LIMIT, style={"display": "none"},
+                 **{"data-max-bytes": str(state.max_upload_bytes())}),
         html.Div(id=ids.SUMMARY_STRIP, className="summary-strip", children="…"),
         dcc.Tabs(id=ids.TABS, value=ids.TAB_FRF, className="tabs", children=[
             _tab_frf(), _tab_criterion(), _tab_rig(), _tab_curves(), _tab_hist(), _tab_sheet()]),
