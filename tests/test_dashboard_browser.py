@@ -321,3 +321,23 @@ def test_oversized_upload(dash_duo, tmp_path, monkeypatch):
                                     timeout=10)
     assert slider_values(dash_duo) == sliders0
     no_console_errors(dash_duo)
+
+
+def test_import_vehicle_label(dash_duo, tmp_path):
+    """A sheet of another vehicle: the vehicle selector shows that vehicle and the vehicle panel
+    its values."""
+    start(dash_duo)
+    fm, rm = _models()
+    car = dv.Vehicle.v8_supercar().replace(name="Stiff front car", k_wheel_front_n_m=70000.0)
+    path = tmp_path / "stiff_sheet.csv"
+    dv.Setup.from_clicks(car, fm, rm, front={"ls_bump": 8}, rear={}).to_csv(path)
+    open_tab(dash_duo, "tab-sheet")
+    upload(dash_duo, "upload-setup", path)
+    dash_duo.wait_for_contains_text("#select-vehicle", "Stiff front car (from sheet "
+                                    "stiff_sheet.csv)", timeout=SLOW)
+    field = _sid({"type": "vehicle-field", "field": "k_wheel_front_n_m"})
+    until(lambda: dash_duo.driver.execute_script(
+        "return document.getElementById(arguments[0]).value;", field) == "70", timeout=SLOW)
+    dash_duo.wait_for_contains_text("#table-setup", "Stiff front car", timeout=SLOW)
+    assert text_of(dash_duo, "#alert-error") == ""
+    no_console_errors(dash_duo)

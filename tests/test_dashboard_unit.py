@@ -442,3 +442,41 @@ def test_layout_has_every_id_automation_relies_on():
     for corner in ("FL", "FR", "RL", "RR"):
         assert json.dumps({"adjuster": "ls_bump", "corner": corner, "type": "click"},
                           separators=(",", ":")) in comps
+
+
+# ---- setup-sheet import: the vehicle selector follows the sheet's vehicle ----------------------
+def _sheet_bytes(car, front=None, rear=None):
+    fm = dv.DamperModel.from_csv(ROOT / "data/dampers/example_front.csv")
+    rm = dv.DamperModel.from_csv(ROOT / "data/dampers/example_rear.csv")
+    return dv.Setup.from_clicks(car, fm, rm, front=front or {}, rear=rear or {}).to_csv(
+        None).encode("utf-8")
+
+
+def _import(app, client, st, raw, name, uploaded=None):
+    ans = _post(app, client, "store-pending.data",
+                {("upload-setup", "contents"): _data_url(raw), ("upload-setup", "filename"): name,
+                 ("store-setup", "data"): st, ("store-models", "data"): uploaded or {}},
+                ["upload-setup.contents"])
+    return ans["response"]
+
+
+def test_import_of_a_sheet_with_another_vehicle_names_it_in_the_selector(app, client, st):
+    car = dv.Vehicle.v8_supercar().replace(name="Stiff front car", k_wheel_front_n_m=70000.0)
+    resp = _import(app, client, st, _sheet_bytes(car, front={"ls_bump": 8}), "stiff_sheet.csv")
+    proposed = resp["store-pending"]["data"]["state"]
+    key = proposed["vehicle_key"]
+    assert key.startswith("vehicle:") and proposed["vehicle"]["k_wheel_front_n_m"] == 70000.0
+    opts = {o["value"]: o["label"] for o in resp["select-vehicle"]["options"]}
+    assert opts[key] == "Stiff front car (from sheet stiff_sheet.csv)"
+    assert state.load_vehicle(key) == car                 # the new option loads that vehicle
+    # importing it again reuses the entry instead of adding a second one
+    again = _import(app, client, st, _sheet_bytes(car, front={"ls_bump": 9}), "stiff_sheet.csv",
+                    resp["store-models"]["data"])
+    assert again["store-pending"]["data"]["state"]["vehicle_key"] == key
+    assert len(again["select-vehicle"]["options"]) == len(opts)
+
+
+def test_import_of_a_sheet_with_the_shipped_vehicle_selects_its_file(app, client, st):
+    other = dict(st, vehicle_key="vehicle:" + "0" * 64)
+    resp = _import(app, client, other, _sheet_bytes(dv.Vehicle.v8_supercar()), "plain.csv")
+    assert resp["store-pending"]["data"]["state"]["vehicle_key"] == state.DEFAULT_VEHICLE_KEY

@@ -601,6 +601,8 @@ def register(app):
         return dcc.send_string(text, sheet_filename(setup))
 
     @app.callback(Output(STORE_PENDING, "data", allow_duplicate=True),
+                  Output(ids.STORE_MODELS, "data", allow_duplicate=True),
+                  Output(ids.SELECT_VEHICLE, "options", allow_duplicate=True),
                   Input(ids.UPLOAD_SETUP, "contents"), State(ids.UPLOAD_SETUP, "filename"),
                   State(ids.STORE_SETUP, "data"), State(ids.STORE_MODELS, "data"),
                   prevent_initial_call=True)
@@ -608,6 +610,9 @@ def register(app):
         _need("dampers")
         if contents is None:
             raise PreventUpdate
+        uploaded = copy.deepcopy(uploaded or {})
+        uploaded.setdefault("vehicles", {})
+        uploaded.setdefault("models", {})
         raw = cache.decode_upload(contents, filename)
         available = _available_models(uploaded)
         setup = dv.Setup.from_csv_text(raw, source=filename or "setup.csv",
@@ -621,9 +626,13 @@ def register(app):
                 raise DampvizError(f"{filename}: damper model {model.name!r} is not available; "
                                    f"upload it first")
         new = state.state_from_setup(setup, state.check_state(st), keys)
+        # the vehicle selector names the sheet's vehicle: a shipped or uploaded file holding the
+        # same vehicle, else a new entry "<name> (from sheet <file>)"
+        new["vehicle_key"] = vehicle_key_for(setup.vehicle, uploaded, filename or "setup.csv")
         state.check_state(new)
         _ok()
-        return {"state": new, "nonce": time.time()}
+        return ({"state": new, "nonce": time.time()}, uploaded,
+                state.file_options(uploaded)["vehicles"])
 
     # ---- uploads of vehicles and damper models -------------------------------------------------
     @app.callback(Output(ids.STORE_MODELS, "data"), Output(ids.SELECT_VEHICLE, "options"),
@@ -1157,6 +1166,30 @@ def _available_models(uploaded):
         except DampvizError:
             continue                                 # expired from the cache: not offered
     return out
+
+
+def vehicle_key_for(car, uploaded, sheet_name):
+    """Selector key of a vehicle that came with a setup sheet (``uploaded`` is updated in place).
+
+    A shipped ``data/vehicles`` file or an earlier upload that holds the same vehicle is reused;
+    otherwise the vehicle goes into the upload cache as JSON and is offered as
+    "<vehicle name> (from sheet <file>)".
+    """
+    for p in state.vehicle_files():
+        key = f"file:{p.name}"
+        if state.load_vehicle(key) == car:
+            return key
+    for key in uploaded.get("vehicles", {}):
+        try:
+            if state.load_vehicle(key) == car:
+                return key
+        except DampvizError:
+            continue                                 # expired from the cache
+    raw = json.dumps(car.to_dict(), indent=1).encode("utf-8")
+    slug = re.sub(r"[^A-Za-z0-9]+", "_", car.name).strip("_") or "vehicle"
+    key = cache.put_bytes("vehicle", raw, f"{slug}.json")
+    uploaded.setdefault("vehicles", {})[key] = f"{car.name} (from sheet {Path(sheet_name).name})"
+    return key
 
 
 def sheet_filename(setup):

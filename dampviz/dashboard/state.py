@@ -109,15 +109,20 @@ def model_files():
     return _data_files("dampers", "*.csv")
 
 
+def vehicle_files():
+    return _data_files("vehicles", "*.json")
+
+
 def file_options(uploaded: dict | None = None) -> dict:
     """Dropdown options of the vehicle and damper-model selectors (shipped files plus uploads)."""
     uploaded = uploaded or {}
     vehicles = []
-    for p in _data_files("vehicles", "*.json"):
+    for p in vehicle_files():
         vehicles.append({"label": p.stem, "value": f"file:{p.name}"})
     models = [{"label": p.stem, "value": f"file:{p.name}"} for p in model_files()]
     for key, label in uploaded.get("vehicles", {}).items():
-        vehicles.append({"label": f"{label} (uploaded)", "value": key})
+        vehicles.append({"label": label if "(from sheet" in label else f"{label} (uploaded)",
+                         "value": key})
     for key, label in uploaded.get("models", {}).items():
         models.append({"label": f"{label} (uploaded)", "value": key})
     return {"vehicles": vehicles, "models": models}
