@@ -341,3 +341,56 @@ def test_import_vehicle_label(dash_duo, tmp_path):
     dash_duo.wait_for_contains_text("#table-setup", "Stiff front car", timeout=SLOW)
     assert text_of(dash_duo, "#alert-error") == ""
     no_console_errors(dash_duo)
+
+
+def _choose(duo, dropdown_id, label):
+    duo.find_element(f"#{dropdown_id}").click()
+    until(lambda: any(o.text.strip() == label for o in
+                      duo.driver.find_elements("css selector", "[role=option]")), timeout=10)
+    next(o for o in duo.driver.find_elements("css selector", "[role=option]")
+         if o.text.strip() == label).click()
+
+
+def _radio(duo, radio_id, label):
+    next(lab for lab in duo.driver.find_elements("css selector", f"#{radio_id} label")
+         if lab.text.strip() == label).click()
+
+
+def test_hist_zone_and_segment(dash_duo):
+    """The v_zone selector and the lap/segment picker change the histograms; the baseline is
+    recomputed for the same segment; switching the source goes back to the whole log."""
+    start(dash_duo)
+    dash_duo.find_element("#button-pin-baseline").click()
+    dash_duo.wait_for_contains_text("#baseline-label", "pinned", timeout=SLOW)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    dash_duo.wait_for_contains_text("#hist-info", "roll velocity, section 6.1", timeout=SLOW)
+    hist0 = figure_json(dash_duo, "graph-histogram", "annotations")
+    _radio(dash_duo, "radio-hist-zone", "damper knee")
+    dash_duo.wait_for_contains_text("#hist-info", "front bump 100.0 / rebound 50.0, rear bump "
+                                    "50.0 / rebound 100.0 mm/s (damper knee)", timeout=SLOW)
+    until(lambda: figure_json(dash_duo, "graph-histogram", "annotations") != hist0, timeout=SLOW)
+    _choose(dash_duo, "select-hist-segment", "segment: T1")
+    dash_duo.wait_for_contains_text("#hist-info", "segment T1", timeout=SLOW)
+    until(lambda: "segment T1" in dash_duo.driver.execute_script(
+        "var p = document.querySelector('#graph-histogram .js-plotly-plot');"
+        "return p && p.layout.title ? String(p.layout.title.text) : '';"), timeout=SLOW)
+    # the baseline overlay is the baseline's T1 with the knee zone: equal to the current one
+    # (same setup), so every front LS delta in the summary strip is zero
+    until(lambda: text_of(dash_duo, "#summary-strip").count("Δ +0.0 % pts") == 4, timeout=SLOW)
+    _radio(dash_duo, "radio-hist-zone", "value:")
+    inp = dash_duo.find_element("#input-hist-zone-front")
+    inp.send_keys(Keys.CONTROL, "a")
+    inp.send_keys("30", Keys.ENTER)
+    dash_duo.wait_for_contains_text("#hist-info", "front 30.0, rear 24.1 mm/s (given)",
+                                    timeout=SLOW)
+    upload(dash_duo, "upload-log", ROOT / "data" / "logs" / "simulated_lap_b5.txt")
+    dash_duo.wait_for_contains_text("#hist-info", "uploaded log simulated_lap_b5.txt · whole log",
+                                    timeout=SLOW)
+    _choose(dash_duo, "select-hist-segment", "segment: T2")
+    dash_duo.wait_for_contains_text("#hist-info", "simulated_lap_b5.txt · segment T2",
+                                    timeout=SLOW)
+    _radio(dash_duo, "radio-hist-source", "simulated lap (live)")
+    dash_duo.wait_for_contains_text("#hist-info", "Synthetic Raceway", timeout=SLOW)
+    dash_duo.wait_for_contains_text("#select-hist-segment", "whole log / lap", timeout=SLOW)
+    assert text_of(dash_duo, "#alert-error") == ""
+    no_console_errors(dash_duo)

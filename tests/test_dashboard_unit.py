@@ -109,7 +109,14 @@ def test_histogram_figure_bars_and_zone_shading():
     assert len(rects) == 8
     assert sorted(r.x1 for r in rects if r.xref == "x4") == pytest.approx([0.0, 24.1])
     assert any("LS bump 20.0 %" in a.text for a in fig.layout.annotations)
-    assert sum(t.name == "baseline" for t in fig.data) == 4
+    base = [t for t in fig.data if t.name.endswith("baseline")]
+    assert [t.name for t in base] == ["front baseline"] * 2 + ["rear baseline"] * 2
+    assert all(t.line.dash == "dash" for t in base)
+    # front and rear keep their hue (a darker shade over the bars); one legend entry per axle
+    assert [t.line.color for t in base] == [figures.BASE_DARK["F"]] * 2 + \
+        [figures.BASE_DARK["R"]] * 2
+    assert [t.showlegend for t in base] == [True, False, True, False]
+    assert not any(b.showlegend for b in bars)        # the subplot titles name the corners
 
 
 # ---- state --------------------------------------------------------------------------------------
@@ -480,3 +487,81 @@ def test_import_of_a_sheet_with_the_shipped_vehicle_selects_its_file(app, client
     other = dict(st, vehicle_key="vehicle:" + "0" * 64)
     resp = _import(app, client, other, _sheet_bytes(dv.Vehicle.v8_supercar()), "plain.csv")
     assert resp["store-pending"]["data"]["state"]["vehicle_key"] == state.DEFAULT_VEHICLE_KEY
+
+
+# ---- histograms: v_zone selector, lap/segment picker, baseline with the same selection ---------
+def test_zone_arg_from_the_selector():
+    assert state.zone_arg("roll") == "roll" and state.zone_arg(None) == "roll"
+    assert state.zone_arg("a_lat") == "a_lat" and state.zone_arg("knee") == "knee"
+    assert state.zone_arg("value", 30.0, 45.5) == {"front": pytest.approx(0.030),
+                                                   "rear": pytest.approx(0.0455)}
+    with pytest.raises(ValueError, match="needs a rear value between 0.1 and 1000 mm/s"):
+        state.zone_arg("value", 30.0, None)
+    with pytest.raises(ValueError, match=r"v_zone front \[mm/s at the damper\] must be >= 0.1"):
+        state.zone_arg("value", 0.0, 20.0)
+    with pytest.raises(ValueError, match="v_zone must be one of roll, a_lat, knee, value"):
+        state.zone_arg("banana")
+    z = dv.histogram.default_zone_m_s()
+    assert state.default_zone_mm_s() == {"front": round(1000 * z["front"], 1),
+                                         "rear": round(1000 * z["rear"], 1)}
+    assert state.default_zone_mm_s()["front"] == 15.2          # section 6.1
+
+
+@pytest.mark.parametrize("zone", ["roll", "knee", {"front": 0.030, "rear": 0.045}, "a_lat"])
+def test_lap_histograms_use_the_chosen_zone(st, zone):
+    setup = state.build_setup(st)
+    lap = dv.simulate_lap(setup)
+    want = dv.damper_histogram(lap, car=setup.vehicle, dampers=setup, zone_m_s=zone,
+                               segment="T1")
+    got = callbacks.compute_lap(st, "segment:T1", zone)
+    assert got["pick"] == "segment:T1" and got["selection"] == "segment T1"
+    for k in ids.CORNERS:
+        assert got["corners"][k]["shares"]["ls_bump"] == pytest.approx(want[k].ls_bump_pct,
+                                                                       rel=1e-12)
+        assert got["zones"][k] == pytest.approx([want[k].v_zone_rebound_m_s,
+                                                 want[k].v_zone_bump_m_s], rel=1e-12)
+    if zone == "knee":                                # front knees 100 mm/s bump, 50 rebound
+        assert got["zones"]["FL"] == pytest.approx([0.050, 0.100])
+        assert "front bump 100.0 / rebound 50.0" in callbacks.hist_info_text(got)
+
+
+def test_a_pick_of_another_source_falls_back_to_the_whole_lap(st):
+    got = callbacks.compute_lap(st, "lap:no such lap")
+    assert got["pick"] == "all" and got["selection"] == "whole log"
+    assert {"all", "segment:T1", "segment:corner"} <= {o["value"] for o in got["pick_options"]}
+
+
+def test_log_without_a_lat_falls_back_to_roll_with_a_warning(st, tmp_path):
+    lg = dv.read_log(ROOT / "data/logs/simulated_lap_motec.csv")
+    bare = dv.DamperLog(lg.time_s, lg.position_m, source="bare.csv")
+    out, warn = callbacks._zone_kwargs(bare, "a_lat", None, None)
+    assert out["zone_m_s"] == "roll" and "bare.csv has no a_lat_g channel" in warn[0]
+    assert callbacks.zone_options(False)[1]["disabled"] is True
+    assert callbacks.zone_options(True)[1].get("disabled") is not True
+
+
+def test_log_histograms_with_the_zone_of_the_current_vehicle(app, client, st):
+    sample = ROOT / "data" / "logs" / "simulated_lap_motec.csv"
+    key = cache.put_bytes("upload", sample.read_bytes(), sample.name)
+    heavy = dict(st, vehicle=dv.Vehicle.v8_supercar().replace(h_cog_m=0.6).to_dict())
+    got = callbacks.log_summary(key, "lap:Lap 1", heavy, "roll")
+    z = dv.histogram.default_zone_m_s(state.vehicle_of(heavy))
+    assert got["zones"]["FL"] == pytest.approx([z["front"], z["front"]], rel=1e-12)
+    assert z["front"] > 0.0152 * 1.1                  # a higher CoG rolls faster
+    assert got["selection"] == "lap Lap 1" and got["has_a_lat"] is True
+
+
+def test_baseline_lap_follows_the_view_selection(app, client, st):
+    base = state.with_clicks(st, "front", "ls_bump", 10)
+    ans = _post(app, client, "store-baseline-lap.data",
+                {("store-baseline", "data"): base, ("radio-hist-source", "value"): "lap",
+                 ("select-hist-segment", "value"): "segment:T1",
+                 ("radio-hist-zone", "value"): "knee"}, ["select-hist-segment.value"])
+    data = ans["response"]["store-baseline-lap"]["data"]
+    want = callbacks.compute_lap(base, "segment:T1", "knee")
+    assert data["selection"] == "segment T1"
+    assert data["corners"]["FL"]["shares"] == pytest.approx(want["corners"]["FL"]["shares"])
+    none = _post(app, client, "store-baseline-lap.data",
+                 {("store-baseline", "data"): base, ("radio-hist-source", "value"): "log"},
+                 ["radio-hist-source.value"])
+    assert none["response"]["store-baseline-lap"]["data"] is None

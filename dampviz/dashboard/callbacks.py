@@ -171,20 +171,42 @@ def _pick_options(lg):
     return opts
 
 
-def compute_lap(st, pick="all") -> dict:
-    """Simulate the built-in lap with the state's setup and summarise its histograms."""
+def _checked_pick(pick, options):
+    """The picker value if the data has it, else "all" (a lap of one source picked, then the
+    source switched)."""
+    return pick if pick in {o["value"] for o in options} else "all"
+
+
+def _zone_kwargs(lg, zone, car, dampers):
+    """damper_histogram zone arguments, and a warning when the log has no a_lat for "a_lat"."""
+    if zone == "a_lat" and lg.channel("a_lat_g") is None:
+        return {"zone_m_s": "roll", "car": car}, [
+            f"{lg.source or 'this log'} has no a_lat_g channel: v_zone from the roll velocity "
+            f"of section 6.1 instead"]
+    return {"zone_m_s": zone, "car": car, "dampers": dampers}, []
+
+
+def compute_lap(st, pick="all", zone="roll") -> dict:
+    """Simulate the built-in lap with the state's setup and summarise its histograms.
+
+    ``pick``: "all", "lap:<name>" or "segment:<name>"; ``zone``: a ``zone_m_s`` of
+    :func:`dampviz.damper_histogram` (see :func:`state.zone_arg`)."""
     _need("dampers")
     _need("lap")
     _need("logs")
     setup = state.build_setup(st)
     t0 = time.perf_counter()
     lap = dv.simulate_lap(setup)
-    hist = dv.damper_histogram(lap, car=setup.vehicle, targets=state.histogram_targets(st),
+    options = _pick_options(lap)
+    pick = _checked_pick(pick, options)
+    zkw, warn = _zone_kwargs(lap, zone, setup.vehicle, setup)
+    hist = dv.damper_histogram(lap, targets=state.histogram_targets(st), **zkw,
                                **_pick_kwargs(pick))
-    return histogram_summary(hist, f"simulated lap ({lap.source or 'synthetic track'})", {
+    return histogram_summary(hist, lap.source or "simulated lap", {
         "lap_time_s": None if lap.lap_time_s is None else float(lap.lap_time_s),
         "compute_ms": 1000.0 * (time.perf_counter() - t0), "pick": pick,
-        "pick_options": _pick_options(lap)})
+        "pick_options": options, "has_a_lat": lap.channel("a_lat_g") is not None,
+        "warnings": warn})
 
 
 def load_log(key):
@@ -197,16 +219,23 @@ def load_log(key):
     return obj
 
 
-def log_summary(key, pick="all", st=None) -> dict:
+def log_summary(key, pick="all", st=None, zone="roll") -> dict:
+    """Histograms of an uploaded log. The roll and a_lat zones use the current vehicle, the knee
+    zone the current setup's dampers (the log does not say which dampers it ran)."""
     _need("logs")
     lg = load_log(key)
     name = cache.get_bytes(key)[1]
     targets = state.histogram_targets(st) if st else "default"
-    hist = dv.damper_histogram(lg, targets=targets, **_pick_kwargs(pick))
+    car = state.vehicle_of(st) if st else None
+    dampers = state.corner_dampers(st, car) if st and zone == "knee" else None
+    options = _pick_options(lg)
+    pick = _checked_pick(pick, options)
+    zkw, warn = _zone_kwargs(lg, zone, car, dampers)
+    hist = dv.damper_histogram(lg, targets=targets, **zkw, **_pick_kwargs(pick))
     return histogram_summary(hist, f"uploaded log {name}", {
-        "pick": pick, "pick_options": _pick_options(lg),
+        "pick": pick, "pick_options": options, "has_a_lat": lg.channel("a_lat_g") is not None,
         "lap_time_s": None if lg.lap_time_s is None else float(lg.lap_time_s),
-        "warnings": [str(w) for w in getattr(lg, "warnings", ())]})
+        "warnings": warn + [str(w) for w in getattr(lg, "warnings", ())]})
 
 
 # ------------------------------------------------------------------------------------------------
@@ -386,17 +415,15 @@ def register(app):
     def update_metrics(st):
         return compute_metrics(st)
 
-    @app.callback(Output(ids.STORE_BASELINE, "data"), Output(ids.STORE_BASELINE_LAP, "data"),
-                  Output(ids.BASELINE_LABEL, "children"),
+    @app.callback(Output(ids.STORE_BASELINE, "data"), Output(ids.BASELINE_LABEL, "children"),
                   Input(ids.BUTTON_PIN, "n_clicks"), Input(ids.BUTTON_CLEAR_PIN, "n_clicks"),
-                  State(ids.STORE_SETUP, "data"), State(ids.STORE_LAP, "data"),
-                  prevent_initial_call=True)
-    def pin_baseline(_pin, _clear, st, lap):
+                  State(ids.STORE_SETUP, "data"), prevent_initial_call=True)
+    def pin_baseline(_pin, _clear, st):
         if ctx.triggered_id == ids.BUTTON_CLEAR_PIN:
-            return None, None, "no baseline pinned"
+            return None, "no baseline pinned"
         state.check_state(st)
-        return copy.deepcopy(st), lap, f"baseline pinned {_dt.datetime.now():%H:%M:%S} " \
-                                       f"({_setup_label(st)})"
+        return copy.deepcopy(st), f"baseline pinned {_dt.datetime.now():%H:%M:%S} " \
+                                  f"({_setup_label(st)})"
 
     @app.callback(Output(ids.STORE_BASELINE_METRICS, "data"), Input(ids.STORE_BASELINE, "data"))
     def update_baseline_metrics(base):
@@ -532,14 +559,20 @@ def register(app):
         return curves_figure(st, base, at, units)
 
     # ---- histograms ----------------------------------------------------------------------------
+    hist_zone_inputs = (Input(ids.HIST_ZONE, "value"), Input(ids.HIST_ZONE_FRONT, "value"),
+                        Input(ids.HIST_ZONE_REAR, "value"))
+
     @app.callback(Output(ids.STORE_LAP, "data"), Input(ids.STORE_SETUP, "data"),
                   Input(ids.HIST_SOURCE, "value"), Input(ids.STORE_LOG_KEY, "data"),
-                  Input(ids.HIST_PICK, "value"))
-    def update_lap(st, source, log_key, pick):
+                  Input(ids.HIST_PICK, "value"), *hist_zone_inputs)
+    def update_lap(st, source, log_key, pick, zone_kind, zone_front, zone_rear):
+        zone = state.zone_arg(zone_kind, zone_front, zone_rear)
+        if ctx.triggered_id in (ids.HIST_ZONE, ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR):
+            _ok()                                    # a valid v_zone clears an earlier complaint
         if source == "log":
             if not log_key:
                 return {"source": "none", "message": "no log uploaded yet: use “upload log”"}
-            return log_summary(log_key, pick, st)   # clicks don't change a log; targets may
+            return log_summary(log_key, pick, st, zone)   # clicks don't change a log; targets may
         if source != "lap":
             raise DampvizError(f"histogram source must be 'lap' or 'log', got {source!r}")
         missing = [p for p in ("dampers", "lap", "logs") if not state.core_status()[p]]
@@ -548,10 +581,30 @@ def register(app):
         state.check_state(st)
         if st["mode"] != "clicks" and not st["direct"]:
             raise PreventUpdate
-        return compute_lap(st, pick)
+        return compute_lap(st, pick, zone)
+
+    @app.callback(Output(ids.STORE_BASELINE_LAP, "data"), Input(ids.STORE_BASELINE, "data"),
+                  Input(ids.HIST_SOURCE, "value"), Input(ids.HIST_PICK, "value"),
+                  *hist_zone_inputs)
+    def update_baseline_lap(base, source, pick, zone_kind, zone_front, zone_rear):
+        """The baseline's simulated lap with the same selection and v_zone as the current view.
+        An uploaded log does not change with the setup: no baseline overlay then."""
+        if not base or source != "lap" or not all(
+                state.core_status()[p] for p in ("dampers", "lap", "logs")):
+            return None
+        state.check_state(base)
+        return compute_lap(base, pick, state.zone_arg(zone_kind, zone_front, zone_rear))
+
+    @app.callback(Output(ids.HIST_PICK, "value", allow_duplicate=True),
+                  Input(ids.HIST_SOURCE, "value"), State(ids.HIST_PICK, "value"),
+                  prevent_initial_call=True)
+    def reset_pick(_source, pick):
+        """Laps and segments belong to one source: switching it goes back to the whole log."""
+        return no_update if pick == "all" else "all"
 
     @app.callback(Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
                   Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
+                  Output(ids.HIST_ZONE, "options"),
                   Input(ids.STORE_LAP, "data"), Input(ids.STORE_BASELINE_LAP, "data"),
                   Input(ids.TABS, "value"))
     def update_histogram(lap, blap, tab):
@@ -559,24 +612,30 @@ def register(app):
             raise PreventUpdate
         if "corners" not in lap:
             return (figures.empty_figure(lap.get("message", "no histogram")), [],
-                    lap.get("message", ""), no_update)
+                    lap.get("message", ""), no_update, no_update)
         base = blap["corners"] if blap and "corners" in blap else None
         sel = lap.get("selection") or ""
         fig = figures.histogram_figure(lap["corners"], base, lap.get("zones"),
                                        title=f"Damper velocity histograms — {lap['source']}"
                                              f"{', ' + sel if sel else ''}")
-        return fig, verdict_children(lap), hist_info_text(lap), lap.get("pick_options", no_update)
+        return (fig, verdict_children(lap), hist_info_text(lap), lap.get("pick_options", no_update),
+                zone_options(lap.get("has_a_lat", True)))
 
     @app.callback(Output(ids.HIST_RESIM, "children"), Input(ids.HIST_RESIM_BUTTON, "n_clicks"),
-                  Input(ids.STORE_SETUP, "data"), prevent_initial_call=True)
-    def resimulate_clicks(_n, st):
+                  Input(ids.STORE_SETUP, "data"), State(ids.STORE_LAP, "data"),
+                  State(ids.HIST_ZONE, "value"), State(ids.HIST_ZONE_FRONT, "value"),
+                  State(ids.HIST_ZONE_REAR, "value"), prevent_initial_call=True)
+    def resimulate_clicks(_n, st, lap, zone_kind, zone_front, zone_rear):
         if ctx.triggered_id == ids.STORE_SETUP:
             return "setup changed: press the button to re-simulate the click sensitivities"
         _need("lap")
         state.check_state(st)
         if st["mode"] != "clicks":
             raise DampvizError("click sensitivities need click mode (a damper model per axle)")
-        return resim_children(state.build_setup(st))
+        pick = (lap or {}).get("pick", "all") if (lap or {}).get("source", "").startswith(
+            "simulated lap") else "all"
+        return resim_children(state.build_setup(st), pick,
+                              state.zone_arg(zone_kind, zone_front, zone_rear))
 
     # ---- setup sheet ---------------------------------------------------------------------------
     @app.callback(Output(ids.TABLE_SETUP, "children"), Input(ids.STORE_SETUP, "data"),
@@ -881,9 +940,10 @@ def eq_info_text(m):
             f"N·s/m at the wheel (equivalent linear, source: {src}{vtxt}).")
 
 
-def _delta(cur, base, fmt, unit="", better_low=True, target=None):
+def _delta(cur, base, fmt, unit="", better_low=True, target=None, delta_unit=None):
     """Value and its change from the baseline; green when it improved (lower, or closer to
-    ``target`` when one is given), red when it got worse."""
+    ``target`` when one is given), red when it got worse. ``delta_unit`` (default ``unit``)
+    names the change, e.g. " % pts" for a change of a share in %."""
     txt = [html.Span(f"{cur:{fmt}}{unit}", className="val")]
     if base is not None:
         d = cur - base
@@ -891,8 +951,10 @@ def _delta(cur, base, fmt, unit="", better_low=True, target=None):
             better = abs(cur - target) < abs(base - target)
         else:
             better = (d < 0) == better_low
-        cls = "delta zero" if abs(d) < 1e-12 else ("delta good" if better else "delta bad")
-        txt.append(html.Span(f" Δ {d:+{fmt}}{unit}", className=cls))
+        shown = float(f"{d:{fmt}}")
+        cls = "delta zero" if shown == 0 else ("delta good" if better else "delta bad")
+        txt.append(html.Span(f" Δ {shown + 0.0:+{fmt}}"
+                             f"{unit if delta_unit is None else delta_unit}", className=cls))
     return txt
 
 
@@ -902,10 +964,11 @@ def summary_children(m, bm, lap, blap):
         return "…"
     items = []
 
-    def item(label, cur, base, fmt, unit="", colour="", better_low=True, target=None):
+    def item(label, cur, base, fmt, unit="", colour="", better_low=True, target=None,
+             delta_unit=None):
         items.append(html.Div(className=f"sum-item {colour}", children=[
             html.Span(label, className="lab"), *_delta(cur, base, fmt, unit, better_low,
-                                                       target)]))
+                                                       target, delta_unit)]))
 
     items.append(html.Div(className="sum-item", children=[
         html.Span("R method", className="lab"), html.Span(m["r_method"], className="val")]))
@@ -925,9 +988,9 @@ def summary_children(m, bm, lap, blap):
             s = lap["corners"][corner]["shares"]
             bs = blap["corners"][corner]["shares"] if blap and "corners" in blap else None
             item(f"{corner} LS bump", s["ls_bump"], bs["ls_bump"] if bs else None, ".1f", " %",
-                 "front", target=20.0)
+                 "front", target=20.0, delta_unit=" % pts")
             item(f"{corner} LS reb", s["ls_rebound"], bs["ls_rebound"] if bs else None, ".1f",
-                 " %", "front", target=20.0)
+                 " %", "front", target=20.0, delta_unit=" % pts")
     else:
         items.append(html.Div(className="sum-item missing", children=[
             html.Span("front LS shares", className="lab"),
@@ -1048,6 +1111,11 @@ def curves_figure(st, base, at, units):
     return figures.damper_curves_figure(curves, bcurves, dyno, bands, at, units)
 
 
+def _f1(v):
+    """One decimal without a negative zero ("-0.0")."""
+    return f"{round(float(v), 1) + 0.0:.1f}"
+
+
 def verdict_children(lap):
     out = []
     for corner in ids.CORNERS:
@@ -1059,7 +1127,7 @@ def verdict_children(lap):
             status = "no rule"
         else:
             status = v["status"]
-            checks = " · ".join(f"{c['name'].replace('_pct', '')} {c['value']:.1f}"
+            checks = " · ".join(f"{c['name'].replace('_pct', '')} {_f1(c['value'])}"
                                 f"{' %' if c['unit'] == '%' else ''} {c['status']}"
                                 for c in v["checks"])
             body = [html.Span(checks)]
@@ -1070,12 +1138,22 @@ def verdict_children(lap):
     return out
 
 
-def resim_children(setup):
-    """Front click sensitivities by re-simulation and the verdict that uses them."""
+def zone_options(has_a_lat=True):
+    """v_zone selector options; "from the log's a_lat" is disabled when the data has no a_lat."""
+    from .layout import ZONE_OPTIONS
+
+    return [dict(o, disabled=True, label=o["label"] + " (no a_lat in this log)")
+            if o["value"] == "a_lat" and not has_a_lat else o for o in ZONE_OPTIONS]
+
+
+def resim_children(setup, pick="all", zone="roll"):
+    """Front click sensitivities by re-simulation (same lap/segment and v_zone as the view) and
+    the verdict that uses them."""
     t0 = time.perf_counter()
-    sens = dv.click_sensitivities(setup, target="front")
+    kw = {**_pick_kwargs(pick), "car": setup.vehicle, "dampers": setup}
+    sens = dv.click_sensitivities(setup, target="front", zone_m_s=zone, **kw)
     sv = {adj: s.for_verdict() for adj, s in sens.items()}
-    hist = dv.damper_histogram(dv.simulate_lap(setup), car=setup.vehicle, sensitivity=sv)
+    hist = dv.damper_histogram(dv.simulate_lap(setup), zone_m_s=zone, sensitivity=sv, **kw)
     rows = []
     for adj in ids.ADJUSTERS:
         d = sv[adj]
@@ -1100,6 +1178,25 @@ def resim_children(setup):
         html.Div(className="verdict-row", children=verdicts)])
 
 
+def zone_text(zones):
+    """v_zone per axle, or per corner where left and right differ; "bump / rebound" where they
+    differ. ``zones``: {corner: [v_rebound, v_bump]} [m/s at the damper]."""
+    def one(v):
+        if abs(v[0] - v[1]) < 5e-5:
+            return f"{v[1] * 1000:.1f}"
+        return f"bump {v[1] * 1000:.1f} / rebound {v[0] * 1000:.1f}"
+    parts = []
+    for axle, (left, right) in (("front", ("FL", "FR")), ("rear", ("RL", "RR"))):
+        zl, zr = zones.get(left), zones.get(right)
+        if zl is None or zr is None:
+            continue
+        if np.allclose(zl, zr, rtol=0, atol=5e-5):
+            parts.append(f"{axle} {one(zl)}")
+        else:
+            parts.append(f"{left} {one(zl)}, {right} {one(zr)}")
+    return ", ".join(parts) + " mm/s"
+
+
 def hist_info_text(lap):
     parts = [lap["source"]]
     if lap.get("selection"):
@@ -1107,9 +1204,8 @@ def hist_info_text(lap):
     if lap.get("lap_time_s"):
         parts.append(f"lap time {lap['lap_time_s']:.2f} s")
     if lap.get("zones"):
-        parts.append("v_zone at the damper " + ", ".join(
-            f"{k} {v[1] * 1000:.1f} mm/s" for k, v in lap["zones"].items()) +
-            f" ({lap.get('zone_source', '')})")
+        parts.append(f"v_zone at the damper {zone_text(lap['zones'])} "
+                     f"({lap.get('zone_source', '')})")
     if lap.get("compute_ms"):
         parts.append(f"lap + histogram {lap['compute_ms']:.0f} ms")
     for w in lap.get("warnings", []):

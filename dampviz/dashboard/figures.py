@@ -16,6 +16,8 @@ PITCH = "#7b1fa2"
 GREY = "#607080"
 CORNER_COLOURS = {"FL": FRONT, "FR": "#42a5f5", "RL": REAR, "RR": "#ffa040"}
 AXLE_COLOURS = {"front": FRONT, "rear": REAR}
+# baseline over histogram bars of the same hue: a darker shade of it, dashed
+BASE_DARK = {"F": "#0a2f5c", "R": "#7a2b00"}
 BASE_DASH = "dash"
 N_PER_LBF = 4.4482216152605
 MM_PER_IN = 25.4
@@ -410,15 +412,17 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                                    y0=0, y1=1, line=dict(color=GREY, width=1, dash="dot")))
         traces.append(dict(type="bar", x=x, y=h["percent"], width=width * 0.95,
                            marker=dict(color=colour, line=dict(width=0)), name=corner,
-                           legendgroup=corner, xaxis=xa, yaxis=ya,
+                           legendgroup=corner, xaxis=xa, yaxis=ya, showlegend=False,
                            hovertemplate="%{x:.0f} mm/s: %{y:.2f} % of time<extra>" + corner +
                                          "</extra>"))
         if base and base.get(corner):
             b = base[corner]
             traces.append(dict(type="scatter", x=np.asarray(b["centres_m_s"]) * 1000.0,
                                y=b["percent"], mode="lines", xaxis=xa, yaxis=ya,
-                               line=dict(color="#222", dash=BASE_DASH, width=1.2, shape="hvh"),
-                               name="baseline", legendgroup="base", showlegend=n == 0,
+                               line=dict(color=BASE_DARK[corner[0]], dash=BASE_DASH, width=1.4,
+                                         shape="hvh"),
+                               name=("front" if corner[0] == "F" else "rear") + " baseline",
+                               legendgroup="base" + corner[0], showlegend=corner in ("FL", "RL"),
                                hovertemplate="baseline %{x:.0f} mm/s: %{y:.2f} %"
                                              "<extra></extra>"))
         if fit and h.get("fit_percent"):
@@ -427,7 +431,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                                name="normal fit", legendgroup="fit", showlegend=n == 0,
                                xaxis=xa, yaxis=ya, line=dict(color="#111", width=1.2),
                                hovertemplate="normal fit (mean %.1f, sd %.1f mm/s) "
-                                             % (ft.get("mean_m_s", 0) * 1000,
+                                             % (round(ft.get("mean_m_s", 0) * 1000, 1) + 0.0,
                                                 ft.get("std_m_s", 0) * 1000)
                                              + "%{x:.0f} mm/s: %{y:.2f} %<extra></extra>"))
     fig.add_traces(traces)

@@ -253,7 +253,16 @@ def _tab_curves():
         _graph(ids.GRAPH_DAMPER_CURVES, "calc(100vh - 210px)")])
 
 
+ZONE_OPTIONS = [
+    {"label": "roll velocity (section 6.1)", "value": "roll"},
+    {"label": "from the log's a_lat", "value": "a_lat"},
+    {"label": "damper knee", "value": "knee"},
+    {"label": "value:", "value": "value"},
+]
+
+
 def _tab_hist():
+    zone = state.default_zone_mm_s()
     return dcc.Tab(label="Histograms", value=ids.TAB_HIST, id=ids.TAB_HIST, className="tab", children=[
         html.Div(className="view-controls", children=[
             html.Span("source", className="unit"),
@@ -264,15 +273,26 @@ def _tab_hist():
                        max_size=state.max_upload_bytes(), multiple=False,
                        children=html.Span(f"upload log (B.5 / MoTeC CSV / CSV, ≤ "
                                           f"{state.max_upload_bytes() // 2 ** 20} MB)")),
+            html.Span("lap / segment", className="unit"),
+            dcc.Dropdown(id=ids.HIST_PICK, options=[{"label": "whole log / lap", "value": "all"}],
+                         value="all", clearable=False, className="sel-dropdown narrow"),
             html.Span("rear targets LS bump / LS rebound", className="unit"),
             dcc.Input(id=ids.INPUT_REAR_TARGET_BUMP, type="number", min=0, max=100,
                       debounce=True, placeholder="none", className="num-input small"),
             dcc.Input(id=ids.INPUT_REAR_TARGET_REBOUND, type="number", min=0, max=100,
                       debounce=True, placeholder="none", className="num-input small"),
-            html.Span("% (empty: no published rule)", className="unit"),
-            html.Span("lap / segment", className="unit"),
-            dcc.Dropdown(id=ids.HIST_PICK, options=[{"label": "whole log", "value": "all"}],
-                         value="all", clearable=False, className="sel-dropdown narrow")]),
+            html.Span("% (empty: no published rule)", className="unit")]),
+        html.Div(className="view-controls", children=[
+            html.Span("v_zone (low/high-speed boundary)", className="unit"),
+            dcc.RadioItems(id=ids.HIST_ZONE, value="roll", inline=True, className="radio",
+                           options=ZONE_OPTIONS),
+            html.Span("front", className="unit"),
+            dcc.Input(id=ids.HIST_ZONE_FRONT, type="number", value=zone["front"], min=0.1,
+                      max=1000, step=0.1, debounce=True, className="num-input small front"),
+            html.Span("rear", className="unit"),
+            dcc.Input(id=ids.HIST_ZONE_REAR, type="number", value=zone["rear"], min=0.1,
+                      max=1000, step=0.1, debounce=True, className="num-input small rear"),
+            html.Span("mm/s at the damper (used with “value”)", className="unit")]),
         html.Div(id=ids.HIST_INFO, className="info-line"),
         html.Div(id=ids.HIST_VERDICT, className="verdict-row"),
         html.Div(className="view-controls", children=[
@@ -283,7 +303,7 @@ def _tab_hist():
                                  "(≈ 1 s) and takes the suggested direction from how the "
                                  "shares actually move"))]),
         dcc.Loading(type="dot", delay_show=400, children=[
-            _graph(ids.GRAPH_HISTOGRAM, "calc(100vh - 290px)")])])
+            _graph(ids.GRAPH_HISTOGRAM, "calc(100vh - 330px)")])])
 
 
 def _tab_sheet():

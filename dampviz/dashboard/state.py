@@ -309,6 +309,33 @@ def histogram_targets(st):
     return {"front": front, "rear": rear}
 
 
+def default_zone_mm_s(car=None) -> dict:
+    """Section 6.1 roll velocity per axle [mm/s at the damper], rounded to 0.1 (the typed v_zone
+    inputs start at these values)."""
+    z = dv.histogram.default_zone_m_s(car)
+    return {axle: round(1000.0 * z[axle], 1) for axle in ids.AXLES}
+
+
+ZONE_KINDS = ("roll", "a_lat", "knee", "value")
+
+
+def zone_arg(kind, front_mm_s=None, rear_mm_s=None):
+    """``zone_m_s`` for dv.damper_histogram from the v_zone selector: "roll" (section 6.1, the
+    default), "a_lat" (the log's own lateral acceleration), "knee" (the dampers' knees) or
+    "value" (typed per axle [mm/s at the damper] -> {"front": m/s, "rear": m/s})."""
+    if kind in (None, "roll", "a_lat", "knee"):
+        return kind or "roll"
+    if kind != "value":
+        raise DampvizError(f"v_zone must be one of {', '.join(ZONE_KINDS)}, got {kind!r}")
+    out = {}
+    for axle, v in (("front", front_mm_s), ("rear", rear_mm_s)):
+        if v is None:
+            raise DampvizError(f"v_zone 'value' needs a {axle} value between 0.1 and 1000 mm/s "
+                               f"at the damper")
+        out[axle] = _num(v, f"v_zone {axle} [mm/s at the damper]", 0.1, 1000.0) / 1000.0
+    return out
+
+
 def vehicle_of(st):
     return dv.Vehicle.from_dict(st["vehicle"], source="vehicle panel")
 
