@@ -565,3 +565,32 @@ def test_baseline_lap_follows_the_view_selection(app, client, st):
                  {("store-baseline", "data"): base, ("radio-hist-source", "value"): "log"},
                  ["radio-hist-source.value"])
     assert none["response"]["store-baseline-lap"]["data"] is None
+
+
+def test_r_map_grid_covers_the_current_point(st):
+    np.testing.assert_allclose(callbacks.rmap_grid(3000.0), np.linspace(1000.0, 8000.0, 71))
+    g = callbacks.rmap_grid(8175.0)                   # the default clicks' front c_eq
+    assert g.size == 71 and g[0] == 1000.0 and g[-1] == 9000.0
+    m = callbacks.compute_metrics(st)
+    car = dv.Vehicle.v8_supercar()
+    cf, cr = callbacks.rmap_grid(m["c_eq"]["front"]), callbacks.rmap_grid(m["c_eq"]["rear"])
+    cmap = dv.criterion_map(car, c_front_grid=cf, c_rear_grid=cr, method="thesis", g=9.81)
+    rm = {"signature": callbacks._signature(m), "c_front": cf.tolist(), "c_rear": cr.tolist(),
+          "front": cmap.front.tolist(), "rear": cmap.rear.tolist(), "method": cmap.method,
+          "method_label": cmap.method_label}
+    assert not callbacks.rmap_figure_of(rm, m).layout.annotations
+    far = dict(m, c_eq={"front": 12000.0, "rear": m["c_eq"]["rear"]})
+    notes = [a.text for a in callbacks.rmap_figure_of(rm, far).layout.annotations]
+    assert notes == ["current point outside the map: recompute to include it"]
+
+
+def test_rig_table_has_one_precision_per_column():
+    car = dv.Vehicle.v8_supercar()
+    setup = state.build_setup(state.default_state())
+    rig = dv.seven_post_cpl(car, setup=setup, mode="heave", method="time")
+    table = callbacks.rig_time_table(rig, "heave", 1.0)
+    rows = table.children[1].children[1].children
+    jack = [r.children[-1].children for r in rows]
+    assert all(len(j.split(".")[1]) == 2 for j in jack), jack
+    want = 1000.0 * rig.per_tyre["jacking_m"].to_numpy()
+    np.testing.assert_allclose([float(j) for j in jack], want, atol=0.005 + 1e-12)

@@ -477,8 +477,9 @@ def register(app):
     def compute_rmap(_n, m):
         # the figure output sits in a dcc.Loading, which shows progress while this runs
         car = dv.Vehicle.from_dict(m["vehicle"], "vehicle")
-        cmap = dv.criterion_map(car, road=_road_of_metrics(m), method=m["r_method"], n=71,
-                                g=m["g"])
+        cmap = dv.criterion_map(car, c_front_grid=rmap_grid(m["c_eq"]["front"]),
+                                c_rear_grid=rmap_grid(m["c_eq"]["rear"]),
+                                road=_road_of_metrics(m), method=m["r_method"], g=m["g"])
         rm = {"signature": _signature(m), "c_front": cmap.c_front_grid.tolist(),
               "c_rear": cmap.c_rear_grid.tolist(), "front": np.round(cmap.front, 6).tolist(),
               "rear": np.round(cmap.rear, 6).tolist(), "method": cmap.method,
@@ -838,6 +839,14 @@ def _signature(m):
     return [m["vehicle"], m["road"], m["road_speed_kmh"], m["r_method"], m["g"]]
 
 
+def rmap_grid(c_now, n=71):
+    """71 values of damping at the wheel [N·s/m] for one axis of the R map: the thesis' 1000 to
+    8000, stretched to 10 % beyond the current coefficient (rounded up to 1000) when it is
+    higher, so the current point is always on the map."""
+    top = max(8000.0, float(np.ceil(1.1 * float(c_now) / 1000.0) * 1000.0))
+    return np.linspace(1000.0, top, n)
+
+
 def rmap_figure_of(rm, m):
     """The R map figure of a stored map and the current metrics."""
     if not rm or not m:
@@ -847,10 +856,15 @@ def rmap_figure_of(rm, m):
                            rear=np.asarray(rm["rear"]), method=rm["method"],
                            method_label=rm["method_label"])
     fig = figures.rmap_figure(cmap, m["c_eq"])
+    notes = []
     if rm["signature"] != _signature(m):
-        fig.add_annotation(text="map computed for another vehicle/road/method: recompute",
-                           x=0.5, y=1.0, xref="paper", yref="paper", showarrow=False,
-                           bgcolor="#fff3cd", font=dict(color="#7a4d00"))
+        notes.append("map computed for another vehicle/road/method: recompute")
+    if not (cmap.c_front_grid[0] <= m["c_eq"]["front"] <= cmap.c_front_grid[-1] and
+            cmap.c_rear_grid[0] <= m["c_eq"]["rear"] <= cmap.c_rear_grid[-1]):
+        notes.append("current point outside the map: recompute to include it")
+    if notes:
+        fig.add_annotation(text="; ".join(notes), x=0.5, y=1.0, xref="paper", yref="paper",
+                           showarrow=False, bgcolor="#fff3cd", font=dict(color="#7a4d00"))
     return fig
 
 
@@ -1022,24 +1036,28 @@ def iteration_table(table, m):
         html.Table(className="data-table", children=[html.Thead(head), html.Tbody(rows)])])
 
 
-_RIG_COLUMNS = {"static_load_n": ("static load [N]", 1.0), "cpl_rms_n": ("CPL_rms [N]", 1.0),
-                "cpl_pct": ("CPL [% of static]", 1.0), "min_load_n": ("minimum load [N]", 1.0),
-                "airborne_pct": ("lift-off [% of time]", 1.0),
-                "jacking_m": ("jacking, mean damper shift [mm]", 1000.0)}
+# column -> (header, display = SI * scale, format): one fixed precision per column
+_RIG_COLUMNS = {"static_load_n": ("static load [N]", 1.0, ".0f"),
+                "cpl_rms_n": ("CPL_rms [N]", 1.0, ".1f"),
+                "cpl_pct": ("CPL [% of static]", 1.0, ".1f"),
+                "min_load_n": ("minimum load [N]", 1.0, ".0f"),
+                "airborne_pct": ("lift-off [% of time]", 1.0, ".1f"),
+                "jacking_m": ("jacking, mean damper shift [mm]", 1000.0, ".2f")}
 
 
 def rig_time_table(rig, mode, ms):
     pt = rig.per_tyre
     cols = list(pt.columns)
-    head = html.Tr([html.Th("tyre")] + [html.Th(_RIG_COLUMNS.get(c, (c, 1.0))[0]) for c in cols])
+    spec = {c: _RIG_COLUMNS.get(c, (c, 1.0, ".3g")) for c in cols}
+    head = html.Tr([html.Th("tyre")] + [html.Th(spec[c][0]) for c in cols])
     rows = []
     for idx, r in pt.iterrows():
         cells = [html.Td(str(idx))]
         for c in cols:
             v = r[c]
-            if isinstance(v, (float, np.floating, int, np.integer)):
-                v = float(v) * _RIG_COLUMNS.get(c, (c, 1.0))[1]
-                cells.append(html.Td(f"{v:.1f}" if abs(v) >= 1 else f"{v:.3g}"))
+            if isinstance(v, (float, np.floating, int, np.integer)) and not isinstance(v, bool):
+                v = round(float(v) * spec[c][1], 6) + 0.0          # no "-0.00"
+                cells.append(html.Td(f"{v:{spec[c][2]}}"))
             else:
                 cells.append(html.Td(str(v)))
         rows.append(html.Tr(cells))
