@@ -61,6 +61,9 @@ def test_frf_figure_traces_are_the_frf(st):
     np.testing.assert_allclose([x for x in marks.x[::3]], want, rtol=1e-12)
     np.testing.assert_allclose([10 ** a.x for a in fig.layout.annotations], want, rtol=1e-12)
     assert fig.layout.xaxis2.title.text == "frequency [Hz]"
+    # the "x unified" hover box names the frequency with its unit (it showed a bare 2.392902)
+    assert fig.layout.xaxis.unifiedhovertitle.text == "f = %{x:.3g} Hz"
+    assert fig.layout.xaxis2.unifiedhovertitle.text == "f = %{x:.3g} Hz"
     assert "[m/m]" in fig.layout.yaxis.title.text
     fig.to_json()                                    # serialisable
 

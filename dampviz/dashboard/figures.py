@@ -19,6 +19,8 @@ AXLE_COLOURS = {"front": FRONT, "rear": REAR}
 # baseline over histogram bars of the same hue: a darker shade of it, dashed
 BASE_DARK = {"F": "#0a2f5c", "R": "#7a2b00"}
 BASE_DASH = "dash"
+# header of an "x unified" hover box on a frequency axis (the raw x had no unit: "2.392902")
+HZ_HOVER_TITLE = dict(text="f = %{x:.3g} Hz")
 N_PER_LBF = 4.4482216152605
 MM_PER_IN = 25.4
 
@@ -151,11 +153,12 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
     _base_layout(fig, "Frequency response to road displacement" + (f" — {subtitle}" if subtitle
                                                                     else ""),
                  xaxis=_axis(type=xscale, anchor="y", domain=[0, 1], showticklabels=False,
-                             **ticks),
+                             unifiedhovertitle=HZ_HOVER_TITLE, **ticks),
                  yaxis=_axis(title=dict(text="|H| [m/m]; pitch [rad/m]"), domain=[0.38, 1.0],
                              rangemode="tozero", anchor="x"),
                  xaxis2=_axis(type=xscale, anchor="y2", domain=[0, 1], matches="x",
-                              title=dict(text="frequency [Hz]"), **ticks),
+                              title=dict(text="frequency [Hz]"),
+                              unifiedhovertitle=HZ_HOVER_TITLE, **ticks),
                  yaxis2=_axis(title=dict(text="phase [deg]"), domain=[0.0, 0.33], dtick=90,
                               anchor="x2"), annotations=notes,
                  margin=dict(l=64, r=20, t=88 if baseline else 62, b=48))
@@ -267,7 +270,8 @@ def rig_figure(rig, base=None, mode="heave"):
                                      hovertemplate="%{y:.0f} N<extra>" + axle + label +
                                                    "</extra>"))
     _base_layout(fig, f"Contact patch load amplitude per tyre, {mode} sweep (linear method)",
-                 legend=_LEGEND_INSIDE, xaxis=_axis(title=dict(text="frequency [Hz]")),
+                 legend=_LEGEND_INSIDE, xaxis=_axis(title=dict(text="frequency [Hz]"),
+                                                    unifiedhovertitle=HZ_HOVER_TITLE),
                  yaxis=_axis(title=dict(text="CPL amplitude [N]"), rangemode="tozero"))
     return fig
 
