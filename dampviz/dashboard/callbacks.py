@@ -391,6 +391,7 @@ def register(app):
         Output(ids.PANEL_DIRECT, "style"),
         Output(ids.PANEL_CLICKS, "style"),
         *( [Output(ids.PANEL_CORNERS, "style")] if clicks_ok else []),
+        Output(ids.VEHICLE_NOTE, "children"),
         Input(ids.STORE_SETUP, "data"),
     )
     def update_readouts(st):
@@ -408,6 +409,7 @@ def register(app):
                 {"display": "none" if direct else "block"}]
         if clicks_ok:
             out.append({"display": "grid" if st["per_corner"] else "none"})
+        out.append(vehicle_note(st))
         return tuple(out)
 
     # ---- fast metrics -------------------------------------------------------------------------
@@ -1154,6 +1156,18 @@ def verdict_children(lap):
         out.append(html.Div(className=f"verdict {axle} {status.replace(' ', '-')}", children=[
             html.B(f"{corner}: {status.upper()} "), *body]))
     return out
+
+
+def vehicle_note(st):
+    """Line under the vehicle selector naming what the vehicle panel changed from the file
+    ("" when nothing), so the selector's file name is never taken for the vehicle in use."""
+    edits = state.vehicle_edits(st)
+    if not edits:
+        return ""
+    return "edited in the vehicle panel: " + "; ".join(
+        f"{label} {a:g} → {b:g}{'' if unit == '-' else ' ' + unit}"
+        if a is not None and b is not None else
+        f"{label} {a} → {b}" for label, a, b, unit in edits)
 
 
 def zone_options(has_a_lat=True):

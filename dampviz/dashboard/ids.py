@@ -81,6 +81,7 @@ STORE_PENDING = "store-pending"       # a whole new state proposed by an upload 
 
 # --- top selectors -----------------------------------------------------------------------------------
 SELECT_VEHICLE = "select-vehicle"
+VEHICLE_NOTE = "vehicle-note"         # "edited in the vehicle panel: ..." under the selector
 UPLOAD_VEHICLE = "upload-vehicle"
 SELECT_MODEL_FRONT = "select-model-front"
 SELECT_MODEL_REAR = "select-model-rear"

@@ -129,6 +129,7 @@ def control_column(st, options):
                                                         className="brand-sub")]),
         _select("Vehicle", ids.SELECT_VEHICLE, options["vehicles"], st["vehicle_key"],
                 ids.UPLOAD_VEHICLE, "upload JSON"),
+        html.Div(id=ids.VEHICLE_NOTE, className="vehicle-note"),
         _select("Damper front", ids.SELECT_MODEL_FRONT, options["models"],
                 st["models"]["front"], ids.UPLOAD_MODEL_FRONT, "upload CSV"),
         _select("Damper rear", ids.SELECT_MODEL_REAR, options["models"],

@@ -475,6 +475,21 @@ def with_vehicle_field(st, field: str, display_value) -> dict:
     return new
 
 
+def vehicle_edits(st) -> list:
+    """The vehicle-panel fields whose value differs from the selected vehicle file:
+    ``[(label, file value, current value, unit)]`` in display units ([] if the file is gone)."""
+    try:
+        ref = load_vehicle(st["vehicle_key"]).to_dict()
+    except (DampvizError, KeyError, OSError):
+        return []
+    out = []
+    for name, label, unit, _ in VEHICLE_PANEL_FIELDS:
+        a, b = vehicle_display_value(ref, name), vehicle_display_value(st["vehicle"], name)
+        if a != b:
+            out.append((label, a, b, unit))
+    return out
+
+
 def vehicle_display_value(vdict: dict, field: str):
     v = vdict.get(field)
     if v is None:
