@@ -57,7 +57,7 @@ def test_frf_figure_traces_are_the_frf(st):
     assert by_name[("front unsprung (half car) · baseline", "y")].line.dash == "dash"
     assert mag.line.color == figures.FRONT
     marks = [t for t in fig.data if t.name.startswith("damped modal")][0]
-    want = [fd for fd, od in zip(modes.damped_hz, modes.overdamped) if not od]
+    want = sorted(fd for fd, od in zip(modes.damped_hz, modes.overdamped) if not od)
     np.testing.assert_allclose([x for x in marks.x[::3]], want, rtol=1e-12)
     np.testing.assert_allclose([10 ** a.x for a in fig.layout.annotations], want, rtol=1e-12)
     assert fig.layout.xaxis2.title.text == "frequency [Hz]"
@@ -597,3 +597,31 @@ def test_rig_table_has_one_precision_per_column():
     assert all(len(j.split(".")[1]) == 2 for j in jack), jack
     want = 1000.0 * rig.per_tyre["jacking_m"].to_numpy()
     np.testing.assert_allclose([float(j) for j in jack], want, atol=0.005 + 1e-12)
+
+
+def test_vehicle_note_names_the_panel_edits(st):
+    assert callbacks.vehicle_note(st) == ""
+    edited = state.with_vehicle_field(state.with_vehicle_field(st, "k_wheel_front_n_m", 70.0),
+                                      "mr_front", 0.6)
+    assert callbacks.vehicle_note(edited) == (
+        "edited in the vehicle panel: wheel rate front 55 → 70 N/mm; motion ratio front "
+        "0.63 → 0.6")
+    assert state.vehicle_edits(dict(edited, vehicle_key="vehicle:" + "0" * 64)) == []
+
+
+def test_close_modal_frequency_labels_do_not_overlap():
+    """Pitch at 7.84 Hz and rear wheel hop at 8.58 Hz (front wheel rate 70 N/mm) printed their
+    labels over each other: the second goes one line lower."""
+    car = dv.Vehicle.v8_supercar().replace(k_wheel_front_n_m=70000.0)
+    f = np.geomspace(0.3, 30, 100)
+    half = dv.half_car_frf(car, 8175.0, 3133.0, f)
+    modes = dv.half_car_modes(car, 8175.0, 3133.0)
+    fig = figures.frf_figure(f, figures.frf_series(half, {}), None, ["heave"], "log", modes)
+    notes = sorted(fig.layout.annotations, key=lambda a: a.x)
+    shown = sorted(fd for fd, od in zip(modes.damped_hz, modes.overdamped) if not od)
+    assert len(notes) == len(shown) >= 3
+    for a, b in zip(notes, notes[1:]):
+        if b.x - a.x < 0.15:                          # closer than ~40 % in frequency
+            assert (b.yshift or 0) < (a.yshift or 0)
+    assert (notes[0].yshift or 0) == 0
+    assert any((a.yshift or 0) < 0 for a in notes)    # this car has such a close pair

@@ -132,16 +132,22 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
     if modes is not None and dofs:
         top = max(float(np.max(np.abs(current[d]))) for d in dofs) * 1.05
         xs, ys = [], []
-        for name, fd, od in zip(modes.names, modes.damped_hz, modes.overdamped):
-            if od or not np.isfinite(fd) or fd <= 0:
-                continue
-            xs += [float(fd), float(fd), None]
+        shown = sorted((float(fd), name) for name, fd, od in
+                       zip(modes.names, modes.damped_hz, modes.overdamped)
+                       if not od and np.isfinite(fd) and fd > 0)
+        prev_x, row = None, 0
+        for fd, name in shown:
+            xs += [fd, fd, None]
             ys += [0.0, top, None]
             # annotation x on a log axis is log10 of the value (plotly convention)
-            notes.append(dict(x=float(np.log10(fd)) if xscale == "log" else float(fd), y=1.0,
-                              xref="x", yref="y domain", text=f"{name} {fd:.2f} Hz",
+            ax = float(np.log10(fd)) if xscale == "log" else fd
+            # a label that would run into the previous one goes one line lower
+            near = prev_x is not None and ax - prev_x < (0.15 if xscale == "log" else 2.5)
+            row = row + 1 if near else 0
+            prev_x = ax
+            notes.append(dict(x=ax, y=1.0, xref="x", yref="y domain", text=f"{name} {fd:.2f} Hz",
                               showarrow=False, xanchor="left", yanchor="top", xshift=3,
-                              font=dict(size=10, color=GREY)))
+                              yshift=-13 * row, font=dict(size=10, color=GREY)))
         over = [n for n, od in zip(modes.names, modes.overdamped) if od]
         traces.append(dict(type="scatter", x=xs, y=ys, mode="lines",
                            line=dict(color=GREY, dash="dot", width=1), xaxis="x", yaxis="y",
