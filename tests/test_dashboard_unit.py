@@ -80,6 +80,7 @@ def test_criterion_figure_marks_optimum_and_current():
     direct = dv.evaluation_criterion(car, 4000.0, 3000.0).rear
     assert cur.y[0] == pytest.approx(float(direct), rel=2e-3)   # linear interpolation, 50 step
     assert "[N·s/m]" in fig.layout.xaxis.title.text
+    assert fig.layout.title.text == "R per tyre" and fig.layout.title.subtitle.text == "thesis"
 
 
 def test_damper_curves_units_toggle():
@@ -276,6 +277,10 @@ def test_malformed_callback_requests_never_500(client, payload):
     ("graph-damper-curves.figure", {("radio-curves-units", "value"): "furlongs",
                                     ("tabs-views", "value"): "tab-curves"}, "units si|imperial"),
     ("store-lap.data", {("radio-hist-source", "value"): "tea"}, "histogram source must be"),
+    ("store-lap.data", {("radio-hist-zone", "value"): "banana"}, "v_zone must be one of"),
+    ("store-lap.data", {("radio-hist-zone", "value"): "value",
+                        ("input-hist-zone-rear", "value"): "fast"},
+     "v_zone rear [mm/s at the damper] must be a number"),
 ])
 def test_bad_values_answer_with_alert_error(app, client, st, output, values, message):
     changed = [f"{k[0]}.{k[1]}" for k in values]
@@ -625,3 +630,10 @@ def test_close_modal_frequency_labels_do_not_overlap():
             assert (b.yshift or 0) < (a.yshift or 0)
     assert (notes[0].yshift or 0) == 0
     assert any((a.yshift or 0) < 0 for a in notes)    # this car has such a close pair
+
+
+def test_iso_road_titles_give_the_typed_speed(st):
+    m = callbacks.compute_metrics(dict(st, road="iso8608-C", road_speed_kmh=150.0))
+    assert callbacks.road_title(m) == "ISO 8608 class C at 150 km/h"
+    assert "41.6667" not in callbacks._method_title(m)
+    assert callbacks.road_title(callbacks.compute_metrics(st)) == "thesis-script"

@@ -466,7 +466,9 @@ def register(app):
             raise PreventUpdate
         fs, rs = sweeps_of(m)
         base = (*sweeps_of(bm), bm["c_eq"]) if bm else None
-        info = (f"R method: {m['r']['method_label']}. Road: {m['road_label']}. Current points "
+        road = m["road_label"] if not m["road"].startswith("iso8608-") else \
+            f"{road_title(m)} ({float(m['road_speed_kmh']) / 3.6:.1f} m/s)"
+        info = (f"R method: {m['r']['method_label']}. Road: {road}. Current points "
                 f"use the equivalent linear coefficients at the wheel (front "
                 f"{m['c_eq']['front']:.0f}, rear {m['c_eq']['rear']:.0f} N·s/m); stars are the "
                 f"optima of each sweep.")
@@ -870,8 +872,16 @@ def rmap_figure_of(rm, m):
     return fig
 
 
+def road_title(m):
+    """Short road name for titles; ISO roads with the speed in km/h as typed (the core's label
+    gives m/s to 4 decimals, "at 41.6667 m/s")."""
+    if str(m.get("road", "")).startswith("iso8608-"):
+        return f"ISO 8608 class {m['road'][-1]} at {float(m['road_speed_kmh']):g} km/h"
+    return m["road_label"].split(":")[0]
+
+
 def _method_title(m):
-    return (f"method “{m['r_method']}”, road {m['road_label'].split(':')[0]}, "
+    return (f"method “{m['r_method']}”, road {road_title(m)}, "
             f"g = {m['g']:g} m/s²")
 
 

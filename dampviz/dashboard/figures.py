@@ -40,7 +40,7 @@ def _axis(**kw):
     return {**_AXIS, **kw}
 
 
-def _base_layout(fig, title=None, legend=None, **kw):
+def _base_layout(fig, title=None, legend=None, subtitle=None, **kw):
     lay = dict(template="plotly_white", font=_FONT, margin=dict(l=64, r=20, t=62, b=48),
                legend=legend or dict(orientation="h", yanchor="bottom", y=1.005, xanchor="left",
                                      x=0, font=dict(size=11), bgcolor="rgba(255,255,255,0.7)"),
@@ -48,6 +48,8 @@ def _base_layout(fig, title=None, legend=None, **kw):
     if title:
         lay["title"] = dict(text=title, x=0.0, xref="paper", y=0.995, yanchor="top",
                             font=dict(size=13))
+        if subtitle:
+            lay["title"]["subtitle"] = dict(text=subtitle, font=dict(size=11, color=GREY))
     lay.update(kw)
     fig.update_layout(**lay)
     return fig
@@ -215,7 +217,8 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
                             line=dict(width=2, color=colour)),
                 hovertemplate=f"{axle} current{label}: c_eq = %{{x:.0f}} N·s/m at the wheel, "
                               "R = %{y:.4g}<extra></extra>"))
-    _base_layout(fig, f"R per tyre — {method_label}", hovermode="closest",
+    # the method/road/g as a subtitle: on the title line it ran under the mode bar
+    _base_layout(fig, "R per tyre", subtitle=method_label, hovermode="closest",
                  legend=_LEGEND_INSIDE,
                  xaxis=_axis(title=dict(text="damping at the wheel of the swept axle [N·s/m]")),
                  yaxis=_axis(title=dict(text="R = σ_F / static corner load [-]")))
