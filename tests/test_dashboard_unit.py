@@ -637,3 +637,13 @@ def test_iso_road_titles_give_the_typed_speed(st):
     assert callbacks.road_title(m) == "ISO 8608 class C at 150 km/h"
     assert "41.6667" not in callbacks._method_title(m)
     assert callbacks.road_title(callbacks.compute_metrics(st)) == "thesis-script"
+
+
+def test_summary_strip_marks_shares_of_an_uploaded_log(st):
+    m = callbacks.compute_metrics(st)
+    lap = callbacks.compute_lap(st)
+    text = " ".join(_texts(callbacks.summary_children(m, None, lap, None)))
+    assert "FL LS bump" in text and "(log)" not in text
+    logged = dict(lap, source="uploaded log x.csv")
+    text = " ".join(_texts(callbacks.summary_children(m, None, logged, None)))
+    assert "FL LS bump (log)" in text and "FR LS reb (log)" in text

@@ -1010,12 +1010,14 @@ def summary_children(m, bm, lap, blap):
             html.Span("CPL", className="lab"), html.Span("rig core not installed",
                                                          className="val")]))
     if lap and "corners" in lap:
+        # an uploaded log does not move with the sliders: say that its shares are the log's
+        src = " (log)" if str(lap.get("source", "")).startswith("uploaded log") else ""
         for corner in ("FL", "FR"):
             s = lap["corners"][corner]["shares"]
             bs = blap["corners"][corner]["shares"] if blap and "corners" in blap else None
-            item(f"{corner} LS bump", s["ls_bump"], bs["ls_bump"] if bs else None, ".1f", " %",
+            item(f"{corner} LS bump{src}", s["ls_bump"], bs["ls_bump"] if bs else None, ".1f", " %",
                  "front", target=20.0, delta_unit=" % pts")
-            item(f"{corner} LS reb", s["ls_rebound"], bs["ls_rebound"] if bs else None, ".1f",
+            item(f"{corner} LS reb{src}", s["ls_rebound"], bs["ls_rebound"] if bs else None, ".1f",
                  " %", "front", target=20.0, delta_unit=" % pts")
     else:
         items.append(html.Div(className="sum-item missing", children=[
