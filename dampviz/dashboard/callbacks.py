@@ -1352,4 +1352,8 @@ def setup_csv_text(setup, m, lap, notes):
         for zone in ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound"):
             results[f"hist_{zone}_pct"] = {k: c["shares"][zone] for k, c in lap["corners"].items()}
         results["hist_source"] = lap["source"]
+        results["hist_selection"] = lap.get("selection") or "whole log"
+        if lap.get("zones"):
+            results["hist_v_zone"] = f"{zone_text(lap['zones'])} at the damper " \
+                                     f"({lap.get('zone_source', '')})"
     return setup.to_csv(None, results=results or None, notes=notes)
