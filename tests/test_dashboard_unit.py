@@ -663,3 +663,9 @@ def test_setup_sheet_records_the_histogram_selection_and_zone(st):
                                         "rebound 100.0 mm/s at the damper (damper knee)")
     assert float(fl["result_hist_ls_bump_pct"]) == pytest.approx(
         lap["corners"]["FL"]["shares"]["ls_bump"], rel=1e-12)
+
+
+def test_number_texts_have_no_negative_zero():
+    assert callbacks._f1(-0.04) == "0.0" and callbacks._f1(-0.06) == "-0.1"
+    assert callbacks._signed(-0.001, 2) == "+0.00" and callbacks._signed(-0.007, 2) == "-0.01"
+    assert callbacks._signed(0.0624, 3) == "+0.062"

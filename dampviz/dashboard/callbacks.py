@@ -1148,6 +1148,11 @@ def _f1(v):
     return f"{round(float(v), 1) + 0.0:.1f}"
 
 
+def _signed(v, digits):
+    """Signed fixed-point text without a negative zero ("-0.00" -> "+0.00")."""
+    return f"{round(float(v), digits) + 0.0:+.{digits}f}"
+
+
 def verdict_children(lap):
     out = []
     for corner in ids.CORNERS:
@@ -1202,9 +1207,9 @@ def resim_children(setup, pick="all", zone="roll"):
     for adj in ids.ADJUSTERS:
         d = sv[adj]
         rows.append(html.Tr([html.Td(ids.ADJUSTER_LABELS[adj]),
-                             html.Td(f"{d['ls_bump_pct']:+.2f}"),
-                             html.Td(f"{d['ls_rebound_pct']:+.2f}"),
-                             html.Td(f"{d['skewness']:+.3f}")]))
+                             html.Td(_signed(d['ls_bump_pct'], 2)),
+                             html.Td(_signed(d['ls_rebound_pct'], 2)),
+                             html.Td(_signed(d['skewness'], 3))]))
     verdicts = []
     for k in ("FL", "FR"):
         v = hist[k].verdict
