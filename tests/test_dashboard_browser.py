@@ -394,3 +394,40 @@ def test_hist_zone_and_segment(dash_duo):
     dash_duo.wait_for_contains_text("#select-hist-segment", "whole log / lap", timeout=SLOW)
     assert text_of(dash_duo, "#alert-error") == ""
     no_console_errors(dash_duo)
+
+
+def test_bad_uploads_keep_the_state(dash_duo, tmp_path):
+    """A malformed vehicle JSON, a malformed damper CSV and a binary file as a log: each shows
+    the core's message (file, line, field) in alert-error; sliders, selectors, summary and the
+    histogram source stay as they were."""
+    start(dash_duo)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    dash_duo.wait_for_contains_text("#hist-info", "simulated lap", timeout=SLOW)
+
+    def snapshot():
+        until(lambda: idle(dash_duo.driver), timeout=SLOW)
+        return (slider_values(dash_duo), text_of(dash_duo, "#summary-strip"),
+                text_of(dash_duo, "#select-vehicle"), text_of(dash_duo, "#select-model-front"),
+                text_of(dash_duo, "#hist-info"))
+
+    before = snapshot()
+    car = tmp_path / "broken_car.json"
+    car.write_text('{"name": "x", "m_half_kg": 700,\n "k_tyre_front_n_m": "stiff",\n',
+                   encoding="utf-8")
+    model = tmp_path / "broken_model.csv"
+    text = (ROOT / "data/dampers/example_front.csv").read_text(encoding="utf-8").splitlines()
+    row = next(i for i, line in enumerate(text) if line.startswith("5,"))
+    text[row] = "5,21005.0,abc,21005.0,20749.0"
+    model.write_text("\n".join(text) + "\n", encoding="utf-8")
+    junk = tmp_path / "junk_log.csv"
+    junk.write_bytes(bytes(range(256)) * 40)
+    for upload_id, path, message in (
+            ("upload-vehicle", car, "broken_car.json: line 3"),
+            ("upload-model-front", model,
+             f"broken_model.csv: line {row + 1}, column 'c_hs_bump_damper_ns_m': 'abc'"),
+            ("upload-log", junk, "junk_log.csv: binary file")):
+        upload(dash_duo, upload_id, path)
+        dash_duo.wait_for_contains_text("#alert-error", message, timeout=SLOW)
+        assert "Traceback" not in text_of(dash_duo, "#alert-error")
+        assert snapshot() == before
+    no_console_errors(dash_duo)
