@@ -212,11 +212,15 @@ def _parse_sensitivity(sens, corner):
 
 
 def _clicks_text(adj, clicks, resim):
+    """Suggestion text. Only a re-simulated sensitivity gives a click count: without one the
+    direction is the usual response and no count is claimed (it also suits direct mode and
+    uploaded logs, which have no clicks to count)."""
     harder = clicks > 0
+    more = f"{'more' if harder else 'less'} {_ADJ_LABEL[adj]} damping"
+    if not resim:
+        return f"{more} ({'harder' if harder else 'softer'}; usual response, not re-simulated)"
     n = abs(clicks)
-    s = (f"{'more' if harder else 'less'} {_ADJ_LABEL[adj]} damping "
-         f"({n} click{'s' if n != 1 else ''} {'harder' if harder else 'softer'}")
-    return s + (")" if resim else ", usual response, not re-simulated)")
+    return f"{more} ({n} click{'s' if n != 1 else ''} {'harder' if harder else 'softer'})"
 
 
 def histogram_verdict(h, targets=None, sensitivity=None):

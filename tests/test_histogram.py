@@ -283,10 +283,10 @@ def test_verdict_low_high_and_directions(base):
     assert v.status == "fail"
     assert v.check("ls_bump_pct").status == "low"
     assert v.check("ls_difference_pct").status == "low"              # -4 points
-    assert v.direction == "more LS bump damping (1 click harder, usual response, not re-simulated)"
+    assert v.direction == "more LS bump damping (harder; usual response, not re-simulated)"
     v = histogram_verdict(with_shares(base, 20.0, 23.0), tg)
     assert v.check("ls_rebound_pct").status == "high"
-    assert v.direction.startswith("less LS rebound damping (1 click softer")
+    assert v.direction.startswith("less LS rebound damping (softer;")
     v = histogram_verdict(with_shares(base, 22.0, 18.5), tg)         # both in band, diff 3.5
     assert v.check("ls_bump_pct").status == "pass"
     assert v.check("ls_difference_pct").status == "high"
