@@ -221,8 +221,15 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
     _base_layout(fig, "R per tyre", subtitle=method_label, hovermode="closest",
                  legend=_LEGEND_INSIDE,
                  xaxis=_axis(title=dict(text="damping at the wheel of the swept axle [N·s/m]")),
-                 yaxis=_axis(title=dict(text="R = σ_F / static corner load [-]")))
+                 yaxis=_axis(title=dict(text=_r_axis_title(front_sweep.method))))
     return fig
+
+
+def _r_axis_title(method):
+    """What R is, per method: the thesis' band sum (Appendix B load) or the exact sigma_F."""
+    if method == "thesis":
+        return "R = k_t·√Σ(Z1 − |H_u|·Z1)² / W_App.B [-]"
+    return "R = σ_F / static corner load [-]"
 
 
 def rmap_figure(cmap, c_now, which="total"):

@@ -140,7 +140,10 @@ def control_column(st, options):
                          clearable=False, className="sel-dropdown"),
             dcc.Input(id=ids.INPUT_ROAD_SPEED, type="number", value=st["road_speed_kmh"],
                       min=1, max=400, debounce=True, className="num-input small"),
-            html.Span("km/h", className="unit")]),
+            html.Span("km/h", className="unit",
+                      title="car speed: converts the ISO 8608 spatial PSDs to time; the Tamboli "
+                            "roads are already temporal, and both wheels see the same input "
+                            "as in the thesis")]),
         html.Div(className="sel-row", children=[
             html.Label("R method", className="sel-label"),
             dcc.RadioItems(id=ids.RADIO_R_METHOD, value=st["r_method"], inline=True,
