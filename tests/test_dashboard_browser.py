@@ -21,6 +21,21 @@ ADJ = ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound")
 SLOW = 90          # first lap simulation compiles numba kernels (cached on disk afterwards)
 
 
+@pytest.fixture(scope="module", autouse=True)
+def warm_numba_kernels():
+    """Load (or, on a fresh clone, compile) the numba kernels once, in the test process, before
+    the first browser test, so no kernel compiles inside a dash_duo request thread."""
+    car = dv.Vehicle.v8_supercar()
+    front = dv.DamperModel.from_csv(ROOT / "data" / "dampers" / "example_front.csv")
+    rear = dv.DamperModel.from_csv(ROOT / "data" / "dampers" / "example_rear.csv")
+    setup = dv.Setup.from_clicks(car, front, rear, front={}, rear={})
+    dv.evaluation_criterion(car, 4000.0, 3000.0)
+    dv.seven_post_cpl(car, c_front_wheel=3000.0, c_rear_wheel=2300.0)
+    dv.seven_post_cpl(car, setup=setup, method="time", duration_s=2.0)
+    dv.simulate_lap(setup)
+    dv.damper_velocity(dv.read_log(ROOT / "data" / "logs" / "simulated_lap_b5.txt"), method="savgol")
+
+
 def _sid(d):
     return json.dumps(d, sort_keys=True, separators=(",", ":"))
 
