@@ -4,7 +4,6 @@ Run: python benchmarks/bench_core.py
 Targets (issue: foundation): one R sweep, both tyres, 351 damping values x 2401 frequencies
 <= 40 ms; the whole Table 4-2 iteration <= 0.3 s.
 """
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -13,16 +12,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import dampviz as dv  # noqa: E402
-
-
-def median_ms(fn, repeat=15):
-    fn()  # warm-up (numba loads its on-disk cache or compiles)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+from timing import median_ms  # noqa: E402
 
 
 def main():

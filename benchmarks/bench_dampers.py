@@ -6,7 +6,6 @@ equivalent_linear (Gaussian, 1e5 samples, self-consistent on an ISO road), loadi
 and a dyno sheet, Setup.from_clicks, Setup.to_csv / from_csv and to_dict / from_dict.
 """
 import json
-import statistics
 import sys
 import tempfile
 import time
@@ -17,6 +16,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import dampviz as dv  # noqa: E402
+from timing import median_ms  # noqa: E402
 from dampviz.clicks import DAMPER_DIR  # noqa: E402
 from dampviz.damper import force_from_params  # noqa: E402
 
@@ -27,16 +27,6 @@ def _kernel_loop(v, p0, p1, p2, p3, p4, p5):
     for i in range(v.size):
         out[i] = force_from_params(v[i], p0, p1, p2, p3, p4, p5)
     return out
-
-
-def median_ms(fn, repeat=15):
-    fn()  # warm-up (numba loads its on-disk cache or compiles)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def main():

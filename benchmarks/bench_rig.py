@@ -7,7 +7,6 @@ reported separately, < 5 s with numba's on-disk cache. Also (lap issue): a 70 s 
 the full car <= 150 ms.
 """
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -18,6 +17,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+from timing import median_ms  # noqa: E402
 
 FIRST_CALL = r"""
 import time, sys
@@ -33,16 +33,6 @@ dv.seven_post_cpl(car, setup=dv.Setup.direct(car, front=d, rear=d), method="time
 t3 = time.perf_counter()
 print(f"{t1 - t0:.3f} {t2 - t1:.3f} {t3 - t2:.3f}")
 """
-
-
-def median_ms(fn, repeat=15):
-    fn()  # warm-up (numba loads its on-disk cache or compiles)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def first_call(cache_dir):
