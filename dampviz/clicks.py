@@ -140,24 +140,26 @@ def read_csv_blocks(text, source):
     return header, table_header, rows
 
 
-def _number(text, source, line, column, unit, *, positive=False, nonzero=False, allow_empty=False):
+def _number(text, source, line, column, unit, *, positive=False, nonzero=False, allow_empty=False,
+            label="column"):
+    """Parse one CSV cell as a float; errors name the file, the line and the column (or field)."""
     if text == "":
         if allow_empty:
             return None
-        raise DampvizError(f"{source}: line {line}, column '{column}': missing value [{unit}]")
+        raise DampvizError(f"{source}: line {line}, {label} '{column}': missing value [{unit}]")
     try:
         value = float(text)
     except ValueError:
-        raise DampvizError(f"{source}: line {line}, column '{column}': {text!r} is not a number "
+        raise DampvizError(f"{source}: line {line}, {label} '{column}': {text!r} is not a number "
                            f"[{unit}]") from None
     if not math.isfinite(value):
-        raise DampvizError(f"{source}: line {line}, column '{column}': must be finite [{unit}], "
+        raise DampvizError(f"{source}: line {line}, {label} '{column}': must be finite [{unit}], "
                            f"got {text!r}")
     if positive and not value > 0:
-        raise DampvizError(f"{source}: line {line}, column '{column}': must be > 0 {unit}, got "
+        raise DampvizError(f"{source}: line {line}, {label} '{column}': must be > 0 {unit}, got "
                            f"{text}")
     if nonzero and value == 0:
-        raise DampvizError(f"{source}: line {line}, column '{column}': must not be 0 {unit}")
+        raise DampvizError(f"{source}: line {line}, {label} '{column}': must not be 0 {unit}")
     return value
 
 

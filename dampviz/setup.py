@@ -41,7 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .clicks import DamperModel, _decode, check_click, normalise_text, read_csv_blocks
+from .clicks import (DamperModel, _decode, _number, check_click, normalise_text,
+                     read_csv_blocks)
 from .conversions import critical_damping_wheel
 from .damper import ADJUSTERS, Damper
 from .errors import DampvizError
@@ -756,19 +757,7 @@ def read_setup_sheet(path, models=None, allow_model_mismatch=False):
 
 
 def _float_cell(text, source, line, field, unit, allow_empty=False):
-    if text == "":
-        if allow_empty:
-            return None
-        raise DampvizError(f"{source}: line {line}, field '{field}': missing value [{unit}]")
-    try:
-        v = float(text)
-    except ValueError:
-        raise DampvizError(f"{source}: line {line}, field '{field}': {text!r} is not a number "
-                           f"[{unit}]") from None
-    if not math.isfinite(v):
-        raise DampvizError(f"{source}: line {line}, field '{field}': must be finite [{unit}], "
-                           f"got {text!r}")
-    return v
+    return _number(text, source, line, field, unit, allow_empty=allow_empty, label="field")
 
 
 def _parse_result(text):
