@@ -669,3 +669,57 @@ def test_number_texts_have_no_negative_zero():
     assert callbacks._f1(-0.04) == "0.0" and callbacks._f1(-0.06) == "-0.1"
     assert callbacks._signed(-0.001, 2) == "+0.00" and callbacks._signed(-0.007, 2) == "-0.01"
     assert callbacks._signed(0.0624, 3) == "+0.062"
+
+
+# ---- small fixes: R map aspect, v_zone fields following the vehicle ----------------------------
+def test_r_map_has_equal_scales_and_room(st):
+    from dampviz.dashboard import layout
+
+    c = np.linspace(1000.0, 8000.0, 5)
+    cmap = dv.CriterionMap(c_front_grid=c, c_rear_grid=c, front=np.ones((5, 5)),
+                           rear=np.ones((5, 5)), method="thesis", method_label="thesis")
+    fig = figures.rmap_figure(cmap, {"front": 4000.0, "rear": 3000.0})
+    assert fig.layout.yaxis.scaleanchor == "x" and fig.layout.yaxis.scaleratio == 1
+    graph = next(g for g in _walk(layout.build_layout()) if getattr(g, "id", None) ==
+                 ids.GRAPH_RMAP)
+    assert graph.style["height"] == "max(420px, calc(100vh - 420px))"
+
+
+def _walk(comp):
+    yield comp
+    kids = getattr(comp, "children", None)
+    for k in (kids if isinstance(kids, (list, tuple)) else [kids]):
+        if hasattr(k, "children") or hasattr(k, "id"):
+            yield from _walk(k)
+
+
+def test_zone_fields_follow_the_vehicle_unless_typed(st):
+    from dash import no_update
+    from dash.exceptions import PreventUpdate
+
+    auto = state.default_zone_mm_s(state.vehicle_of(st))
+    roll = dv.roll_damper_velocity(state.vehicle_of(st))
+    assert auto == {"front": round(roll.damper_velocity_front_m_s * 1000, 1),
+                    "rear": round(roll.damper_velocity_rear_m_s * 1000, 1)}
+    with pytest.raises(PreventUpdate):                      # same vehicle (a slider move)
+        callbacks.zone_fields(st, auto["front"], auto["rear"], auto)
+    car = state.vehicle_of(st).replace(mr_front=0.8, mr_rear=0.9)
+    moved = dict(st, vehicle=car.to_dict())
+    r2 = dv.roll_damper_velocity(car)
+    want = {"front": round(r2.damper_velocity_front_m_s * 1000, 1),
+            "rear": round(r2.damper_velocity_rear_m_s * 1000, 1)}
+    assert want != auto
+    f, r, new = callbacks.zone_fields(moved, auto["front"], 33.0, auto)   # rear typed by hand
+    assert f == want["front"] and r is no_update and new == want
+    f, r, _ = callbacks.zone_fields(moved, None, auto["rear"], auto)      # an emptied field too
+    assert (f, r) == (want["front"], want["rear"])
+
+
+def test_zone_fields_callback_on_a_vehicle_change(app, client, st):
+    car = state.vehicle_of(st).replace(mr_front=0.7)
+    body = callback_request(app, "input-hist-zone-front.value", values={
+        ("store-setup", "data"): dict(st, vehicle=car.to_dict())}, changed=["store-setup.data"])
+    ans = client.post("/_dash-update-component", json=body).get_json()["response"]
+    want = round(dv.roll_damper_velocity(car).damper_velocity_front_m_s * 1000, 1)
+    assert ans["input-hist-zone-front"]["value"] == want
+    assert ans["store-zone-auto"]["data"]["front"] == want

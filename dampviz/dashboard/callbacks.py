@@ -588,6 +588,15 @@ def register(app):
             raise PreventUpdate
         return compute_lap(st, pick, zone)
 
+    @app.callback(Output(ids.HIST_ZONE_FRONT, "value"), Output(ids.HIST_ZONE_REAR, "value"),
+                  Output(ids.STORE_ZONE_AUTO, "data"), Input(ids.STORE_SETUP, "data"),
+                  State(ids.HIST_ZONE_FRONT, "value"), State(ids.HIST_ZONE_REAR, "value"),
+                  State(ids.STORE_ZONE_AUTO, "data"))
+    def follow_vehicle_zone(st, front, rear, auto):
+        """The typed v_zone fields follow the vehicle's section 6.1 roll velocities, unless the
+        user typed a value there."""
+        return zone_fields(st, front, rear, auto)
+
     @app.callback(Output(ids.STORE_BASELINE_LAP, "data"), Input(ids.STORE_BASELINE, "data"),
                   Input(ids.HIST_SOURCE, "value"), Input(ids.HIST_PICK, "value"),
                   *hist_zone_inputs)
@@ -1225,6 +1234,28 @@ def resim_children(setup, pick="all", zone="roll"):
                                 html.Th("Δ LS rebound [% pts]"), html.Th("Δ skewness [-]")])),
             html.Tbody(rows)]),
         html.Div(className="verdict-row", children=verdicts)])
+
+
+def zone_fields(st, front, rear, auto):
+    """New values of the typed v_zone fields [mm/s at the damper] for the state's vehicle.
+
+    ``auto`` holds the section 6.1 roll velocities last written into the fields
+    (``dv.roll_damper_velocity`` of the vehicle then). A field still showing that value (or
+    empty) takes the current vehicle's roll velocity; a field the user typed something else into
+    keeps it. Returns (front, rear, new auto), ``no_update`` where a field keeps its value;
+    raises PreventUpdate when the vehicle's roll velocities did not change."""
+    state.check_state(st)
+    new = state.default_zone_mm_s(state.vehicle_of(st))
+    auto = auto if isinstance(auto, dict) else {}
+    if all(auto.get(a) == new[a] for a in ids.AXLES):
+        raise PreventUpdate                          # slider moves: nothing to follow
+
+    def follow(value, axle):
+        was = auto.get(axle)
+        untouched = value is None or (isinstance(value, (int, float)) and was is not None and
+                                      abs(float(value) - float(was)) < 0.05)
+        return new[axle] if untouched else no_update
+    return follow(front, "front"), follow(rear, "rear"), new
 
 
 def zone_text(zones):

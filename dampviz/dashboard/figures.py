@@ -260,9 +260,13 @@ def rmap_figure(cmap, c_now, which="total"):
     n_f, n_r = len(cmap.c_front_grid), len(cmap.c_rear_grid)
     _base_layout(fig, f"R map {n_f} × {n_r}, sum of front and rear tyres — method {cmap.method}",
                  hovermode="closest",
-                 legend=dict(orientation="h", y=-0.18, yanchor="top", x=0, font=dict(size=11)),
-                 xaxis=_axis(title=dict(text="front damping at the wheel [N·s/m]")),
-                 yaxis=_axis(title=dict(text="rear damping at the wheel [N·s/m]")))
+                 legend=dict(orientation="h", y=-0.1, yanchor="top", x=0, font=dict(size=11)),
+                 margin=dict(l=64, r=20, t=40, b=48),
+                 xaxis=_axis(title=dict(text="front damping at the wheel [N·s/m]"),
+                             constrain="domain"),
+                 # one N·s/m is as long on both axes: the map is not squashed
+                 yaxis=_axis(title=dict(text="rear damping at the wheel [N·s/m]"),
+                             scaleanchor="x", scaleratio=1, constrain="domain"))
     return fig
 
 

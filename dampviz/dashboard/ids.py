@@ -78,6 +78,7 @@ STORE_RMAP = "store-rmap"             # R map result (71 x 71)
 STORE_ITERATION = "store-iteration"   # section 4.3 table
 STORE_RIG_TIME = "store-rig-time"     # time-domain CPL of the clicked setup
 STORE_PENDING = "store-pending"       # a whole new state proposed by an upload (import, model)
+STORE_ZONE_AUTO = "store-zone-auto"   # the section 6.1 v_zone last put into the typed fields
 
 # --- top selectors -----------------------------------------------------------------------------------
 SELECT_VEHICLE = "select-vehicle"

@@ -223,7 +223,9 @@ def _tab_criterion():
                     html.Button("Run section 4.3 iteration", id=ids.CRIT_ITER_BUTTON,
                                 className="btn")]),
                 dcc.Loading(type="dot", children=[
-                    _graph(ids.GRAPH_RMAP, "calc(60vh - 120px)",
+                    # the map's axes are both damping at the wheel over similar ranges: it
+                    # gets most of the column (room left for the iteration table) and equal scales
+                    _graph(ids.GRAPH_RMAP, "max(420px, calc(100vh - 420px))",
                            "press “Compute R map” (71 × 71 grid)")]),
                 dcc.Loading(type="dot", children=[
                     html.Div(id=ids.TABLE_ITERATION, className="table-wrap",
@@ -346,6 +348,8 @@ def build_layout():
         ids.STORE_BASELINE, ids.STORE_METRICS, ids.STORE_BASELINE_METRICS, ids.STORE_LAP,
         ids.STORE_BASELINE_LAP, ids.STORE_LOG_KEY, ids.STORE_RMAP, ids.STORE_ITERATION,
         ids.STORE_RIG_TIME)]
+    stores.append(dcc.Store(id=ids.STORE_ZONE_AUTO, storage_type="memory",
+                            data=state.default_zone_mm_s(state.vehicle_of(st))))
     stores.append(dcc.Store(id=ids.STORE_SETUP, storage_type="memory", data=st))
     stores.append(dcc.Store(id=ids.STORE_MODELS, storage_type="memory", data={}))
     stores.append(dcc.Store(id=ids.STORE_PENDING, storage_type="memory"))
