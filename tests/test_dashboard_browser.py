@@ -1,6 +1,6 @@
 """Browser tests of the dashboard in headless Debian Chromium (dash_duo + selenium).
 
-Select one with ``-k``: load, keyboard, export, import, malformed, log, sessions.
+Select one with ``-k``: load, keyboard, export, import, malformed, log, sessions, clicksteps.
 Every test ends with ``assert not dash_duo.get_logs()`` (no SEVERE browser-console entries).
 """
 
@@ -445,4 +445,43 @@ def test_bad_uploads_keep_the_state(dash_duo, tmp_path):
         dash_duo.wait_for_contains_text("#alert-error", message, timeout=SLOW)
         assert "Traceback" not in text_of(dash_duo, "#alert-error")
         assert snapshot() == before
+    no_console_errors(dash_duo)
+
+
+def test_clicksteps(dash_duo):
+    """Rig tab: "CPL per click" shows the core's one-click-either-way CPL changes of all 8
+    adjusters, goes stale when a slider moves (the slider stays live while it computes), is
+    disabled in direct mode."""
+    start(dash_duo)
+    open_tab(dash_duo, "tab-rig", "graph-rig")
+    until(lambda: "press" in text_of(dash_duo, "#rig-clicksteps").lower(), timeout=SLOW)
+    v0 = slider_value(dash_duo, "front", "ls_bump")
+    dash_duo.find_element("#button-rig-clicksteps").click()
+    _thumb(dash_duo, "front", "ls_bump").send_keys(Keys.ARROW_RIGHT)    # while it computes
+    until(lambda: readout(dash_duo, "front", "ls_bump").startswith(f"{v0 + 1} clicks"),
+          timeout=SLOW)
+    until(lambda: "ΔCPL front" in text_of(dash_duo, "#rig-clicksteps"), timeout=SLOW)
+    until(lambda: "stale" in text_of(dash_duo, "#rig-clicksteps"), timeout=SLOW)
+    # computed again for the setup on screen: fresh, and the numbers are the core's
+    dash_duo.find_element("#button-rig-clicksteps").click()
+    until(lambda: "ΔCPL front" in text_of(dash_duo, "#rig-clicksteps")
+          and "stale" not in text_of(dash_duo, "#rig-clicksteps"), timeout=SLOW)
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    rows = dash_duo.driver.find_elements("css selector", "#rig-clicksteps tbody tr")
+    assert len(rows) == 8
+    first = [td.text for td in rows[0].find_elements("css selector", "td")]
+    assert first[0] == "front LS bump" and int(first[1]) == v0 + 1
+    res = dv.cpl_click_steps(screen_setup(dash_duo), "front", "ls_bump",
+                             clicks=[v0, v0 + 1, v0 + 2])
+    harder, softer = res.effect("harder"), res.effect("softer")
+    assert [float(x) for x in first[2:6]] == pytest.approx(
+        [harder[0], harder[1], softer[0], softer[1]], abs=0.051)
+    assert dash_duo.driver.find_elements("css selector", "#rig-clicksteps td.best")
+    # direct mode: the button is disabled and the view says why
+    dash_duo.driver.execute_script(
+        "Array.from(document.querySelectorAll('#radio-mode input')).find("
+        "function (i) { return i.value === 'direct'; }).click();")
+    until(lambda: "direct mode has no clicks" in text_of(dash_duo, "#rig-clicksteps"),
+          timeout=SLOW)
+    assert not dash_duo.find_element("#button-rig-clicksteps").is_enabled()
     no_console_errors(dash_duo)

@@ -671,6 +671,115 @@ def test_number_texts_have_no_negative_zero():
     assert callbacks._signed(0.0624, 3) == "+0.062"
 
 
+# ---- seven-post rig: CPL per click and the section 5.2 iteration -------------------------------
+@pytest.fixture(scope="module")
+def click_steps(st):
+    from dampviz.dashboard import rigviews
+
+    return rigviews.compute_click_steps(st, "heave")
+
+
+def test_cpl_per_click_steps_every_adjuster_one_click_each_way(st, click_steps):
+    rows = {(r["target"], r["adjuster"]): r for r in click_steps["rows"]}
+    assert set(rows) == {(a, j) for a in ids.AXLES for j in ids.ADJUSTERS}
+    setup = state.build_setup(st)
+    # an independent computation: the whole car re-simulated one click either side
+    r = rows[("front", "ls_bump")]
+    c = st["clicks"]["FL"]["ls_bump"]
+    assert r["current"] == c
+    now = dv.seven_post_cpl(setup.vehicle, setup=setup, mode="heave", method="time")
+    for direction, step in (("harder", -1), ("softer", +1)):
+        s = setup.with_clicks("front", "ls_bump", c + step)
+        other = dv.seven_post_cpl(s.vehicle, setup=s, mode="heave", method="time")
+        np.testing.assert_allclose(r[direction], [other.cpl_front_n - now.cpl_front_n,
+                                                  other.cpl_rear_n - now.cpl_rear_n],
+                                   rtol=1e-9, atol=1e-9)
+    assert click_steps["key"] == __import__("dampviz.dashboard.rigviews",
+                                            fromlist=["x"]).click_steps_key(st, "heave")
+
+
+def test_cpl_per_click_at_the_end_of_a_range_has_one_direction(st):
+    from dampviz.dashboard import rigviews
+
+    s0 = state.with_clicks(st, "rear", "ls_bump", 0)          # fully closed: no harder click
+    setup = state.build_setup(s0)
+    res = dv.cpl_click_steps(setup, "rear", "ls_bump", clicks=[0, 1])
+    data = rigviews.compute_click_steps(s0, "heave")
+    row = next(r for r in data["rows"] if (r["target"], r["adjuster"]) == ("rear", "ls_bump"))
+    assert row["harder"] is None
+    np.testing.assert_allclose(row["softer"], res.effect("softer"), rtol=1e-9)
+    html_text = str(rigviews.click_steps_children(data, s0, "heave"))
+    assert "end of range" in html_text
+
+
+def test_better_direction_is_the_one_lowering_the_own_axle():
+    from dampviz.dashboard import rigviews
+
+    row = {"target": "rear", "adjuster": "ls_bump", "current": 3,
+           "harder": [-9.0, 2.0], "softer": [5.0, -1.5]}
+    assert rigviews.better_direction(row) == "softer"         # rear adjuster: rear CPL decides
+    assert rigviews.better_direction(dict(row, target="front")) == "harder"
+    assert rigviews.better_direction(dict(row, softer=[5.0, 0.5])) is None   # neither helps
+    assert rigviews.better_direction(dict(row, target="FL", harder=None)) is None
+
+
+def test_cpl_per_click_table_marks_the_better_direction_and_goes_stale(st, click_steps):
+    from dampviz.dashboard import rigviews
+
+    fresh = rigviews.click_steps_children(click_steps, st, "heave")
+    text = str(fresh)
+    assert "stale" not in text and "ΔCPL front [N] harder" in text
+    first = click_steps["rows"][0]
+    best = rigviews.better_direction(first)
+    tbody = fresh.children[-1].children[1]
+    cells = tbody.children[0].children
+    col = {"harder": 2, "softer": 4}[best]                  # own axle (front) column
+    assert "best" in cells[col].className
+    assert cells[-1].children == f"1 click {best}"
+    moved = state.with_clicks(st, "front", "hs_bump", st["clicks"]["FL"]["hs_bump"] + 1)
+    assert "stale" in str(rigviews.click_steps_children(click_steps, moved, "heave"))
+    assert "stale" in str(rigviews.click_steps_children(click_steps, st, "roll"))
+
+
+def test_cpl_per_click_in_direct_mode_is_explained_and_refused(st):
+    from dampviz.dashboard import rigviews
+
+    direct = dict(st, mode="direct")
+    assert "direct mode has no clicks" in str(rigviews.click_steps_children(None, direct,
+                                                                            "heave"))
+    with pytest.raises(ValueError, match="CPL per click needs click mode"):
+        rigviews.compute_click_steps(direct, "heave")
+    with pytest.raises(ValueError, match="rig mode must be heave, pitch, roll or warp"):
+        rigviews.compute_click_steps(st, "bounce")
+
+
+def test_per_corner_clicks_are_stepped_per_corner(st):
+    from dampviz.dashboard import rigviews
+
+    split = state.with_clicks(st, "FR", "ls_rebound", st["clicks"]["FL"]["ls_rebound"] + 2)
+    targets = rigviews.click_step_targets(split)
+    assert ("FL", "ls_rebound") in targets and ("FR", "ls_rebound") in targets
+    assert ("front", "ls_rebound") not in targets and ("front", "ls_bump") in targets
+    assert len(targets) == 9
+
+
+def test_click_steps_callbacks(app, client, st):
+    # the view: the button is disabled in direct mode and the table explains why
+    body = callback_request(app, "rig-clicksteps.children", values={
+        ("store-setup", "data"): dict(st, mode="direct"), ("store-clicksteps", "data"): None},
+        changed=["store-setup.data"])
+    ans = client.post("/_dash-update-component", json=body).get_json()["response"]
+    assert ans["button-rig-clicksteps"]["disabled"] is True
+    assert "direct mode has no clicks" in json.dumps(ans["rig-clicksteps"])
+    # the button in direct mode (sent by hand): a message in alert-error, nothing changes
+    body = callback_request(app, "store-clicksteps.data", values={
+        ("store-setup", "data"): dict(st, mode="direct"),
+        ("button-rig-clicksteps", "n_clicks"): 1}, changed=["button-rig-clicksteps.n_clicks"])
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200
+    assert "CPL per click needs click mode" in r.get_json()["sideUpdate"]["alert-error"]["children"]
+
+
 # ---- small fixes: R map aspect, v_zone fields following the vehicle ----------------------------
 def test_r_map_has_equal_scales_and_room(st):
     from dampviz.dashboard import layout

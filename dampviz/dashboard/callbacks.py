@@ -31,7 +31,7 @@ from dash.exceptions import PreventUpdate
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from . import cache, figures, ids, state
+from . import cache, figures, ids, rigviews, state
 
 log = logging.getLogger("dampviz.dashboard")
 
@@ -547,6 +547,29 @@ def register(app):
         t0 = time.perf_counter()
         rig = dv.seven_post_cpl(setup.vehicle, setup=setup, mode=mode, method="time")
         return rig_time_table(rig, mode, 1000.0 * (time.perf_counter() - t0))
+
+    # CPL per click: the button computes (under dcc.Loading), a store keeps the result keyed to
+    # the setup, and the view marks it stale when the sliders or the rig mode move
+    @app.callback(Output(ids.STORE_CLICKSTEPS, "data"),
+                  Output(ids.RIG_CLICKSTEPS_OUT, "children", allow_duplicate=True),
+                  Input(ids.RIG_CLICKSTEPS_BUTTON, "n_clicks"),
+                  State(ids.STORE_SETUP, "data"), State(ids.RIG_MODE, "value"),
+                  prevent_initial_call=True)
+    def run_click_steps(_n, st, mode):
+        _need("rig")
+        _need("dampers")
+        data = rigviews.compute_click_steps(st, mode)
+        _ok()
+        return data, rigviews.click_steps_children(data, st, mode)
+
+    @app.callback(Output(ids.RIG_CLICKSTEPS_OUT, "children"),
+                  Output(ids.RIG_CLICKSTEPS_BUTTON, "disabled"),
+                  Input(ids.STORE_CLICKSTEPS, "data"), Input(ids.STORE_SETUP, "data"),
+                  Input(ids.RIG_MODE, "value"))
+    def show_click_steps(data, st, mode):
+        state.check_state(st)
+        direct = st["mode"] == "direct" or not clicks_ok
+        return rigviews.click_steps_children(data, st, mode), direct
 
     # ---- damper curves -----------------------------------------------------------------------
     @app.callback(Output(ids.GRAPH_DAMPER_CURVES, "figure"),

@@ -78,6 +78,7 @@ STORE_RMAP = "store-rmap"             # R map result (71 x 71)
 STORE_ITERATION = "store-iteration"   # section 4.3 table
 STORE_RIG_TIME = "store-rig-time"     # time-domain CPL of the clicked setup
 STORE_PENDING = "store-pending"       # a whole new state proposed by an upload (import, model)
+STORE_CLICKSTEPS = "store-clicksteps" # CPL per click of the setup it was computed for (keyed)
 STORE_ZONE_AUTO = "store-zone-auto"   # the section 6.1 v_zone last put into the typed fields
 
 # --- top selectors -----------------------------------------------------------------------------------
@@ -125,6 +126,8 @@ RIG_MODE = "radio-rig-mode"
 RIG_TIME_BUTTON = "button-rig-time"
 RIG_TIME_OUT = "rig-time-result"
 GRAPH_RIG_SWEEP = "graph-rig-sweep"
+RIG_CLICKSTEPS_BUTTON = "button-rig-clicksteps"
+RIG_CLICKSTEPS_OUT = "rig-clicksteps"
 CURVES_AT = "radio-curves-at"         # "damper" | "wheel"
 CURVES_UNITS = "radio-curves-units"   # "si" | "imperial"
 HIST_SOURCE = "radio-hist-source"     # "lap" | "log"

@@ -233,17 +233,28 @@ def _tab_criterion():
             ])])])
 
 
+# the rig graphs sit below three tables: most of them stays on a 1080-pixel screen
+_RIG_GRAPH_HEIGHT = "max(420px, calc(100vh - 560px))"
+
+
 def _tab_rig():
     return dcc.Tab(label="Seven-post rig", value=ids.TAB_RIG, id=ids.TAB_RIG, className="tab", children=[
         html.Div(className="view-controls", children=[
             html.Span("mode", className="unit"),
             dcc.RadioItems(id=ids.RIG_MODE, value="heave", inline=True, className="radio",
                            options=[{"label": m, "value": m}
-                                    for m in ("heave", "pitch", "roll", "warp")])]),
+                                    for m in ("heave", "pitch", "roll", "warp")]),
+            html.Button("CPL per click (time domain)", id=ids.RIG_CLICKSTEPS_BUTTON,
+                        className="btn", title="time-domain CPL one click harder and one click "
+                        "softer for each of the 8 adjusters of the clicked setup (≈ 1 s)")]),
         dcc.Loading(type="dot", children=[html.Div(id=ids.RIG_TIME_OUT, className="table-wrap")]),
+        html.Div(className="two-col rig-tables", children=[
+            html.Div(className="col", children=[dcc.Loading(type="dot", delay_show=250, children=[
+                html.Div(id=ids.RIG_CLICKSTEPS_OUT, className="table-wrap")])]),
+        ]),
         html.Div(className="two-col", children=[
-            html.Div(className="col", children=[_graph(ids.GRAPH_RIG, "calc(100vh - 330px)")]),
-            html.Div(className="col", children=[_graph(ids.GRAPH_RIG_SWEEP, "calc(100vh - 330px)")]),
+            html.Div(className="col", children=[_graph(ids.GRAPH_RIG, _RIG_GRAPH_HEIGHT)]),
+            html.Div(className="col", children=[_graph(ids.GRAPH_RIG_SWEEP, _RIG_GRAPH_HEIGHT)]),
         ])])
 
 
@@ -347,7 +358,7 @@ def build_layout():
     stores = [dcc.Store(id=i, storage_type="memory") for i in (
         ids.STORE_BASELINE, ids.STORE_METRICS, ids.STORE_BASELINE_METRICS, ids.STORE_LAP,
         ids.STORE_BASELINE_LAP, ids.STORE_LOG_KEY, ids.STORE_RMAP, ids.STORE_ITERATION,
-        ids.STORE_RIG_TIME)]
+        ids.STORE_RIG_TIME, ids.STORE_CLICKSTEPS)]
     stores.append(dcc.Store(id=ids.STORE_ZONE_AUTO, storage_type="memory",
                             data=state.default_zone_mm_s(state.vehicle_of(st))))
     stores.append(dcc.Store(id=ids.STORE_SETUP, storage_type="memory", data=st))
