@@ -451,7 +451,7 @@ def test_bad_uploads_keep_the_state(dash_duo, tmp_path):
 def test_clicksteps(dash_duo):
     """Rig tab: "CPL per click" shows the core's one-click-either-way CPL changes of all 8
     adjusters, goes stale when a slider moves (the slider stays live while it computes), is
-    disabled in direct mode."""
+    disabled in direct mode; "Run section 5.2 iteration" shows Table 5-1 and its note."""
     start(dash_duo)
     open_tab(dash_duo, "tab-rig", "graph-rig")
     until(lambda: "press" in text_of(dash_duo, "#rig-clicksteps").lower(), timeout=SLOW)
@@ -477,6 +477,11 @@ def test_clicksteps(dash_duo):
     assert [float(x) for x in first[2:6]] == pytest.approx(
         [harder[0], harder[1], softer[0], softer[1]], abs=0.051)
     assert dash_duo.driver.find_elements("css selector", "#rig-clicksteps td.best")
+    # section 5.2 iteration next to Table 5-1, with the note
+    dash_duo.find_element("#button-rig-iteration").click()
+    until(lambda: "Table 5-1" in text_of(dash_duo, "#rig-iteration")
+          and "dampviz, heave sweep" in text_of(dash_duo, "#rig-iteration"), timeout=SLOW)
+    assert "not the commercial ChassisSim rig" in text_of(dash_duo, "#rig-iteration")
     # direct mode: the button is disabled and the view says why
     dash_duo.driver.execute_script(
         "Array.from(document.querySelectorAll('#radio-mode input')).find("

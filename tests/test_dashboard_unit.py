@@ -780,6 +780,34 @@ def test_click_steps_callbacks(app, client, st):
     assert "CPL per click needs click mode" in r.get_json()["sideUpdate"]["alert-error"]["children"]
 
 
+def test_rig_iteration_is_the_cores_next_to_table_5_1(app, client, st):
+    from dampviz.dashboard import rigviews
+
+    body = callback_request(app, "store-rig-iteration.data", values={
+        ("store-setup", "data"): st, ("button-rig-iteration", "n_clicks"): 1},
+        changed=["button-rig-iteration.n_clicks"])
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200
+    data = r.get_json()["response"]["store-rig-iteration"]["data"]
+    want = dv.cpl_iteration(state.vehicle_of(st), mode="heave").table
+    got = [[row[c] for c in ("c_front_opt_wheel_ns_m", "c_rear_opt_wheel_ns_m", "cpl_front_n",
+                             "cpl_rear_n")] for row in data["rows"]]
+    np.testing.assert_allclose(got, want[["c_front_opt_wheel_ns_m", "c_rear_opt_wheel_ns_m",
+                                          "cpl_front_n", "cpl_rear_n"]].to_numpy(), rtol=1e-12)
+    text = str(rigviews.iteration_children(data, st["vehicle"], "heave"))
+    assert dv.TABLE_5_1_NOTE in text and "stale" not in text
+    t51 = dv.thesis_table_5_1()
+    for v in t51["c_front_opt_wheel_ns_m"]:
+        assert f"'{v:.0f}'" in text
+    assert f"'{want['cpl_rear_n'].iloc[-1]:.1f}'" in text
+    # the note is there before the button too, and a changed vehicle marks the table stale
+    assert dv.TABLE_5_1_NOTE in str(rigviews.iteration_children(None))
+    other = state.vehicle_of(st).replace(k_wheel_front_n_m=120000.0).to_dict()
+    assert "stale" in str(rigviews.iteration_children(data, other, "heave"))
+    with pytest.raises(ValueError, match="rig mode must be"):
+        rigviews.compute_cpl_iteration(st["vehicle"], "sideways")
+
+
 # ---- small fixes: R map aspect, v_zone fields following the vehicle ----------------------------
 def test_r_map_has_equal_scales_and_room(st):
     from dampviz.dashboard import layout

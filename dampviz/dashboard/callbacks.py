@@ -571,6 +571,25 @@ def register(app):
         direct = st["mode"] == "direct" or not clicks_ok
         return rigviews.click_steps_children(data, st, mode), direct
 
+    @app.callback(Output(ids.STORE_RIG_ITERATION, "data"),
+                  Output(ids.RIG_ITER_OUT, "children", allow_duplicate=True),
+                  Input(ids.RIG_ITER_BUTTON, "n_clicks"),
+                  State(ids.STORE_SETUP, "data"), State(ids.RIG_MODE, "value"),
+                  prevent_initial_call=True)
+    def run_rig_iteration(_n, st, mode):
+        _need("rig")
+        state.check_state(st)
+        data = rigviews.compute_cpl_iteration(st["vehicle"], mode)
+        _ok()
+        return data, rigviews.iteration_children(data, st["vehicle"], mode)
+
+    @app.callback(Output(ids.RIG_ITER_OUT, "children"),
+                  Input(ids.STORE_RIG_ITERATION, "data"), Input(ids.STORE_SETUP, "data"),
+                  Input(ids.RIG_MODE, "value"))
+    def show_rig_iteration(data, st, mode):
+        state.check_state(st)
+        return rigviews.iteration_children(data, st["vehicle"], mode)
+
     # ---- damper curves -----------------------------------------------------------------------
     @app.callback(Output(ids.GRAPH_DAMPER_CURVES, "figure"),
                   Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),

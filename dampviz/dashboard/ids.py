@@ -79,6 +79,7 @@ STORE_ITERATION = "store-iteration"   # section 4.3 table
 STORE_RIG_TIME = "store-rig-time"     # time-domain CPL of the clicked setup
 STORE_PENDING = "store-pending"       # a whole new state proposed by an upload (import, model)
 STORE_CLICKSTEPS = "store-clicksteps" # CPL per click of the setup it was computed for (keyed)
+STORE_RIG_ITERATION = "store-rig-iteration"   # section 5.2 table (keyed to vehicle and mode)
 STORE_ZONE_AUTO = "store-zone-auto"   # the section 6.1 v_zone last put into the typed fields
 
 # --- top selectors -----------------------------------------------------------------------------------
@@ -128,6 +129,8 @@ RIG_TIME_OUT = "rig-time-result"
 GRAPH_RIG_SWEEP = "graph-rig-sweep"
 RIG_CLICKSTEPS_BUTTON = "button-rig-clicksteps"
 RIG_CLICKSTEPS_OUT = "rig-clicksteps"
+RIG_ITER_BUTTON = "button-rig-iteration"
+RIG_ITER_OUT = "rig-iteration"
 CURVES_AT = "radio-curves-at"         # "damper" | "wheel"
 CURVES_UNITS = "radio-curves-units"   # "si" | "imperial"
 HIST_SOURCE = "radio-hist-source"     # "lap" | "log"

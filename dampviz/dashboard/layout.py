@@ -246,11 +246,16 @@ def _tab_rig():
                                     for m in ("heave", "pitch", "roll", "warp")]),
             html.Button("CPL per click (time domain)", id=ids.RIG_CLICKSTEPS_BUTTON,
                         className="btn", title="time-domain CPL one click harder and one click "
-                        "softer for each of the 8 adjusters of the clicked setup (≈ 1 s)")]),
+                        "softer for each of the 8 adjusters of the clicked setup (≈ 1 s)"),
+            html.Button("Run section 5.2 iteration", id=ids.RIG_ITER_BUTTON, className="btn",
+                        title="the thesis' iterative CPL procedure (Table 5-1 shape) on "
+                        "dampviz's rig")]),
         dcc.Loading(type="dot", children=[html.Div(id=ids.RIG_TIME_OUT, className="table-wrap")]),
         html.Div(className="two-col rig-tables", children=[
             html.Div(className="col", children=[dcc.Loading(type="dot", delay_show=250, children=[
                 html.Div(id=ids.RIG_CLICKSTEPS_OUT, className="table-wrap")])]),
+            html.Div(className="col", children=[dcc.Loading(type="dot", delay_show=250, children=[
+                html.Div(id=ids.RIG_ITER_OUT, className="table-wrap")])]),
         ]),
         html.Div(className="two-col", children=[
             html.Div(className="col", children=[_graph(ids.GRAPH_RIG, _RIG_GRAPH_HEIGHT)]),
@@ -358,7 +363,7 @@ def build_layout():
     stores = [dcc.Store(id=i, storage_type="memory") for i in (
         ids.STORE_BASELINE, ids.STORE_METRICS, ids.STORE_BASELINE_METRICS, ids.STORE_LAP,
         ids.STORE_BASELINE_LAP, ids.STORE_LOG_KEY, ids.STORE_RMAP, ids.STORE_ITERATION,
-        ids.STORE_RIG_TIME, ids.STORE_CLICKSTEPS)]
+        ids.STORE_RIG_TIME, ids.STORE_CLICKSTEPS, ids.STORE_RIG_ITERATION)]
     stores.append(dcc.Store(id=ids.STORE_ZONE_AUTO, storage_type="memory",
                             data=state.default_zone_mm_s(state.vehicle_of(st))))
     stores.append(dcc.Store(id=ids.STORE_SETUP, storage_type="memory", data=st))

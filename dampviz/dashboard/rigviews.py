@@ -1,7 +1,8 @@
-"""Seven-post rig views of the dashboard: CPL per click (time domain).
+"""Seven-post rig views of the dashboard: CPL per click (time domain) and the section 5.2 iteration.
 
-Pure builders: the core's results (``dv.cpl_click_steps``) to JSON-ready dicts (kept in
-``dcc.Store``) and from those to tables. No user state here; the callbacks stay thin.
+Pure builders: the core's results (``dv.cpl_click_steps``, ``dv.cpl_iteration``,
+``dv.thesis_table_5_1``) to JSON-ready dicts (kept in ``dcc.Store``) and from those to tables.
+No user state here; the callbacks stay thin.
 """
 
 from __future__ import annotations
@@ -151,3 +152,68 @@ def click_steps_children(data, st, mode):
     children.append(html.Table(className="data-table clicksteps" + (" stale" if stale else ""),
                                children=[html.Thead(head), html.Tbody(body)]))
     return html.Div(children)
+
+
+# ------------------------------------------------------------------------------------------------
+# section 5.2 iteration next to Table 5-1
+# ------------------------------------------------------------------------------------------------
+def iteration_key(vehicle, mode) -> str:
+    return json.dumps({"vehicle": vehicle, "rig_mode": mode}, sort_keys=True)
+
+
+def compute_cpl_iteration(vehicle, mode="heave") -> dict:
+    """``dv.cpl_iteration`` of a vehicle dict, JSON-ready: {"key", "mode", "ms", "note",
+    "rows": [{analysis, c_front_opt_wheel_ns_m, c_rear_opt_wheel_ns_m, cpl_front_n, cpl_rear_n,
+    cpl_front_pct, cpl_rear_pct}]}."""
+    _check_mode(mode)
+    car = dv.Vehicle.from_dict(vehicle, "vehicle")
+    t0 = time.perf_counter()
+    it = dv.cpl_iteration(car, mode=mode)
+    rows = [{k: (v if isinstance(v, str) else float(v)) for k, v in r.items()}
+            for r in it.table.to_dict("records")]
+    return {"key": iteration_key(vehicle, mode), "mode": mode, "rows": rows, "note": it.note,
+            "ms": 1000.0 * (time.perf_counter() - t0)}
+
+
+def iteration_children(data, vehicle=None, mode=None):
+    """dampviz's section 5.2 table next to the thesis' Table 5-1 (one table, the two column groups
+    side by side, row by row), with ``dv.TABLE_5_1_NOTE``; marked stale when the vehicle or the
+    rig mode changed since it was computed."""
+    if not data:
+        return html.Div(className="hint-box", children=(
+            "Press “Run section 5.2 iteration”: the thesis' iterative CPL procedure on dampviz's "
+            "rig (linear, ≈ 0.3 s), shown next to Table 5-1. " + dv.TABLE_5_1_NOTE))
+    thesis = dv.thesis_table_5_1().to_dict("records")
+    group = html.Tr([html.Th(""), html.Th(f"dampviz, {data['mode']} sweep (linear)", colSpan=4,
+                                          className="grp"),
+                     html.Th("thesis Table 5-1 (commercial rig)", colSpan=4, className="grp")])
+    head = html.Tr([html.Th("analysis")] + [html.Th(h) for h in (
+        "c front opt [N·s/m]", "c rear opt [N·s/m]", "CPL front [N]", "CPL rear [N]",
+        "c front opt [N·s/m]", "c rear opt [N·s/m]", "CPL front", "CPL rear")])
+    body = []
+    for k, r in enumerate(data["rows"]):
+        t = thesis[k] if k < len(thesis) else None
+        cells = [html.Td(r["analysis"]), html.Td(f"{r['c_front_opt_wheel_ns_m']:.0f}"),
+                 html.Td(f"{r['c_rear_opt_wheel_ns_m']:.0f}"),
+                 html.Td(f"{r['cpl_front_n']:.1f}", title=f"{r['cpl_front_pct']:.1f} % of static"),
+                 html.Td(f"{r['cpl_rear_n']:.1f}", title=f"{r['cpl_rear_pct']:.1f} % of static")]
+        if t is not None and t["analysis"] == r["analysis"]:
+            cells += [html.Td(f"{t['c_front_opt_wheel_ns_m']:.0f}", className="thesis"),
+                      html.Td(f"{t['c_rear_opt_wheel_ns_m']:.0f}", className="thesis"),
+                      html.Td(f"{t['cpl_front']:.1f}", className="thesis"),
+                      html.Td(f"{t['cpl_rear']:.1f}", className="thesis")]
+        else:
+            cells += [html.Td("—", className="thesis muted") for _ in range(4)]
+        body.append(html.Tr(cells))
+    stale = vehicle is not None and iteration_key(vehicle, mode) != data.get("key")
+    children = [html.Div(className="table-title", children=(
+        f"Section 5.2 iteration (Table 5-1 shape): optimum damping at the wheel and minimum "
+        f"CPL_rms · {data['ms']:.0f} ms"))]
+    if stale:
+        children.append(html.Div(className="stale-note", children=(
+            "stale: the vehicle or rig mode changed since this was computed; press the button "
+            "again")))
+    children += [html.Table(className="data-table iteration" + (" stale" if stale else ""),
+                            children=[html.Thead([group, head]), html.Tbody(body)]),
+                 html.Div(className="note-5-1", children=data.get("note") or dv.TABLE_5_1_NOTE)]
+    return html.Div(className="iteration-5-2", children=children)
