@@ -860,3 +860,17 @@ def test_zone_fields_callback_on_a_vehicle_change(app, client, st):
     want = round(dv.roll_damper_velocity(car).damper_velocity_front_m_s * 1000, 1)
     assert ans["input-hist-zone-front"]["value"] == want
     assert ans["store-zone-auto"]["data"]["front"] == want
+
+
+def test_uploaded_log_is_reduced_before_caching_and_histograms_are_unchanged():
+    log = dv.read_log(ROOT / "data" / "logs" / "simulated_lap_motec.csv")
+    assert log.channels is not None and "tyre_load_FL_n" in log.channels.columns
+    small = callbacks.reduce_log(log)
+    assert set(small.channels.columns) <= set(callbacks.LOG_CHANNELS_KEPT)
+    assert "tyre_load_FL_n" not in small.channels.columns and "a_lat_g" in small.channels.columns
+    assert small.laps is not None and small.laps.equals(log.laps)
+    np.testing.assert_array_equal(small.time_s, log.time_s)
+    full_h, small_h = dv.damper_histogram(log), dv.damper_histogram(small)
+    for c in ("FL", "FR", "RL", "RR"):
+        np.testing.assert_array_equal(full_h[c].percent, small_h[c].percent)
+        assert full_h[c].ls_bump_pct == small_h[c].ls_bump_pct

@@ -209,12 +209,28 @@ def compute_lap(st, pick="all", zone="roll") -> dict:
         "warnings": warn})
 
 
+# the channels the histogram views use besides the damper positions
+LOG_CHANNELS_KEPT = ("a_lat_g", "a_long_g", "speed_m_s",
+                     *(f"vel_{c}_m_s" for c in ("FL", "FR", "RL", "RR")))
+
+
+def reduce_log(log):
+    """The part of a parsed log the dashboard uses: time, the four damper positions, laps and
+    segments, and the channels in :data:`LOG_CHANNELS_KEPT` (a logger export can carry a hundred
+    others). This is what the disk cache keeps."""
+    ch = log.channels
+    if ch is None:
+        return log
+    keep = [c for c in ch.columns if c in LOG_CHANNELS_KEPT]
+    return log.replace(channels=ch[keep] if keep else None)
+
+
 def load_log(key):
-    """The parsed log of an upload key (parsed once, then served from the disk cache)."""
+    """The reduced parsed log of an upload key (parsed once, then served from the disk cache)."""
     obj = cache.get_object(key)
     if obj is None:
         raw, name = cache.get_bytes(key)
-        obj = dv.read_log_bytes(raw, name, max_bytes=cache.MAX_UPLOAD_BYTES)
+        obj = reduce_log(dv.read_log_bytes(raw, name, max_bytes=cache.MAX_UPLOAD_BYTES))
         cache.put_object(key, obj)
     return obj
 
