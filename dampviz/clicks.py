@@ -558,14 +558,21 @@ def _fmt(x):
 
 
 # --- parsing ---------------------------------------------------------------------------------
-def _parse_header(header, source):
+def check_format_line(header, source, key, version, what):
+    """Check the first header row ``key,version`` of a dampviz CSV file (``what`` names the
+    kind of file in the message)."""
     first_line, first_key, first_value = header[0]
-    if first_key != "dampviz_damper_model":
-        raise DampvizError(f"{source}: line {first_line}: a damper model file starts with "
-                           f"'dampviz_damper_model,{FORMAT_VERSION}', got {first_key!r}")
-    if first_value.strip() != str(FORMAT_VERSION):
-        raise DampvizError(f"{source}: line {first_line}, field 'dampviz_damper_model': version "
-                           f"must be {FORMAT_VERSION}, got {first_value!r}")
+    if first_key != key:
+        raise DampvizError(f"{source}: line {first_line}: {what} starts with "
+                           f"'{key},{version}', got {first_key!r}")
+    if first_value.strip() != str(version):
+        raise DampvizError(f"{source}: line {first_line}, field '{key}': version "
+                           f"must be {version}, got {first_value!r}")
+
+
+def _parse_header(header, source):
+    check_format_line(header, source, "dampviz_damper_model", FORMAT_VERSION,
+                      "a damper model file")
     seen, notes = {}, []
     for line, key, value in header[1:]:
         if key not in _HEADER_KEYS or key == "dampviz_damper_model":

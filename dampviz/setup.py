@@ -41,8 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .clicks import (DamperModel, _decode, _number, check_click, normalise_text,
-                     read_csv_blocks)
+from .clicks import (DamperModel, _decode, _number, check_click, check_format_line,
+                     normalise_text, read_csv_blocks)
 from .conversions import critical_damping_wheel
 from .damper import ADJUSTERS, Damper
 from .errors import DampvizError
@@ -841,13 +841,7 @@ def read_setup_sheet_text(text, source="setup.csv", models=None, allow_model_mis
     if isinstance(text, bytes):
         text = _decode(text, source)
     header, (hline, cols), rows = read_csv_blocks(normalise_text(text), source)
-    first_line, first_key, first_value = header[0]
-    if first_key != "dampviz_setup_sheet":
-        raise DampvizError(f"{source}: line {first_line}: a setup sheet starts with "
-                           f"'dampviz_setup_sheet,{SHEET_VERSION}', got {first_key!r}")
-    if first_value.strip() != str(SHEET_VERSION):
-        raise DampvizError(f"{source}: line {first_line}, field 'dampviz_setup_sheet': version "
-                           f"must be {SHEET_VERSION}, got {first_value!r}")
+    check_format_line(header, source, "dampviz_setup_sheet", SHEET_VERSION, "a setup sheet")
     meta, vfields = {}, {}
     known = {"vehicle", "mode", "created_utc", "notes"} | {
         f"{a}_model{s}" for a in ("front", "rear") for s in ("", "_file", "_sha256")}
