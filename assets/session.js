@@ -108,6 +108,16 @@
             return buttons();
         },
 
+        /* persist and record in one callback: the state saved on every change but the page's
+         * first call, the undo history on changes of the session (or a restore) */
+        persistRecord: function (s) {
+            var c = window.dash_clientside.callback_context, t = c.triggered || [];
+            var p = t.length ? api.persist.apply(this, arguments) : nu();
+            var r = (!t.length || triggered("store-setup.data") || triggered("store-restored.data"))
+                ? api.record(s, arguments[8]) : [nu(), nu()];
+            return [p, r[0], r[1]];
+        },
+
         /* undo/redo: a change of clicks only is undone in the browser (the session and the
          * sliders set here, no request); anything else goes to the server as a proposed session,
          * which sets every control that follows from it */

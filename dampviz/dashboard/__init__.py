@@ -27,7 +27,7 @@ from werkzeug.exceptions import HTTPException
 from . import cache, controls, files, ids, messages, persistence, services, summary, uploads
 from . import session as sess
 from .views import criterion, curves, frf, histograms, laptime, optimise, rig, sheet
-from .views import gate_store
+from .views import gate_store, register_router
 
 VIEWS = (frf, criterion, rig, curves, histograms, laptime, optimise, sheet)
 PARTS = (messages, controls, summary, uploads, persistence, *VIEWS)
@@ -68,6 +68,7 @@ def create_app(name="dampviz", warm=True) -> dash.Dash:
     app.layout = build_layout
     for part in PARTS:
         part.register(app)
+    register_router(app)
     if warm:
         services.warm()
     server = app.server

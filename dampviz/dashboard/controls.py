@@ -337,10 +337,13 @@ function (axleVals, cornerVals, s) {
     var n = JSON.parse(JSON.stringify(s));
     corners.forEach(function (k) { n.clicks.corners[k].clicks[trig.adjuster] = value; });
     var first = {front: 'FL', rear: 'RL'};
-    var axles = c.inputs_list[0].map(function (x) {
-        return n.clicks.corners[first[x.id.axle]].clicks[x.id.adjuster]; });
-    var cors = c.inputs_list[1].map(function (x) {
-        return n.clicks.corners[x.id.corner].clicks[x.id.adjuster]; });
+    // only the sliders that show another value now are written (each write re-renders one)
+    var axles = c.inputs_list[0].map(function (x, i) {
+        var v = n.clicks.corners[first[x.id.axle]].clicks[x.id.adjuster];
+        return v === axleVals[i] ? nu : v; });
+    var cors = c.inputs_list[1].map(function (x, i) {
+        var v = n.clicks.corners[x.id.corner].clicks[x.id.adjuster];
+        return v === cornerVals[i] ? nu : v; });
     return [n, axles, cors];
 }
 """

@@ -146,18 +146,16 @@ def register(app):
     ns = "dampviz"
     app.clientside_callback(ClientsideFunction(ns, "boot"), Output(ids.STORE_RESTORE, "data"),
                             Input(ids.STORE_BOOT, "data"))
+    # one callback saves the tab's state and records the undo history (one per slider move)
     app.clientside_callback(
-        ClientsideFunction(ns, "persist"), Output(ids.STORE_PERSIST, "data"),
+        ClientsideFunction(ns, "persistRecord"), Output(ids.STORE_PERSIST, "data"),
+        Output(ids.BUTTON_UNDO, "disabled"), Output(ids.BUTTON_REDO, "disabled"),
         Input(ids.STORE_SETUP, "data"), Input(ids.STORE_OPTIONS, "data"),
         Input(ids.STORE_BASELINE, "data"), Input(ids.BASELINE_LABEL, "children"),
         Input(ids.STORE_LOG_KEY, "data"), Input(ids.UPLOAD_LOG, "filename"),
         Input(ids.STORE_MODELS, "data"), Input(ids.SHEET_NOTES, "value"),
         Input(ids.STORE_RESTORED, "data"), *[Input(c, "value") for c in VIEW_CONTROLS],
-        State(ids.STORE_PERSIST, "data"), prevent_initial_call=True)
-    app.clientside_callback(
-        ClientsideFunction(ns, "record"), Output(ids.BUTTON_UNDO, "disabled"),
-        Output(ids.BUTTON_REDO, "disabled"), Input(ids.STORE_SETUP, "data"),
-        Input(ids.STORE_RESTORED, "data"))
+        State(ids.STORE_PERSIST, "data"))
     axle_sliders = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
     corner_sliders = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
     app.clientside_callback(

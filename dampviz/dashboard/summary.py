@@ -1,7 +1,8 @@
 """The summary strip and the slider readouts: the numbers that are always on screen.
 
 One server callback per change of the session, baseline, options or histogram choice repaints
-both (one request per slider move, beside the open view's own).
+both (one request per slider move, beside the open view's own). The strip travels as HTML text
+(:mod:`htmltext`): no component is mounted per move.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from dash import ALL, Output, html
 
 import dampviz as dv
 
-from . import ids, services
+from . import htmltext, ids, services
 from .views.histograms import hist_view, view_inputs
 
 AXLE_READOUTS = {"type": ids.READOUT, "axle": ALL, "adjuster": ALL}
@@ -28,7 +29,7 @@ SIGNALS_NOTE = (
 
 def layout():
     return html.Div(className="summary-block", children=[
-        html.Div(id=ids.SUMMARY_STRIP, className="summary-strip", children="…"),
+        htmltext.block(ids.SUMMARY_STRIP, html.Span("…"), className="summary-strip"),
         html.Div(id=ids.SUMMARY_NOTE, className="summary-note", children=SIGNALS_NOTE)])
 
 
@@ -48,7 +49,7 @@ def register(app):
         setup = services.setup_of(s)
         axle_ids = [x["id"] for x in callback_context.outputs_list[1]]
         corner_ids = [x["id"] for x in callback_context.outputs_list[2]]
-        return (summary_children(m, bm, cur, base), readouts(setup, axle_ids),
+        return (htmltext.page(summary_children(m, bm, cur, base)), readouts(setup, axle_ids),
                 readouts(setup, corner_ids))
 
 

@@ -9,6 +9,8 @@ request for a hidden view, and opening a tab sends one.
 
 from __future__ import annotations
 
+import json
+
 from dash import Input, Output, State, dcc
 from dash.exceptions import PreventUpdate
 
@@ -16,12 +18,22 @@ from dampviz.errors import DampvizError
 
 from .. import ids
 
-_GATE_JS = """
-function (setup, baseline, options, tab) {
-    if (tab !== %r) { return window.dash_clientside.no_update; }
-    var g = {setup: setup, baseline: baseline === undefined ? null : baseline, options: options};
-    if (arguments.length > 4) { g.view = Array.prototype.slice.call(arguments, 4); }
-    return g;
+#: one clientside callback writes every gate: the open tab's gets the session, baseline,
+#: options (and its own choices, as "view"); the others get no_update. One callback per change
+#: instead of one per view keeps the renderer's work per slider move small.
+_ROUTER_JS = """
+function () {
+    var nu = window.dash_clientside.no_update, a = arguments, spec = %s;
+    var setup = a[0], baseline = a[1] === undefined ? null : a[1], options = a[2], tab = a[3];
+    var at = 4;
+    return spec.map(function (v) {
+        var own = Array.prototype.slice.call(a, at, at + v[1]);
+        at += v[1];
+        if (v[0] !== tab) { return nu; }
+        var g = {setup: setup, baseline: baseline, options: options};
+        if (v[1] > 0) { g.view = own; }
+        return g;
+    });
 }
 """
 
@@ -32,14 +44,27 @@ def gate_store(name):
 
 
 def register_gate(app, name, tab, view_inputs=()):
-    """Clientside: copy the session, baseline and options into the view's gate while its tab is
-    open (no request; the view's own server callback is the one request). ``view_inputs`` are
-    the view's own choices that other callbacks may change while the tab is hidden: they travel
-    in the gate too (as its "view" list), so they never wake a hidden view."""
-    app.clientside_callback(_GATE_JS % tab, Output(ids.gate(name), "data"),
+    """Ask for a gate: the session, baseline and options copied (in the browser, no request)
+    into the view's gate store while its tab is open. ``view_inputs`` are the view's own
+    choices that other callbacks may change while the tab is hidden: they travel in the gate
+    too (as its "view" list), so they never wake a hidden view. The gates are written by one
+    clientside callback, made by :func:`register_router` once every view has asked."""
+    gates = app.__dict__.setdefault("_dampviz_gates", [])
+    if any(g[0] == name for g in gates):
+        raise ValueError(f"gate {name!r} registered twice")
+    gates.append((name, tab, list(view_inputs)))
+
+
+def register_router(app):
+    """The one clientside callback that writes every gate asked for by :func:`register_gate`."""
+    gates = app.__dict__.get("_dampviz_gates", [])
+    if not gates:
+        return
+    spec = json.dumps([[tab, len(vi)] for _n, tab, vi in gates])
+    app.clientside_callback(_ROUTER_JS % spec, [Output(ids.gate(n), "data") for n, _t, _v in gates],
                             Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
                             Input(ids.STORE_OPTIONS, "data"), Input(ids.TABS, "value"),
-                            *view_inputs)
+                            *[i for _n, _t, vi in gates for i in vi])
 
 
 def gate_input(name):

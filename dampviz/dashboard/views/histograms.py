@@ -12,7 +12,7 @@ from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
 
-from .. import cache, ids, logdata, services
+from .. import cache, htmltext, ids, logdata, services
 from ..style import (BASE_DARK, BASE_DASH, FRONT, GREY, REAR, axis, base_layout, empty_figure,
                      graph, new_figure)
 from ..uploads import upload_box
@@ -139,7 +139,7 @@ def layout():
             html.Button("Export table CSV", id=ids.BUTTON_EXPORT_HIST_CSV, className="btn"),
             dcc.Download(id=ids.DOWNLOAD_HIST)]),
         html.Div(id=ids.HIST_INFO, className="info-line"),
-        html.Div(id=ids.HIST_VERDICT, className="verdict-row"),
+        htmltext.block(ids.HIST_VERDICT, className="verdict-row"),
         html.Div(className="view-controls", children=[
             html.Button("Suggest front clicks by re-simulation", id=ids.HIST_RESIM_BUTTON,
                         className="btn"),
@@ -147,7 +147,7 @@ def layout():
                         children=RESIM_HINT))]),
         dcc.Loading(type="dot", delay_show=400, children=[
             graph(ids.GRAPH_HISTOGRAM, "calc(100vh - 330px)")]),
-        html.Table(id=ids.TABLE_HIST_CORNERS, className="data-table hist-corners"),
+        htmltext.block(ids.TABLE_HIST_CORNERS, className="hist-corners"),
         *logmap.stores(), dcc.Store(id=ids.STORE_TRIM), dcc.Store(id=ids.STORE_TRIM_PROPOSAL)])
 
 
@@ -181,6 +181,21 @@ _STALE_JS = ("function () { return 'the histogram choices changed (source, trim,
              "velocity): press the button to re-simulate the click sensitivities'; }")
 
 
+#: the gate carries the setup only while the tab is open: compare with the setup it carried
+#: last, so opening the tab again does not call an unchanged setup "changed"
+_SETUP_STALE_JS = """
+function (g) {
+    var nu = window.dash_clientside.no_update;
+    if (!g || !g.setup) { return nu; }
+    var key = JSON.stringify(g.setup.mode === 'direct' ? g.setup.direct : g.setup.clicks);
+    var last = window.__dampvizHistSetup;
+    window.__dampvizHistSetup = key;
+    if (last === undefined || last === key) { return nu; }
+    return 'setup changed: press the button to re-simulate the click sensitivities';
+}
+"""
+
+
 def register(app):
     # the choices travel in the gate: a vehicle change moves the typed v_zone fields, and that
     # must not wake the view while its tab is hidden
@@ -198,7 +213,7 @@ def register(app):
         cur = services.histograms(s, o, view)
         if "corners" not in cur:
             msg = cur.get("message", "no histogram")
-            return empty_figure(msg), [], msg, no_update, no_update, [], ""
+            return empty_figure(msg), "", msg, no_update, no_update, "", ""
         # an uploaded log does not change with the setup: no baseline overlay then
         base = services.histograms(b, o, view) if b and view["source"] == "lap" else None
         sel = cur.get("selection") or ""
@@ -207,9 +222,11 @@ def register(app):
                                                        f"{cur['source']}{', ' + sel if sel else ''}"
                                                        f" ({cur.get('included_text', '')})")
         car = services.setup_of(s).vehicle
-        return (fig, verdict_children(cur), hist_info_text(cur),
+        return (fig, htmltext.page(verdict_children(cur)), hist_info_text(cur),
                 cur.get("pick_options", no_update),
-                zone_options(cur.get("has_a_lat", True), car.name), table_children(cur),
+                zone_options(cur.get("has_a_lat", True), car.name),
+                htmltext.page(html.Table(className="data-table hist-corners",
+                                         children=table_children(cur))),
                 f"{cur.get('included_text', '')} included")
 
     @app.callback(Output(ids.GRAPH_LOG_TIME, "figure"),
@@ -280,11 +297,9 @@ def register(app):
         "function (source, pick) { return pick === 'all' ? window.dash_clientside.no_update : 'all'; }",
         Output(ids.HIST_PICK, "value", allow_duplicate=True), Input(ids.HIST_SOURCE, "value"),
         State(ids.HIST_PICK, "value"), prevent_initial_call=True)
-    app.clientside_callback(
-        "function (s) { return 'setup changed: press the button to re-simulate the click "
-        "sensitivities'; }",
-        Output(ids.HIST_RESIM, "children", allow_duplicate=True), Input(ids.STORE_SETUP, "data"),
-        prevent_initial_call=True)
+    app.clientside_callback(_SETUP_STALE_JS,
+                            Output(ids.HIST_RESIM, "children", allow_duplicate=True),
+                            gate_input(NAME), prevent_initial_call=True)
     # no stale advice: any change of what the histogram holds marks the suggestion stale
     app.clientside_callback(
         _STALE_JS, Output(ids.HIST_RESIM, "children", allow_duplicate=True),

@@ -39,6 +39,7 @@ from dampviz.errors import DampvizError
 
 from .. import ids, jobs, messages, services
 from .. import session as sess
+from . import gate_input, register_gate
 
 NAME = "optimise"
 TAB = ids.TAB_OPTIMISE
@@ -452,7 +453,8 @@ def nearest_outputs(s, c_wheel_ns_m, what):
 # callbacks
 # ------------------------------------------------------------------------------------------------
 _STALE_JS = """
-function (setup, result) {
+function (g, result) {
+    var setup = g && g.setup;
     if (!result || !setup || !setup.clicks) { return ['', '']; }
     var ADJ = ['ls_bump', 'hs_bump', 'ls_rebound', 'hs_rebound'], moved = false;
     ['FL', 'FR', 'RL', 'RR'].forEach(function (k) { ADJ.forEach(function (a) {
@@ -472,6 +474,9 @@ _LABEL_RUNNING = "starting the job…"
 
 
 def register(app):
+    # the gate only wakes the stale note: the optimiser itself runs on its button
+    register_gate(app, NAME, TAB)
+
     @app.callback(Output(ids.STORE_OPT_REQUEST, "data"), Output(ids.OPT_STATUS, "children"),
                   Input(ids.BUTTON_OPTIMISE, "n_clicks"), State(ids.STORE_SETUP, "data"),
                   State(ids.STORE_OPTIONS, "data"), State(ids.INPUT_OPT_W_CPL, "value"),
@@ -527,7 +532,7 @@ def register(app):
                 f"({sess.label_of(s)})")
 
     app.clientside_callback(_STALE_JS, Output(ids.OPT_STALE, "children"),
-                            Output(ids.OPT_STALE, "className"), Input(ids.STORE_SETUP, "data"),
+                            Output(ids.OPT_STALE, "className"), gate_input(NAME),
                             Input(ids.STORE_OPT_RESULT, "data"), prevent_initial_call=True)
 
 

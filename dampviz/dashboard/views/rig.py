@@ -17,7 +17,7 @@ from dash import Input, Output, State, dcc, html
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from .. import ids, services
+from .. import htmltext, ids, services
 from ..style import (BASE_DASH, FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, axis, base_layout,
                      compact, graph, new_figure)
 from . import gate_input, read_gate, register_gate
@@ -58,7 +58,7 @@ def layout():
             html.Button("Set nearest clicks to this optimum", id=ids.RIG_NEAREST_BUTTON,
                         className="btn", title=NEAREST_TIP),
             html.Span(id=ids.RIG_NEAREST_NOTE, className="info-line")]),
-        dcc.Loading(type="dot", children=[html.Div(id=ids.RIG_TIME_OUT, className="table-wrap")]),
+        dcc.Loading(type="dot", children=[htmltext.block(ids.RIG_TIME_OUT, className="table-wrap")]),
         html.Div(className="two-col rig-tables", children=[
             html.Div(className="col", children=[html.Div(id=ids.RIG_CLICKSTEPS_OUT, children=[
                 html.Div(id=ids.RIG_CLICKSTEPS_STATUS),
@@ -80,7 +80,10 @@ def layout():
 
 # canonical JSON in the browser: what a table was computed for, compared with what is on screen
 _STALE_JS = """
-function (setup, mode, steps, iter) {
+function (g, mode, steps, iter) {
+    var nu = window.dash_clientside.no_update;
+    if (!g || !g.setup) { return [nu, nu, nu, nu, nu, nu]; }
+    var setup = g.setup;
     function canon(x) {
         if (Array.isArray(x)) { return '[' + x.map(canon).join(',') + ']'; }
         if (x && typeof x === 'object') {
@@ -136,13 +139,13 @@ def register(app):
         setup = services.setup_of(s)
         t0 = time.perf_counter()
         rig = dv.seven_post_cpl(setup.vehicle, setup=setup, mode=mode, method="time")
-        return rig_time_table(rig, mode, 1000.0 * (time.perf_counter() - t0))
+        return htmltext.page(rig_time_table(rig, mode, 1000.0 * (time.perf_counter() - t0)))
 
     app.clientside_callback(
         _STALE_JS, Output(ids.RIG_CLICKSTEPS_STATUS, "children"),
         Output(ids.RIG_CLICKSTEPS_STATUS, "className"), Output(ids.RIG_CLICKSTEPS_TABLE, "style"),
         Output(ids.RIG_CLICKSTEPS_BUTTON, "disabled"), Output(ids.RIG_ITER_STATUS, "children"),
-        Output(ids.RIG_ITER_STATUS, "className"), Input(ids.STORE_SETUP, "data"),
+        Output(ids.RIG_ITER_STATUS, "className"), gate_input(NAME),
         Input(ids.RIG_MODE, "value"), Input(ids.STORE_CLICKSTEPS, "data"),
         Input(ids.STORE_RIG_ITERATION, "data"))
 

@@ -12,7 +12,7 @@ from dash import Input, Output, State, dcc, html
 
 import dampviz as dv
 
-from .. import ids, services
+from .. import htmltext, ids, services
 from ..session import DAMPER_PARAMS
 from ..uploads import upload_box
 from . import gate_input, read_gate, register_gate, session_state
@@ -37,7 +37,7 @@ def layout():
             upload_box(ids.UPLOAD_SETUP, "Import CSV (restores every slider)", "upload-mini wide"),
             dcc.Input(id=ids.SHEET_NOTES, type="text", placeholder="notes for the sheet",
                       debounce=True, className="text-input")]),
-        html.Div(id=ids.TABLE_SETUP, className="table-wrap")])
+        htmltext.block(ids.TABLE_SETUP, className="table-wrap")])
 
 
 def register(app):
@@ -47,7 +47,7 @@ def register(app):
                   prevent_initial_call=True)
     def update_table(g):
         s, _b, _o = read_gate(g)
-        return setup_table(services.setup_of(s))
+        return htmltext.page(setup_table(services.setup_of(s)))
 
     export_state = (*session_state(), State(ids.STORE_BASELINE, "data"),
                     State(ids.HIST_SOURCE, "value"), State(ids.STORE_LOG_KEY, "data"),

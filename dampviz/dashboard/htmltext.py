@@ -1,0 +1,84 @@
+"""Static HTML text of ``dash.html`` components, for outputs that change on every slider move.
+
+A callback that returns components as ``children`` makes the Dash renderer mount every one of
+them anew, and each new component costs the page a store update (several ms apiece on a page of
+this size): the summary strip alone is ~30 components, the histogram view ~100. The views that
+repaint on every move therefore build their components as usual (pure builders, testable on
+their own) and send them as one string of HTML into a :func:`block` (a ``dcc.Markdown`` with raw
+HTML allowed): one prop, no component mounted per move.
+
+Only static markup converts: ``html.*`` components with text, numbers, class, style, title,
+role, ``aria-*``/``data-*`` and table spans. Every text and attribute is escaped.
+"""
+
+from __future__ import annotations
+
+import html as _html
+import re
+
+from dash import dcc
+
+_VOID = frozenset(("br", "hr", "img", "wbr"))
+_ATTR = {"className": "class", "htmlFor": "for", "colSpan": "colspan", "rowSpan": "rowspan",
+         "title": "title", "role": "role", "id": "id", "lang": "lang", "scope": "scope"}
+_IGNORED = frozenset(("n_clicks", "n_clicks_timestamp", "disable_n_clicks", "key"))
+_CAMEL = re.compile(r"(?<!^)(?=[A-Z])")
+
+
+def _style(style) -> str:
+    return "; ".join(f"{_CAMEL.sub('-', k).lower()}: {v}" for k, v in style.items())
+
+
+def _attrs(props) -> str:
+    out = []
+    for k, v in props.items():
+        if k == "children" or v is None or v is False:
+            continue
+        if k == "style":
+            name, v = "style", _style(v)
+        elif k in _ATTR:
+            name = _ATTR[k]
+        elif k.startswith(("aria-", "data-")):
+            name = k
+        else:
+            raise TypeError(f"htmltext: attribute {k!r} has no static HTML form")
+        out.append(f' {name}="{_html.escape(str(v), quote=True)}"')
+    return "".join(out)
+
+
+def to_html(node) -> str:
+    """HTML text of a component tree (html.* components, strings, numbers, lists, None).
+
+    Newlines in text become spaces: the text goes into one Markdown HTML block, which a blank
+    line would end."""
+    if node is None:
+        return ""
+    if isinstance(node, (list, tuple)):
+        return "".join(to_html(n) for n in node)
+    if isinstance(node, str):
+        return _html.escape(" ".join(node.split("\n")), quote=False)
+    if isinstance(node, (int, float)):
+        return _html.escape(str(node))
+    ns = getattr(node, "_namespace", None)
+    if ns != "dash_html_components":
+        raise TypeError(f"htmltext: {type(node).__name__} is not a static html component")
+    tag = node._type.lower()
+    props = {k: v for k, v in node.to_plotly_json()["props"].items()
+             if v is not None and k not in _IGNORED}
+    if tag in _VOID:
+        return f"<{tag}{_attrs(props)}>"
+    return f"<{tag}{_attrs(props)}>{to_html(props.get('children'))}</{tag}>"
+
+
+def page(node) -> str:
+    """The ``children`` string of a :func:`block` showing ``node`` (always one HTML block: it
+    starts with a block tag, so Markdown leaves the text inside alone). The wrapper has
+    ``display: contents`` (assets/style.css): its children lay out as the block's own."""
+    text = to_html(node)
+    return f'<div class="html-block">{text}</div>' if text else ""
+
+
+def block(cid, node=None, className=None, **kw):
+    """The component an every-move HTML output goes into (its ``children`` is :func:`page`)."""
+    return dcc.Markdown(page(node) if node is not None else "", id=cid, className=className,
+                        dangerously_allow_html=True, **kw)
