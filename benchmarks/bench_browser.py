@@ -12,7 +12,9 @@ Chromium, and measures:
   strip and the FRF graph have painted and no callback has been in flight for a quiet period;
 * per tab: ``--moves`` arrow-key presses on the front LS bump slider (alternating right and left,
   each after the page has settled), and for each the time from the key press to the last callback
-  response it caused, and the number of callback requests (``/_dash-update-component``) it made.
+  response it caused, the time to the repaint (the first animation frame after the renderer's
+  last store update: the outputs applied and re-rendered), and the number of callback requests
+  (``/_dash-update-component``) it made.
 
 The requests are counted by a wrapper around ``window.fetch`` installed before the page's own
 scripts run (Chrome DevTools ``Page.addScriptToEvaluateOnNewDocument``), so nothing in the app
@@ -47,7 +49,22 @@ COUNTER_JS = r"""
 (function () {
   window.__cb = [];
   window.__kd = null;
-  document.addEventListener('keydown', function () { window.__kd = performance.now(); }, true);
+  window.__paint = 0;
+  // the repaint: the first animation frame after the renderer's last store update (every
+  // callback output and every re-render goes through one); hooked at the first key press
+  function hook() {
+    var st = (window.dash_stores || [])[0];
+    if (!st || st.__dvHooked) { return; }
+    var orig = st.dispatch;
+    st.dispatch = function () {
+      var r = orig.apply(this, arguments);
+      requestAnimationFrame(function () { window.__paint = performance.now(); });
+      return r;
+    };
+    st.__dvHooked = true;
+  }
+  document.addEventListener('keydown', function () { hook(); window.__kd = performance.now(); },
+                            true);
   var orig = window.fetch;
   window.fetch = function (url, opts) {
     var u = String(url && url.url ? url.url : url);
@@ -68,7 +85,8 @@ for (var i = 0; i < cb.length; i++) {
   if (cb[i].t1 === null) pending++;
   last = Math.max(last, cb[i].t1 || cb[i].t0);
 }
-return {n: cb.length, pending: pending, last: last, now: performance.now(), kd: window.__kd};
+return {n: cb.length, pending: pending, last: last, now: performance.now(), kd: window.__kd,
+        paint: window.__paint};
 """
 
 
@@ -135,7 +153,8 @@ def _settle(driver, since_n=0, timeout=60.0):
     calm = None
     while time.time() < t_end:
         s = driver.execute_script(STATE_JS)
-        if s["pending"] == 0 and s["n"] >= since_n and s["now"] - s["last"] > QUIET_MS:
+        if s["pending"] == 0 and s["n"] >= since_n and s["now"] - max(s["last"], s["paint"]) \
+                > QUIET_MS:
             if calm is not None and calm["n"] == s["n"]:
                 return s
             calm = s
@@ -177,7 +196,7 @@ def _moves(driver, tab_id, n):
     driver.find_element("id", tab_id).click()
     _settle(driver)
     thumb = _thumb(driver)
-    times, counts = [], []
+    times, paints, counts = [], [], []
     for k in range(n):
         before = driver.execute_script(STATE_JS)["n"]
         thumb.send_keys(Keys.ARROW_RIGHT if k % 2 == 0 else Keys.ARROW_LEFT)
@@ -185,8 +204,10 @@ def _moves(driver, tab_id, n):
         new = driver.execute_script(
             "return window.__cb.slice(arguments[0]).map(function (r) { return r.t1; });", before)
         counts.append(len(new))
-        times.append(max(t for t in new if t is not None) - s["kd"])
-    return times, counts
+        last = max(t for t in new if t is not None)
+        times.append(last - s["kd"])
+        paints.append(max(last, s["paint"]) - s["kd"])
+    return times, paints, counts
 
 
 def _p95(xs):
@@ -204,9 +225,10 @@ def run(kind, root, moves):
         load_ms = _page_load(driver, url)
         rows = []
         for tab_id, label, _graph in TABS:
-            times, counts = _moves(driver, tab_id, moves)
+            times, paints, counts = _moves(driver, tab_id, moves)
             rows.append((label, statistics.median(counts), max(counts),
-                         statistics.median(times), _p95(times)))
+                         statistics.median(times), _p95(times), statistics.median(paints),
+                         _p95(paints)))
         return load_ms, rows
     finally:
         driver.quit()
@@ -225,10 +247,12 @@ def main(argv=None):
         name = "python app.py" if kind == "app" else "gunicorn app:server -w 2"
         print(f"\n{name}: page load to a painted first view {load_ms:.0f} ms "
               f"({args.moves} moves per tab)")
-        print("| tab | requests/move (median, max) | key → last response median | p95 |")
-        print("|---|---|---|---|")
-        for label, c_med, c_max, t_med, t_p95 in rows:
-            print(f"| {label} | {c_med:g}, {c_max} | {t_med:.0f} ms | {t_p95:.0f} ms |")
+        print("| tab | requests/move (median, max) | key → last response median | p95 "
+              "| key → repaint median | p95 |")
+        print("|---|---|---|---|---|---|")
+        for label, c_med, c_max, t_med, t_p95, p_med, p_p95 in rows:
+            print(f"| {label} | {c_med:g}, {c_max} | {t_med:.0f} ms | {t_p95:.0f} ms "
+                  f"| {p_med:.0f} ms | {p_p95:.0f} ms |")
     return 0
 
 

@@ -226,15 +226,37 @@ def test_sessionfile(dash_duo, tmp_path):
     no_console_errors(dash_duo)
 
 
+def _corner_thumb(duo, corner, adj):
+    return duo.driver.execute_script(
+        "var e = document.getElementById(arguments[0]);"
+        "return e ? e.querySelector('[role=\"slider\"]') : null;",
+        json.dumps({"type": "click", "corner": corner, "adjuster": adj}, sort_keys=True,
+                   separators=(",", ":")))
+
+
 def test_corners(dash_duo):
-    """Per-corner mode hides the axle cards while it is on."""
+    """Per-corner mode hides the axle cards while it is on; its corner sliders exist only then,
+    start at the session's clicks, and move one corner."""
     start(dash_duo)
     assert dash_duo.find_element("#panel-axles").is_displayed()
+    assert _corner_thumb(dash_duo, "FL", "ls_bump") is None        # not mounted while off
+    v = slider_value(dash_duo, "front", "ls_bump")
     dash_duo.driver.find_element("css selector", "#check-per-corner input").click()
     until(lambda: not dash_duo.find_element("#panel-axles").is_displayed(), timeout=SLOW)
     until(lambda: dash_duo.find_element("#panel-corners").is_displayed(), timeout=SLOW)
+    until(lambda: _corner_thumb(dash_duo, "FL", "ls_bump") is not None, timeout=SLOW)
+    fl = _corner_thumb(dash_duo, "FL", "ls_bump")
+    assert int(float(fl.get_attribute("aria-valuenow"))) == v
+    strip0 = text_of(dash_duo, "#summary-strip")
+    fl.send_keys(Keys.ARROW_RIGHT)
+    until(lambda: text_of(dash_duo, "#summary-strip") != strip0, timeout=SLOW)
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    fr = _corner_thumb(dash_duo, "FR", "ls_bump")
+    assert int(float(fl.get_attribute("aria-valuenow"))) == v + 1
+    assert int(float(fr.get_attribute("aria-valuenow"))) == v       # one corner moved
     dash_duo.driver.find_element("css selector", "#check-per-corner input").click()
     until(lambda: dash_duo.find_element("#panel-axles").is_displayed(), timeout=SLOW)
+    until(lambda: _corner_thumb(dash_duo, "FL", "ls_bump") is None, timeout=SLOW)
     no_console_errors(dash_duo)
 
 

@@ -692,9 +692,14 @@ def test_layout_has_every_id_automation_relies_on(app):
         for adj in ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound"):
             assert json.dumps({"adjuster": adj, "axle": axle, "type": "click"},
                               separators=(",", ":")) in comps
+    # the corner sliders keep their ids; they are mounted while per-corner mode is on (the
+    # renderer walks every mounted component on each store update of a slider move)
+    s = sess.default_session()
+    on = layout_values(controls.layout(sess.set_per_corner(s, True), dict(sess.DEFAULT_OPTIONS)))
     for corner in ("FL", "FR", "RL", "RR"):
-        assert json.dumps({"adjuster": "ls_bump", "corner": corner, "type": "click"},
-                          separators=(",", ":")) in comps
+        cid = json.dumps({"adjuster": "ls_bump", "corner": corner, "type": "click"},
+                         separators=(",", ":"))
+        assert cid in on and cid not in comps
     graph = comps["graph-r-map"]
     assert graph.style["height"] == "max(420px, calc(100vh - 420px))"
 

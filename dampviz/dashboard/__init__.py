@@ -24,7 +24,8 @@ from dash.exceptions import DashException
 from flask import jsonify
 from werkzeug.exceptions import HTTPException
 
-from . import cache, controls, files, ids, messages, persistence, services, summary, uploads
+from . import (cache, controls, files, ids, messages, persistence, reactions, services, summary,
+               uploads)
 from . import session as sess
 from .views import criterion, curves, frf, histograms, laptime, optimise, rig, sheet
 from .views import gate_store, register_router
@@ -69,6 +70,7 @@ def create_app(name="dampviz", warm=True) -> dash.Dash:
     for part in PARTS:
         part.register(app)
     register_router(app)
+    reactions.build(app)        # the browser's reactions, one clientside callback
     if warm:
         services.warm()
     server = app.server

@@ -17,7 +17,7 @@ from dash.exceptions import PreventUpdate
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from . import files, ids, messages, persistence, services
+from . import files, ids, messages, persistence, reactions, services
 from . import session as sess
 from .uploads import upload_box
 
@@ -165,7 +165,8 @@ def _axle_panel(axle, clicks, ranges):
         *rows])
 
 
-def _corner_panel(clicks, ranges, per_corner):
+def corner_cards(clicks, ranges):
+    """The four corner cards (4 click sliders each) of the per-corner mode."""
     cards = []
     for corner in dv.CORNERS:
         axle = dv.AXLE_OF[corner]
@@ -175,8 +176,15 @@ def _corner_panel(clicks, ranges, per_corner):
                 for adj in dv.ADJUSTERS]
         cards.append(html.Div(className=f"axle-card corner {axle}", children=[
             html.Div(className="axle-title", children=corner), *rows]))
+    return cards
+
+
+def _corner_panel(clicks, ranges, per_corner):
+    """The per-corner grid. Its cards exist only while per-corner mode is on: ~100 components
+    that the Dash renderer would otherwise walk, hidden, on every store update of a move."""
     return html.Div(id=ids.PANEL_CORNERS, className="corner-grid",
-                    style=panel_styles("clicks", per_corner)[2], children=cards)
+                    style=panel_styles("clicks", per_corner)[2],
+                    children=corner_cards(clicks, ranges) if per_corner else [])
 
 
 def _direct_panel(s):
@@ -379,12 +387,14 @@ function (pin, clear, s) {
 
 
 def register(app):
-    app.clientside_callback(
-        _SLIDER_JS, Output(ids.STORE_SETUP, "data", allow_duplicate=True),
-        Output(AXLE_SLIDERS, "value", allow_duplicate=True),
-        Output(CORNER_SLIDERS, "value", allow_duplicate=True),
-        Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value"),
-        State(ids.STORE_SETUP, "data"), prevent_initial_call=True)
+    # first of the browser's reactions (reactions.py): the new session reaches the view gates,
+    # persistence and the stale notes in the same clientside call
+    reactions.react(
+        app, _SLIDER_JS, [Output(ids.STORE_SETUP, "data", allow_duplicate=True),
+                          Output(AXLE_SLIDERS, "value", allow_duplicate=True),
+                          Output(CORNER_SLIDERS, "value", allow_duplicate=True)],
+        [Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value")],
+        [State(ids.STORE_SETUP, "data")], initial=False)
     app.clientside_callback(
         _OPTIONS_JS, Output(ids.STORE_OPTIONS, "data"),
         Input(ids.SELECT_ROAD, "value"), Input(ids.INPUT_ROAD_SPEED, "value"),
@@ -447,6 +457,7 @@ CONTROL_OUTPUTS = dict(
     direct_at=Output(ids.RADIO_DIRECT_AT, "value"),
     panel_direct=Output(ids.PANEL_DIRECT, "style"), panel_clicks=Output(ids.PANEL_CLICKS, "style"),
     panel_corners=Output(ids.PANEL_CORNERS, "style"),
+    corner_cards=Output(ids.PANEL_CORNERS, "children"),
     vehicle_note=Output(ids.VEHICLE_NOTE, "children"),
     atypical_flag=Output(ids.VEHICLE_ATYPICAL_FLAG, "children"),
     atypical=Output(ids.VEHICLE_ATYPICAL, "children"),
@@ -509,6 +520,9 @@ def change_session(kw):
     _sync_controls(out, new, s, sync)
     out["panel_direct"], out["panel_clicks"], out["panel_corners"] = panel_styles(
         new["mode"], new["per_corner"])
+    if new["per_corner"] != s["per_corner"] or sync == EVERYTHING:
+        out["corner_cards"] = (corner_cards(sess.clicks_of(new), sess.ranges_of(new))
+                               if new["per_corner"] else [])
     out["vehicle_note"] = vehicle_note(new)
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
         out["atypical_flag"], out["atypical"] = atypical_children(services.setup_of(new).vehicle)

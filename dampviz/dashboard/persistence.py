@@ -28,7 +28,7 @@ import time
 from dash import ALL, ClientsideFunction, Input, Output, State, dcc, html, set_props
 from dash.exceptions import PreventUpdate
 
-from . import cache, files, ids, messages, services
+from . import cache, files, ids, messages, reactions, services
 from . import session as sess
 from .uploads import upload_box
 
@@ -147,15 +147,16 @@ def register(app):
     app.clientside_callback(ClientsideFunction(ns, "boot"), Output(ids.STORE_RESTORE, "data"),
                             Input(ids.STORE_BOOT, "data"))
     # one callback saves the tab's state and records the undo history (one per slider move)
-    app.clientside_callback(
-        ClientsideFunction(ns, "persistRecord"), Output(ids.STORE_PERSIST, "data"),
-        Output(ids.BUTTON_UNDO, "disabled"), Output(ids.BUTTON_REDO, "disabled"),
-        Input(ids.STORE_SETUP, "data"), Input(ids.STORE_OPTIONS, "data"),
-        Input(ids.STORE_BASELINE, "data"), Input(ids.BASELINE_LABEL, "children"),
-        Input(ids.STORE_LOG_KEY, "data"), Input(ids.UPLOAD_LOG, "filename"),
-        Input(ids.STORE_MODELS, "data"), Input(ids.SHEET_NOTES, "value"),
-        Input(ids.STORE_RESTORED, "data"), *[Input(c, "value") for c in VIEW_CONTROLS],
-        State(ids.STORE_PERSIST, "data"))
+    reactions.react(
+        app, ClientsideFunction(ns, "persistRecord"),
+        [Output(ids.STORE_PERSIST, "data"), Output(ids.BUTTON_UNDO, "disabled"),
+         Output(ids.BUTTON_REDO, "disabled")],
+        [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_OPTIONS, "data"),
+         Input(ids.STORE_BASELINE, "data"), Input(ids.BASELINE_LABEL, "children"),
+         Input(ids.STORE_LOG_KEY, "data"), Input(ids.UPLOAD_LOG, "filename"),
+         Input(ids.STORE_MODELS, "data"), Input(ids.SHEET_NOTES, "value"),
+         Input(ids.STORE_RESTORED, "data"), *[Input(c, "value") for c in VIEW_CONTROLS]],
+        [State(ids.STORE_PERSIST, "data")])
     axle_sliders = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
     corner_sliders = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
     app.clientside_callback(

@@ -16,7 +16,7 @@ from dash.exceptions import PreventUpdate
 
 from dampviz.errors import DampvizError
 
-from .. import ids
+from .. import ids, reactions
 
 #: one clientside callback writes every gate: the open tab's gets the session, baseline,
 #: options (and its own choices, as "view"); the others get no_update. One callback per change
@@ -56,15 +56,16 @@ def register_gate(app, name, tab, view_inputs=()):
 
 
 def register_router(app):
-    """The one clientside callback that writes every gate asked for by :func:`register_gate`."""
+    """The one clientside reaction (:mod:`reactions`) that writes every gate asked for by
+    :func:`register_gate`."""
     gates = app.__dict__.get("_dampviz_gates", [])
     if not gates:
         return
     spec = json.dumps([[tab, len(vi)] for _n, tab, vi in gates])
-    app.clientside_callback(_ROUTER_JS % spec, [Output(ids.gate(n), "data") for n, _t, _v in gates],
-                            Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
-                            Input(ids.STORE_OPTIONS, "data"), Input(ids.TABS, "value"),
-                            *[i for _n, _t, vi in gates for i in vi])
+    reactions.react(app, _ROUTER_JS % spec, [Output(ids.gate(n), "data") for n, _t, _v in gates],
+                    [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
+                     Input(ids.STORE_OPTIONS, "data"), Input(ids.TABS, "value"),
+                     *[i for _n, _t, vi in gates for i in vi]])
 
 
 def gate_input(name):

@@ -12,7 +12,7 @@ from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
 
-from .. import cache, htmltext, ids, logdata, services
+from .. import cache, htmltext, ids, logdata, reactions, services
 from ..style import (BASE_DARK, BASE_DASH, FRONT, GREY, REAR, axis, base_layout, empty_figure,
                      graph, new_figure)
 from ..uploads import upload_box
@@ -297,9 +297,9 @@ def register(app):
         "function (source, pick) { return pick === 'all' ? window.dash_clientside.no_update : 'all'; }",
         Output(ids.HIST_PICK, "value", allow_duplicate=True), Input(ids.HIST_SOURCE, "value"),
         State(ids.HIST_PICK, "value"), prevent_initial_call=True)
-    app.clientside_callback(_SETUP_STALE_JS,
-                            Output(ids.HIST_RESIM, "children", allow_duplicate=True),
-                            gate_input(NAME), prevent_initial_call=True)
+    reactions.react(app, _SETUP_STALE_JS, [Output(ids.HIST_RESIM, "children",
+                                                  allow_duplicate=True)],
+                    [gate_input(NAME)], initial=False)
     # no stale advice: any change of what the histogram holds marks the suggestion stale
     app.clientside_callback(
         _STALE_JS, Output(ids.HIST_RESIM, "children", allow_duplicate=True),

@@ -22,7 +22,7 @@ from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
 
-from .. import ids, jobs, messages, services
+from .. import ids, jobs, messages, reactions, services
 from ..style import (AXLE_COLOURS, BASE_DASH, CORNER_COLOURS, GREY, HEAVE, axis, base_layout,
                      compact, empty_figure, graph, new_figure)
 from . import gate_input, gate_view, read_gate, register_gate
@@ -141,11 +141,13 @@ function (setup, baseline, lt, sweep) {
 def register(app):
     register_gate(app, NAME, TAB, [Input(ids.STORE_LAPTIME, "data")])
 
-    app.clientside_callback(
-        _STALE_JS, Output(ids.LAPTIME_STATUS, "children"), Output(ids.LAPTIME_ITEM, "className"),
-        Output(ids.LAPTIME_SWEEP_STALE, "children"), Output(ids.LAPTIME_SWEEP_STALE, "className"),
-        Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
-        Input(ids.STORE_LAPTIME, "data"), Input(ids.STORE_LAPTIME_SWEEP, "data"))
+    reactions.react(
+        app, _STALE_JS, [Output(ids.LAPTIME_STATUS, "children"),
+                         Output(ids.LAPTIME_ITEM, "className"),
+                         Output(ids.LAPTIME_SWEEP_STALE, "children"),
+                         Output(ids.LAPTIME_SWEEP_STALE, "className")],
+        [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
+         Input(ids.STORE_LAPTIME, "data"), Input(ids.STORE_LAPTIME_SWEEP, "data")])
 
     @app.callback(Output(ids.LAPTIME_STRIP, "children"), Output(ids.STORE_LAPTIME, "data"),
                   Input(ids.BUTTON_LAPTIME, "n_clicks"), State(ids.STORE_SETUP, "data"),

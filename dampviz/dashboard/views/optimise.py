@@ -37,7 +37,7 @@ from dash import Input, Output, State, dcc, html, no_update, set_props
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from .. import ids, jobs, messages, services
+from .. import ids, jobs, messages, reactions, services
 from .. import session as sess
 from . import gate_input, register_gate
 
@@ -531,9 +531,9 @@ def register(app):
                 f"applied: the sliders show the optimum; the previous setup is the baseline "
                 f"({sess.label_of(s)})")
 
-    app.clientside_callback(_STALE_JS, Output(ids.OPT_STALE, "children"),
-                            Output(ids.OPT_STALE, "className"), gate_input(NAME),
-                            Input(ids.STORE_OPT_RESULT, "data"), prevent_initial_call=True)
+    reactions.react(app, _STALE_JS, [Output(ids.OPT_STALE, "children"),
+                                     Output(ids.OPT_STALE, "className")],
+                    [gate_input(NAME), Input(ids.STORE_OPT_RESULT, "data")], initial=False)
 
 
 _SERIAL = {}

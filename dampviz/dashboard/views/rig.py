@@ -17,7 +17,7 @@ from dash import Input, Output, State, dcc, html
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from .. import htmltext, ids, services
+from .. import htmltext, ids, reactions, services
 from ..style import (BASE_DASH, FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, axis, base_layout,
                      compact, graph, new_figure)
 from . import gate_input, read_gate, register_gate
@@ -141,13 +141,15 @@ def register(app):
         rig = dv.seven_post_cpl(setup.vehicle, setup=setup, mode=mode, method="time")
         return htmltext.page(rig_time_table(rig, mode, 1000.0 * (time.perf_counter() - t0)))
 
-    app.clientside_callback(
-        _STALE_JS, Output(ids.RIG_CLICKSTEPS_STATUS, "children"),
-        Output(ids.RIG_CLICKSTEPS_STATUS, "className"), Output(ids.RIG_CLICKSTEPS_TABLE, "style"),
-        Output(ids.RIG_CLICKSTEPS_BUTTON, "disabled"), Output(ids.RIG_ITER_STATUS, "children"),
-        Output(ids.RIG_ITER_STATUS, "className"), gate_input(NAME),
-        Input(ids.RIG_MODE, "value"), Input(ids.STORE_CLICKSTEPS, "data"),
-        Input(ids.STORE_RIG_ITERATION, "data"))
+    reactions.react(
+        app, _STALE_JS, [Output(ids.RIG_CLICKSTEPS_STATUS, "children"),
+                         Output(ids.RIG_CLICKSTEPS_STATUS, "className"),
+                         Output(ids.RIG_CLICKSTEPS_TABLE, "style"),
+                         Output(ids.RIG_CLICKSTEPS_BUTTON, "disabled"),
+                         Output(ids.RIG_ITER_STATUS, "children"),
+                         Output(ids.RIG_ITER_STATUS, "className")],
+        [gate_input(NAME), Input(ids.RIG_MODE, "value"), Input(ids.STORE_CLICKSTEPS, "data"),
+         Input(ids.STORE_RIG_ITERATION, "data")])
 
     @app.callback(Output(ids.STORE_CLICKSTEPS, "data"), Output(ids.RIG_CLICKSTEPS_TABLE, "children"),
                   Input(ids.RIG_CLICKSTEPS_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),

@@ -1,0 +1,235 @@
+"""The browser's reactions composed into one clientside callback (dampviz/dashboard/reactions.py)
+and the HTML-text outputs (htmltext.py).
+
+The composed JavaScript is run in Node.js (Debian's ``nodejs``, installed by scripts/test.sh)
+with a mock ``dash_clientside``: which reaction runs on which trigger, how a value one reaction
+writes reaches the next, and the callback context each reaction sees.
+"""
+
+from __future__ import annotations
+
+import html.parser
+import json
+import shutil
+import subprocess
+
+import dash
+import pytest
+from dash import ALL, Input, Output, State, html as H
+
+from dampviz.dashboard import create_app, htmltext, ids, reactions
+
+NODE = shutil.which("node") or shutil.which("nodejs")
+need_node = pytest.mark.skipif(NODE is None, reason="Node.js missing: scripts/test.sh installs it")
+
+
+def _composed(app):
+    """(js, outputs, inputs, states, kwargs) of the one clientside callback reactions.build makes."""
+    got = []
+    app.clientside_callback = lambda js, *deps, **kw: got.append((js, *deps, kw))
+    reactions.build(app)
+    assert len(got) == 1
+    return got[0]
+
+
+def _run(js, args, triggered, inputs_list, states_list=()):
+    """Call the composed function in Node with a mock dash_clientside; no_update -> "NU"."""
+    prog = f"""
+    var NU = {{nu: 1}}, PU = {{pu: 1}};
+    global.window = {{dash_clientside: {{no_update: NU, PreventUpdate: PU}}}};
+    window.dash_clientside.callback_context = {{triggered: {json.dumps(triggered)},
+        inputs_list: {json.dumps(list(inputs_list))}, states_list: {json.dumps(list(states_list))},
+        inputs: {{}}, states: {{}}, outputs_list: []}};
+    var f = ({js});
+    var out = f.apply(null, {json.dumps(list(args))});
+    var ctxBack = window.dash_clientside.callback_context.triggered !== undefined;
+    console.log(JSON.stringify({{out: out.map(function (x) {{
+        return x === NU ? "NU" : (Array.isArray(x) ? x.map(function (y) {{
+            return y === NU ? "NU" : y; }}) : x); }}), ctxBack: ctxBack}}));
+    """
+    res = subprocess.run([NODE, "-e", prog], capture_output=True, text=True, timeout=30)
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout)
+
+
+def _toy():
+    app = dash.Dash(__name__)
+    # A: the typed value into the store (no first call); B: the store into a text, and the
+    # context B sees; C: another input, no first call; D: a pattern input
+    reactions.react(app, "function (a, s) { return {n: a, was: s ? s.n : null}; }",
+                    [Output("s", "data")], [Input("a", "value")], [State("s", "data")],
+                    initial=False)
+    reactions.react(app, """function (s) {
+        var c = window.dash_clientside.callback_context;
+        return ['got ' + (s ? s.n : 'none'), c.triggered.map(function (t) {
+            return t.prop_id; }).join(',')]; }""",
+                    [Output("out", "children"), Output("out-ctx", "children")],
+                    [Input("s", "data")])
+    reactions.react(app, "function (c) { return 'c=' + c; }", [Output("out2", "children")],
+                    [Input("c", "value")], initial=False)
+    reactions.react(app, """function (vals) {
+        var c = window.dash_clientside.callback_context;
+        return [c.triggered_id.i, c.inputs_list[0].length, vals.join('+')]; }""",
+                    [Output("p-id", "children"), Output("p-n", "children"),
+                     Output("p-vals", "children")],
+                    [Input({"type": "k", "i": ALL}, "value")], initial=False)
+    return app
+
+
+def test_one_callback_with_the_union_of_inputs():
+    js, outputs, ins, sts, kw = _composed(_toy())
+    assert [(o.component_id, o.component_property) for o in outputs] == [
+        ("s", "data"), ("out", "children"), ("out-ctx", "children"), ("out2", "children"),
+        ("p-id", "children"), ("p-n", "children"), ("p-vals", "children")]
+    # s.data is an input of B, so an Input of the composed callback (not a State of A's)
+    assert [(i.component_id, i.component_property) for i in ins][:3] == [
+        ("a", "value"), ("s", "data"), ("c", "value")]
+    assert sts == []
+    assert kw["prevent_initial_call"] is False       # B asks for the page's first call
+
+
+def test_an_output_belongs_to_one_reaction():
+    app = dash.Dash(__name__)
+    reactions.react(app, "function (a) { return 1; }", [Output("x", "children")],
+                    [Input("a", "value")])
+    reactions.react(app, "function (b) { return 2; }", [Output("x", "children")],
+                    [Input("b", "value")])
+    with pytest.raises(ValueError, match="two reactions"):
+        reactions.build(app)
+
+
+@need_node
+def test_a_written_value_reaches_the_next_reaction():
+    js, *_ = _composed(_toy())
+    pat = [{"id": {"type": "k", "i": 1}, "property": "value", "value": 3},
+           {"id": {"type": "k", "i": 2}, "property": "value", "value": 4}]
+    lists = [{"id": "a", "property": "value", "value": 5},
+             {"id": "s", "property": "data", "value": {"n": 1}},
+             {"id": "c", "property": "value", "value": 0}, pat]
+    r = _run(js, [5, {"n": 1}, 0, [3, 4]], [{"prop_id": "a.value", "value": 5}], lists)
+    # A ran (it saw the old store), B ran on A's new value and saw only its own trigger,
+    # C and D did not run; the outer context is restored
+    assert r["out"] == [{"n": 5, "was": 1}, "got 5", "s.data", "NU", "NU", "NU", "NU"]
+    assert r["ctxBack"]
+
+
+@need_node
+def test_first_call_and_pattern_triggers():
+    js, *_ = _composed(_toy())
+    pat = [{"id": {"type": "k", "i": 1}, "property": "value", "value": 3},
+           {"id": {"type": "k", "i": 2}, "property": "value", "value": 4}]
+    lists = [{"id": "a", "property": "value", "value": 5},
+             {"id": "s", "property": "data", "value": {"n": 1}},
+             {"id": "c", "property": "value", "value": 0}, pat]
+    first = _run(js, [5, {"n": 1}, 0, [3, 4]], [], lists)
+    assert first["out"] == ["NU", "got 1", "", "NU", "NU", "NU", "NU"]   # only B asks for it
+    pid = json.dumps({"i": 2, "type": "k"}, separators=(",", ":")) + ".value"
+    r = _run(js, [5, {"n": 1}, 0, [3, 4]], [{"prop_id": pid, "value": 4}], lists)
+    assert r["out"] == ["NU", "NU", "NU", "NU", 2, 2, "3+4"]
+    # another pattern's trigger does not wake D
+    other = json.dumps({"i": 2, "type": "z"}, separators=(",", ":")) + ".value"
+    r = _run(js, [5, {"n": 1}, 0, [3, 4]], [{"prop_id": other, "value": 4}], lists)
+    assert r["out"] == ["NU"] * 7
+
+
+def test_the_app_runs_one_clientside_callback_per_session_change():
+    """Every clientside callback that reads the session is the composed one: a slider move runs
+    one clientside callback (then the summary's and the open view's server callbacks)."""
+    app = create_app(warm=False)
+    readers = [cb for cb in app._callback_list
+               if any(i["id"] == ids.STORE_SETUP and i["property"] == "data" for i in cb["inputs"])]
+    client = [cb for cb in readers if cb.get("clientside_function")]
+    server = [cb for cb in readers if not cb.get("clientside_function")]
+    assert len(client) == 1, [cb["output"][:80] for cb in client]
+    # the composed callback writes every view gate, the session and the persisted state
+    composed = app._dampviz_reactions
+    outs = {(o.component_id if isinstance(o.component_id, str) else "pattern", o.component_property)
+            for r in composed for o in r["outputs"]}
+    for name in ("frf", "criterion", "rig", "curves", "hist", "laptime", "sheet", "optimise"):
+        assert (ids.gate(name), "data") in outs, name
+    assert (ids.STORE_SETUP, "data") in outs and (ids.STORE_PERSIST, "data") in outs
+    assert len(server) == 1          # the summary strip; the views read their gates
+
+
+# ---- htmltext ---------------------------------------------------------------------------------
+class _Text(html.parser.HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.text, self.tags = [], []
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append((tag, dict(attrs)))
+
+    def handle_data(self, data):
+        self.text.append(data)
+
+
+def _parsed(s):
+    p = _Text()
+    p.feed(s)
+    return "".join(p.text), p.tags
+
+
+def test_html_text_keeps_text_classes_and_styles_escaped():
+    tree = [H.Div(className="sum-item front", children=[
+        H.Span("R front", className="lab", title='say "hi"'),
+        H.Span("<b>0.1109</b> & more", style={"fontSize": "10px", "borderTopColor": "#fff"})]),
+        H.Br(), H.Table(H.Tbody(H.Tr([H.Td("FL", colSpan=2), H.Td(3.5)]))), None, "a\nb"]
+    s = htmltext.page(tree)
+    text, tags = _parsed(s)
+    assert text == "R front<b>0.1109</b> & moreFL3.5a b"
+    assert tags[0] == ("div", {"class": "html-block"})
+    assert ("div", {"class": "sum-item front"}) in tags
+    assert ("span", {"class": "lab", "title": 'say "hi"'}) in tags
+    assert ("span", {"style": "font-size: 10px; border-top-color: #fff"}) in tags
+    assert ("td", {"colspan": "2"}) in tags
+    assert "<b>" not in s and "\n" not in s          # escaped, one Markdown HTML block
+
+
+def test_html_text_refuses_interactive_components():
+    with pytest.raises(TypeError, match="not a static html component"):
+        htmltext.to_html(H.Div([dash.dcc.Input(id="x")]))
+    with pytest.raises(TypeError, match="no static HTML form"):
+        htmltext.to_html(H.Div(hidden=True))
+    assert htmltext.page([]) == ""
+
+
+def test_summary_strip_text_equals_its_components():
+    """The strip sent as HTML says exactly what its components say."""
+    from dampviz.dashboard import services, session as sess, summary
+    s = sess.default_session()
+    o = dict(sess.DEFAULT_OPTIONS)
+    m = services.metrics(s, o)
+    lap = services.histograms(s, o, {"source": "lap", "log_key": None, "pick": "all",
+                                     "zone": "roll"})
+    kids = summary.summary_children(m, None, lap, None)
+
+    def texts(x):
+        if isinstance(x, (list, tuple)):
+            return "".join(texts(y) for y in x)
+        if isinstance(x, str):
+            return x
+        return texts(getattr(x, "children", None) or [])
+    text, tags = _parsed(htmltext.page(kids))
+    assert text == texts(kids)
+    assert "R front" in text and "FL LS bump" in text and " %" in text
+    assert sum(1 for t, a in tags if a.get("class", "").startswith("sum-item")) == len(kids)
+
+
+@need_node
+def test_a_reader_runs_after_the_writer_whatever_the_registration_order():
+    """The rig's stale note is registered before the view gates' writer; a call triggered by the
+    slider and the note's own store at once must still compare with the NEW gate."""
+    app = dash.Dash(__name__)
+    reactions.react(app, "function (g, steps) { return g + '/' + steps; }",
+                    [Output("note", "children")], [Input("gate", "data"), Input("steps", "data")])
+    reactions.react(app, "function (s) { return 'g' + s; }", [Output("gate", "data")],
+                    [Input("s", "data")])
+    js, outputs, ins, *_ = _composed(app)
+    assert [o.component_id for o in outputs] == ["gate", "note"]
+    keys = [(i.component_id, i.component_property) for i in ins]
+    vals = {"s": 2, "gate": "g1", "steps": 7}
+    lists = [{"id": k, "property": p, "value": vals[k]} for k, p in keys]
+    r = _run(js, [vals[k] for k, _ in keys],
+             [{"prop_id": "s.data", "value": 2}, {"prop_id": "steps.data", "value": 7}], lists)
+    assert r["out"] == ["g2", "g2/7"]
