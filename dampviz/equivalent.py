@@ -23,7 +23,7 @@ from .velocity import VELOCITY_METHODS, damper_velocity
 
 __all__ = ["CornerEquivalentLinear", "MotionEquivalentLinear", "motion_equivalent_linear"]
 
-CORNERS = ("FL", "FR", "RL", "RR")
+from .damper import CORNERS  # noqa: E402 (defined once, in damper.py)
 _AXLE_OF = {"FL": "front", "FR": "front", "RL": "rear", "RR": "rear"}
 
 

@@ -66,7 +66,7 @@ __all__ = ["CORNERS", "DOF_NAMES", "FullCarModel", "FullCarFrf", "IntegrationCos
            "full_car_model", "full_car_frf", "damper_params_at_wheel", "integration_cost",
            "simulate_full_car", "RK4_STABILITY_RADIUS"]
 
-CORNERS = ("FL", "FR", "RL", "RR")
+from .damper import CORNERS  # noqa: E402 (defined once, in damper.py)
 DOF_NAMES = ("heave_m", "pitch_rad", "roll_rad", "z_u_FL_m", "z_u_FR_m", "axle_heave_m",
              "axle_roll_rad")
 _AXLE_OF = {"FL": "front", "FR": "front", "RL": "rear", "RR": "rear"}

@@ -68,7 +68,7 @@ __all__ = ["LapParameters", "PointMassLap", "RoadProfile", "LapInputs", "ClickSe
            "default_track",
            "DEFAULT_TRACK_PATH", "CORNERS"]
 
-CORNERS = ("FL", "FR", "RL", "RR")
+from .damper import CORNERS  # noqa: E402 (defined once, in damper.py)
 DEFAULT_TRACK_PATH = Path(__file__).resolve().parent.parent / "data" / "tracks" / \
     "synthetic_raceway.json"
 

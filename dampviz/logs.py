@@ -66,7 +66,7 @@ __all__ = ["DamperLog", "LogWarning", "read_log", "read_log_bytes", "read_log_te
            "log_header_key", "canonical_unit", "MAPPING_ROLES", "REQUIRED_ROLES", "ROLE_UNITS",
            "CORNER_KINDS", "SURE", "display_name"]
 
-CORNERS = ("FL", "FR", "RL", "RR")
+from .damper import CORNERS  # noqa: E402 (defined once, in damper.py)
 MAX_BYTES_DEFAULT = 200_000_000          # [bytes] library default size limit
 MAX_COLUMNS = 512                        # most columns a log may have (bounded work)
 _QUANT_BIN_DEFAULT = 0.004               # [m/s] the B.5 histogram bin

@@ -613,6 +613,11 @@ class Setup:
         return cls.from_dict(data, models=models, allow_model_mismatch=allow_model_mismatch)
 
     # --- setup sheet CSV and xlsx ------------------------------------------------------------
+    def sheet_tables(self, results=None, notes="", created_utc=None, baselines=None):
+        """The blocks of this setup's sheet (:func:`sheet_tables`), before CSV or .xlsx."""
+        return sheet_tables(self, results=results, notes=notes, created_utc=created_utc,
+                            baselines=baselines)
+
     def to_csv(self, path=None, results=None, notes="", created_utc=None, baselines=None):
         """Write the setup sheet (format 2, see the module docstring) and return its text.
 
@@ -854,6 +859,11 @@ class SheetTables:
     baselines: dict
     info_header: tuple
     info_rows: tuple
+
+    @staticmethod
+    def decimals(col):
+        """Decimal places of a corner-table column (:data:`SHEET_PRECISION`), or None."""
+        return SHEET_PRECISION[col][1] if col in SHEET_PRECISION else None
 
     def csv_rows(self):
         """All rows of the CSV file, blocks separated by empty rows."""

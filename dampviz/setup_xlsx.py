@@ -21,7 +21,9 @@ import io
 from pathlib import Path
 
 from .errors import DampvizError
-from .setup import _ZONE_LABEL, SHEET_PRECISION, _text_in, _text_out, sheet_tables
+from .clicks import escape_text_cell as _text_out
+from .clicks import unescape_text_cell as _text_in
+from .damper import ADJUSTER_LABELS as _ZONE_LABEL
 
 __all__ = ["write_setup_xlsx", "column_label", "XLSX_HEADER_ROW"]
 
@@ -55,12 +57,11 @@ def column_label(col):
     return col
 
 
-def _number_format(col):
+def _number_format(col, tables):
     if col.endswith("_click"):
         return "0"
-    if col in SHEET_PRECISION:
-        return "0." + "0" * SHEET_PRECISION[col][1]
-    return "General"
+    places = tables.decimals(col)
+    return "General" if places is None else "0." + "0" * places
 
 
 def _value(text):
@@ -108,8 +109,10 @@ def write_setup_xlsx(setup, path_or_buffer=None, results=None, notes="", created
     except ImportError:
         raise DampvizError("the .xlsx export needs openpyxl (pip install -r requirements.txt)") \
             from None
-    tables = sheet_tables(setup, results=results, notes=notes, created_utc=created_utc,
-                          baselines=baselines)
+    # the setup writes its own tables (dampviz.setup.sheet_tables): this module only lays
+    # them out, so it does not import dampviz.setup
+    tables = setup.sheet_tables(results=results, notes=notes, created_utc=created_utc,
+                                baselines=baselines)
     # the title rows start with a word, so their text needs no formula guard
     info = {row[0]: _text_in(row[1]) for row in tables.info_rows}
     wb = Workbook()
@@ -140,7 +143,7 @@ def write_setup_xlsx(setup, path_or_buffer=None, results=None, notes="", created
     def body(r, cols, rows):
         for row in rows:
             for j, (col, text) in enumerate(zip(cols, row), start=1):
-                cell = put(r, j, _value(text), number_format=_number_format(col))
+                cell = put(r, j, _value(text), number_format=_number_format(col, tables))
                 cell.border = box
                 widths[j] = max(widths.get(j, 8), min(len(text) + 2, 40))
             r += 1

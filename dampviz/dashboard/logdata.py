@@ -21,10 +21,11 @@ from dampviz.errors import DampvizError
 from dampviz.logs import LogWarning, display_name
 
 from . import cache, services
+from .logfiles import (MAP_SEP, base_of, mapped_key, named_error, neutral_name,  # noqa: F401
+                       raw_bytes, read, split_key)
+from .memo import Memo
 from . import session as sess
 
-#: separates an upload's content key from the channel mapping it is read with
-MAP_SEP = "#map="
 #: points per corner trace of the time strip (min/max decimation keeps the peaks)
 STRIP_POINTS = 3000
 #: velocity methods of the selector (dv.VELOCITY_METHODS)
@@ -34,95 +35,12 @@ DEFAULT_BINS_MM_S = {"front": (4.0, 290.0), "rear": (4.0, 290.0)}
 #: MoTeC i2's customary low/high-speed boundary [mm/s at the damper]
 MOTEC_ZONE_MM_S = 25.0
 
-_INSPECT = services.Memo(16)        # inspection of an upload's content
-_VEL = services.Memo(16)            # damper velocities per (log key, method)
-_PROPOSAL = services.Memo(16)       # stationary-car proposal per log key
-_STRIP = services.Memo(16)          # decimated time strip per log key
-_HIST = services.Memo(64)           # histogram summaries per full input
+_INSPECT = Memo(16)        # inspection of an upload's content
+_VEL = Memo(16)            # damper velocities per (log key, method)
+_PROPOSAL = Memo(16)       # stationary-car proposal per log key
+_STRIP = Memo(16)          # decimated time strip per log key
+_HIST = Memo(64)           # histogram summaries per full input
 services.MEMOS = services.MEMOS + (_INSPECT, _VEL, _PROPOSAL, _STRIP, _HIST)
-
-
-# ------------------------------------------------------------------------------------------------
-# keys: content + mapping
-# ------------------------------------------------------------------------------------------------
-def mapped_key(base_key, mapping) -> str:
-    """The log key of an upload read with a channel mapping: ``<content key>#map=<JSON>``.
-
-    The mapping is an input (validated through :class:`dampviz.LogMapping` whenever it is
-    read), so the browser may hold it; the derived log is memoised under this key."""
-    m = dv.LogMapping.from_dict(mapping)
-    return f"{base_of(base_key)}{MAP_SEP}{json.dumps(m.to_dict(), sort_keys=True, separators=(',', ':'))}"
-
-
-def split_key(key):
-    """(content key, LogMapping or None) of a log key."""
-    if not isinstance(key, str) or not key.startswith("upload:"):
-        raise DampvizError(f"log key must be 'upload:<sha256>' (optionally with a mapping), "
-                           f"got {str(key)[:40]!r}")
-    if MAP_SEP not in key:
-        return key, None
-    base, text = key.split(MAP_SEP, 1)
-    return base, dv.LogMapping.from_dict(text)
-
-
-def base_of(key) -> str:
-    return split_key(key)[0] if isinstance(key, str) and MAP_SEP in key else key
-
-
-def raw_bytes(key) -> bytes:
-    """The uploaded bytes of a log key (the cache holds content only)."""
-    base = base_of(key)
-    if hasattr(cache, "get_content"):
-        return cache.get_content(base)
-    return cache.get_bytes(base)[0]
-
-
-def neutral_name(key) -> str:
-    """The name the server reads an upload under (no client's name: the cache is shared)."""
-    base = base_of(key)
-    return cache.anonymous_name(base) if hasattr(cache, "anonymous_name") else "uploaded log"
-
-
-def named_error(err, key, name):
-    """``err`` with the neutral name replaced by the session's own name of the file."""
-    shown = display_name(name, "uploaded log")
-    return DampvizError(str(err).replace(neutral_name(key), shown))
-
-
-def read(key, name=None):
-    """The reduced DamperLog of a log key: read with its mapping, or detected automatically.
-    Parsed once per process (and once per host through the disk cache), under the neutral
-    name; ``name`` (the session's) names the file in the message of a refused read."""
-    base, mapping = split_key(key)
-
-    def compute():
-        obj = cache.get_object(key)
-        if obj is None:
-            raw = raw_bytes(base)
-            kw = {} if mapping is None else {"mapping": mapping}
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always", LogWarning)
-                lg = dv.read_log_bytes(raw, neutral_name(base),
-                                       max_bytes=cache.MAX_UPLOAD_BYTES, **kw)
-            obj = services.reduce_log(lg)
-            notes = [str(w.message) for w in caught if issubclass(w.category, LogWarning)]
-            if notes:
-                obj = obj.replace(meta={**(obj.meta or {}), "read_warnings": notes})
-            # the other workers find it on disk; pickling a long log takes ~1 s, so that is
-            # done beside the answer, not before it
-            threading.Thread(target=_put_quietly, args=(key, obj), daemon=True).start()
-        return obj
-    try:
-        return services._LOG.get(str(key), compute)
-    except DampvizError as err:
-        raise named_error(err, base, name) from None
-
-
-def _put_quietly(key, obj):
-    try:
-        cache.put_object(key, obj)
-    except Exception:  # noqa: BLE001 - the disk copy is an optimisation only
-        pass
 
 
 def inspect(base_key) -> dict:

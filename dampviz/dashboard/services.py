@@ -9,9 +9,7 @@ result never comes from the browser. No dash import here.
 
 from __future__ import annotations
 
-import threading
 import time
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,57 +17,15 @@ import numpy as np
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from . import cache
+from . import cache, logfiles
 from . import session as sess
+from .logfiles import LOG_CHANNELS_KEPT, load_log, reduce_log  # noqa: F401 (API)
+from .memo import Memo
 
 F_LOG = np.geomspace(0.3, 30.0, 240)
 F_LIN = np.linspace(0.05, 25.0, 240)
 SWEEP_STEP = 100.0          # R and CPL sweeps every 100 N·s/m at the wheel ...
 REFINE_STEP = 10.0          # ... the R optimum refined to 10 N·s/m (criterion_sweep)
-
-
-class Memo:
-    """A bounded, thread-safe LRU of computed results, keyed by a string.
-
-    Concurrent requests for the same key compute it once: the others wait for the first.
-    """
-
-    def __init__(self, maxsize=64):
-        self.maxsize = maxsize
-        self._data = OrderedDict()
-        self._lock = threading.Lock()
-        self._inflight = {}
-
-    def get(self, key, compute):
-        with self._lock:
-            if key in self._data:
-                self._data.move_to_end(key)
-                return self._data[key]
-            ev = self._inflight.get(key)
-            owner = ev is None
-            if owner:
-                ev = self._inflight[key] = threading.Event()
-        if not owner:
-            ev.wait()
-            with self._lock:
-                if key in self._data:
-                    return self._data[key]
-            return self.get(key, compute)             # the first one failed: try ourselves
-        try:
-            value = compute()
-            with self._lock:
-                self._data[key] = value
-                while len(self._data) > self.maxsize:
-                    self._data.popitem(last=False)
-            return value
-        finally:
-            with self._lock:
-                self._inflight.pop(key, None)
-            ev.set()
-
-    def clear(self):
-        with self._lock:
-            self._data.clear()
 
 
 _SETUPS = Memo(128)
@@ -78,7 +34,7 @@ _SWEEPS = Memo(128)
 _FRF = Memo(32)
 _LAP = Memo(32)
 _HIST = Memo(64)
-_LOG = Memo(8)
+_LOG = logfiles._LOG       # parsed uploads (logfiles.py)
 _VEL = Memo(32)             # damper velocities of a simulated lap or an uploaded log
 _MOTION = Memo(64)          # "motion" equivalent linear coefficients per setup and log
 MEMOS = (_SETUPS, _METRICS, _SWEEPS, _FRF, _LAP, _HIST, _LOG, _VEL, _MOTION)
@@ -306,11 +262,6 @@ def frf(m: Metrics, xscale):
 # histograms: the simulated lap or an uploaded log
 # ------------------------------------------------------------------------------------------------
 ZONE_KINDS = ("roll", "a_lat", "knee", "value")
-#: the channels the histogram views use besides the damper positions
-LOG_CHANNELS_KEPT = ("a_lat_g", "a_long_g", "speed_m_s",
-                     *(f"vel_{c}_m_s" for c in dv.CORNERS))
-
-
 def default_zone_mm_s(car=None) -> dict:
     """Section 6.1 roll velocity per axle [mm/s at the damper], rounded to 0.1."""
     z = dv.histogram.default_zone_m_s(car)
@@ -441,42 +392,6 @@ def lap_summary(s, options, pick="all", zone="roll") -> dict:
     return _HIST.get(key, compute)
 
 
-def reduce_log(log):
-    """The part of a parsed log the dashboard uses: time, damper positions, laps, segments and
-    :data:`LOG_CHANNELS_KEPT` (a logger export can carry a hundred others)."""
-    ch = log.channels
-    if ch is None:
-        return log
-    keep = [c for c in ch.columns if c in LOG_CHANNELS_KEPT]
-    return log.replace(channels=ch[keep] if keep else None)
-
-
-def load_log(key, name=None):
-    """The reduced parsed log of an upload key (parsed once, then from the disk cache).
-
-    The log is parsed and stored under its neutral name (:func:`cache.anonymous_name`), so
-    neither the disk cache nor this process's memo holds a session's file name; ``name``, the
-    session's own name of the file, replaces the neutral one in the message of a refused file.
-    """
-    if "#map=" in str(key):                          # read with a channel mapping (issue 10)
-        from . import logdata
-        return logdata.read(key, name)
-
-    def compute():
-        obj = cache.get_object(key)
-        if obj is None:
-            raw, neutral = cache.get_content(key), cache.anonymous_name(key)
-            try:
-                obj = reduce_log(dv.read_log_bytes(raw, neutral,
-                                                   max_bytes=cache.MAX_UPLOAD_BYTES))
-            except DampvizError as err:
-                shown = cache.display_name(name, "uploaded log")
-                raise DampvizError(str(err).replace(neutral, shown)) from None
-            cache.put_object(key, obj)
-        return obj
-    return _LOG.get(str(key), compute)
-
-
 def _named(summary, key, name):
     """A memoised log summary (neutral names only) as the session that uploaded the file
     under ``name`` sees it: its own name in the source line and in the warnings."""
@@ -515,9 +430,9 @@ def log_summary(key, s, options, pick="all", zone="roll", name=None) -> dict:
 def histograms(s, options, hist_view) -> dict:
     """Histogram summary of what the histogram view shows: ``hist_view`` = {"source": "lap" |
     "log", "log_key", "pick", "zone": zone_arg}."""
-    if "method" in hist_view:                      # the histogram view's full choices (issue 10)
-        from . import logdata
-        return logdata.histograms(s, options, hist_view)
+    if "method" in hist_view:
+        raise DampvizError("the histogram view's full choices (velocity method, trim, bins) go "
+                           "to logdata.histograms")
     source = hist_view.get("source")
     zone = hist_view.get("zone", "roll")
     if source == "log":

@@ -11,7 +11,7 @@ from dash import ALL, Output, html
 
 import dampviz as dv
 
-from . import htmltext, ids, services
+from . import htmltext, ids, logdata, services
 from .views.histograms import hist_view, view_inputs
 
 AXLE_READOUTS = {"type": ids.READOUT, "axle": ALL, "adjuster": ALL}
@@ -44,8 +44,8 @@ def register(app):
         view = hist_view(*choices)
         m = services.metrics(s, o)
         bm = services.metrics(b, o) if b else None
-        cur = services.histograms(s, o, view)
-        base = services.histograms(b, o, view) if b and view["source"] == "lap" else None
+        cur = logdata.histograms(s, o, view)
+        base = logdata.histograms(b, o, view) if b and view["source"] == "lap" else None
         setup = services.setup_of(s)
         axle_ids = [x["id"] for x in callback_context.outputs_list[1]]
         corner_ids = [x["id"] for x in callback_context.outputs_list[2]]

@@ -210,12 +210,12 @@ def register(app):
     def update_histogram(g):
         s, b, o = read_gate(g)
         view = hist_view(*gate_view(g, len(view_inputs())))
-        cur = services.histograms(s, o, view)
+        cur = logdata.histograms(s, o, view)
         if "corners" not in cur:
             msg = cur.get("message", "no histogram")
             return empty_figure(msg), "", msg, no_update, no_update, "", ""
         # an uploaded log does not change with the setup: no baseline overlay then
-        base = services.histograms(b, o, view) if b and view["source"] == "lap" else None
+        base = logdata.histograms(b, o, view) if b and view["source"] == "lap" else None
         sel = cur.get("selection") or ""
         fig = histogram_figure(cur["corners"], base["corners"] if base else None,
                                cur.get("zones"), title=f"Damper velocity histograms — "

@@ -12,7 +12,7 @@ from dash import Input, Output, State, dcc, html
 
 import dampviz as dv
 
-from .. import htmltext, ids, services
+from .. import htmltext, ids, logdata, services
 from ..session import DAMPER_PARAMS
 from ..uploads import upload_box
 from . import gate_input, read_gate, register_gate, session_state
@@ -80,7 +80,7 @@ def sheet_contents(s, o, baseline, *rest):
     *choices, notes = rest
     setup = services.setup_of(s)
     m = services.metrics(s, o)
-    hist = services.histograms(s, o, hist_view(*choices))
+    hist = logdata.histograms(s, o, hist_view(*choices))
     baselines = None if baseline is None else {"A": services.setup_of(baseline)}
     return setup, dict(results=sheet_results(m, o, hist), notes=notes or "", baselines=baselines)
 
