@@ -11,7 +11,8 @@ Chromium, and measures:
 * page load: navigation start to the last callback response of the first view, once the summary
   strip and the FRF graph have painted and no callback has been in flight for a quiet period;
 * per tab: ``--moves`` arrow-key presses on the front LS bump slider (alternating right and left,
-  each after the page has settled), and for each the time from the key press to the last callback
+  each after the page has settled; with ``--fresh`` one way, after typing another total mass
+  per tab, so that every move is a setup the server has to compute: the lap re-simulated), and for each the time from the key press to the last callback
   response it caused, the time to the repaint (the first animation frame after the renderer's
   last store update: the outputs applied and re-rendered), and the number of callback requests
   (``/_dash-update-component``) it made.
@@ -190,16 +191,38 @@ def _thumb(driver):
         "return e ? e.querySelector('[role=\"slider\"]') : null;", SLIDER_ID)
 
 
-def _moves(driver, tab_id, n):
+MASS_ID = json.dumps({"field": "m_total_kg", "type": "vehicle-field"}, sort_keys=True,
+                     separators=(",", ":"))
+
+
+def _new_vehicle(driver, tab_index):
+    """Type another total mass into the vehicle panel (1526 kg + the tab's index) and wait:
+    every setup of the next moves is then one the server has not computed yet."""
+    from selenium.webdriver.common.keys import Keys
+
+    driver.execute_script("document.getElementById('details-vehicle').open = true;")
+    box = driver.execute_script("return document.getElementById(arguments[0]);", MASS_ID)
+    box.clear()
+    box.send_keys(str(1526 + tab_index + 1), Keys.ENTER)
+    _settle(driver)
+
+
+def _moves(driver, tab_id, n, fresh=False, tab_index=0):
     from selenium.webdriver.common.keys import Keys
 
     driver.find_element("id", tab_id).click()
     _settle(driver)
+    if fresh:
+        _new_vehicle(driver, tab_index)
     thumb = _thumb(driver)
     times, paints, counts = [], [], []
     for k in range(n):
         before = driver.execute_script(STATE_JS)["n"]
-        thumb.send_keys(Keys.ARROW_RIGHT if k % 2 == 0 else Keys.ARROW_LEFT)
+        if fresh:       # one way, a click the server has not seen on this vehicle each time
+            key = Keys.ARROW_RIGHT if tab_index % 2 == 0 else Keys.ARROW_LEFT
+        else:
+            key = Keys.ARROW_RIGHT if k % 2 == 0 else Keys.ARROW_LEFT
+        thumb.send_keys(key)
         s = _settle(driver, since_n=before + 1)
         new = driver.execute_script(
             "return window.__cb.slice(arguments[0]).map(function (r) { return r.t1; });", before)
@@ -215,7 +238,7 @@ def _p95(xs):
     return xs[min(len(xs) - 1, int(round(0.95 * (len(xs) - 1))))]
 
 
-def run(kind, root, moves):
+def run(kind, root, moves, fresh=False):
     port = _free_port()
     proc = _start_server(kind, root, port)
     driver = _driver()
@@ -224,8 +247,8 @@ def run(kind, root, moves):
         _page_load(driver, url)                     # warm: first load after start
         load_ms = _page_load(driver, url)
         rows = []
-        for tab_id, label, _graph in TABS:
-            times, paints, counts = _moves(driver, tab_id, moves)
+        for i, (tab_id, label, _graph) in enumerate(TABS):
+            times, paints, counts = _moves(driver, tab_id, moves, fresh, i)
             rows.append((label, statistics.median(counts), max(counts),
                          statistics.median(times), _p95(times), statistics.median(paints),
                          _p95(paints)))
@@ -240,13 +263,20 @@ def main(argv=None):
     ap.add_argument("--moves", type=int, default=20)
     ap.add_argument("--server", choices=("app", "gunicorn", "both"), default="both")
     ap.add_argument("--root", default=str(ROOT), help="repository to serve (default: this one)")
+    ap.add_argument("--fresh", action="store_true",
+                    help="every move a setup the server has not computed (another vehicle mass "
+                         "per tab, the slider moved one way): the lap re-simulated on each move")
     args = ap.parse_args(argv)
+    if args.fresh and args.moves > 25:
+        ap.error("--fresh walks the front LS bump one way per tab: at most 25 moves")
     kinds = ("app", "gunicorn") if args.server == "both" else (args.server,)
     for kind in kinds:
-        load_ms, rows = run(kind, Path(args.root).resolve(), args.moves)
+        load_ms, rows = run(kind, Path(args.root).resolve(), args.moves, args.fresh)
         name = "python app.py" if kind == "app" else "gunicorn app:server -w 2"
+        how = ("every move a new setup" if args.fresh else
+               "alternating right/left: after the first two, the server has both setups")
         print(f"\n{name}: page load to a painted first view {load_ms:.0f} ms "
-              f"({args.moves} moves per tab)")
+              f"({args.moves} moves per tab, {how})")
         print("| tab | requests/move (median, max) | key → last response median | p95 "
               "| key → repaint median | p95 |")
         print("|---|---|---|---|---|---|")
