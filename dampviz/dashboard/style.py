@@ -73,30 +73,77 @@ def axis(**kw):
     return {**AXIS, **kw}
 
 
-def base_layout(fig, title=None, legend=None, subtitle=None, **kw):
-    lay = dict(template="plotly_white", font=FONT, margin=dict(l=64, r=20, t=62, b=48),
-               legend=legend or dict(orientation="h", yanchor="bottom", y=1.005, xanchor="left",
-                                     x=0, font=dict(size=11), bgcolor="rgba(255,255,255,0.7)"),
+#: the mode bar stands upright in the top right corner of the graph, in the right margin
+#: (MODEBAR_MARGIN wide), so it never lies over a title, a legend or a plot; four buttons
+#: (PNG, zoom, pan, reset axes) keep it short
+MODEBAR = dict(orientation="v", bgcolor="rgba(255,255,255,0.85)")
+MODEBAR_MARGIN = 40
+MODEBAR_REMOVE = ["lasso2d", "select2d", "zoomIn2d", "zoomOut2d", "autoScale2d",
+                  "toggleSpikelines", "hoverClosestCartesian", "hoverCompareCartesian"]
+#: the legend: one or more rows at the bottom of the graph (the graph's container), below the
+#: x axis title; plotly reserves that room, so the plot shrinks instead of the legend covering
+#: the title, the axes or the curves
+LEGEND_BELOW = dict(orientation="h", xref="paper", x=0, xanchor="left", yref="container", y=0,
+                    yanchor="bottom", font=dict(size=11), bgcolor="rgba(255,255,255,0)",
+                    tracegroupgap=4)
+# the name the views import (legends used to sit inside the plot area, over the curves)
+LEGEND_INSIDE = LEGEND_BELOW
+#: characters per title line and subtitle line: a graph in a column of two at 1366 px is about
+#: 460 px wide, one across the main area at least 900 px
+TITLE_CHARS = {"narrow": (52, 64), "wide": (110, 140)}
+
+
+def wrap(text, width):
+    """``text`` broken into lines of at most ``width`` characters at spaces (plotly's ``<br>``):
+    a title never runs under the mode bar or out of the graph."""
+    if not text or len(text) <= width or "<br>" in text:
+        return text
+    lines, line = [], ""
+    for word in text.split(" "):
+        if line and len(line) + 1 + len(word) > width:
+            lines.append(line)
+            line = word
+        else:
+            line = f"{line} {word}" if line else word
+    lines.append(line)
+    return "<br>".join(lines)
+
+
+def base_layout(fig, title=None, legend=None, subtitle=None, narrow=False, **kw):
+    """The shared scaffold: title (and subtitle) in the top left, the plot below them (the top
+    margin grows to fit them), the legend below the plot, the mode bar upright in the right
+    margin. ``narrow``: the graph sits in a column of two (titles wrap sooner)."""
+    margin = dict(l=64, r=MODEBAR_MARGIN, t=24, b=48)
+    margin.update(kw.pop("margin", None) or {})
+    margin["r"] = max(margin["r"], MODEBAR_MARGIN)
+    lay = dict(template="plotly_white", font=FONT, margin=margin,
+               legend=legend or LEGEND_BELOW, modebar=MODEBAR,
                hovermode="x unified", uirevision="keep")
     if title:
-        lay["title"] = dict(text=title, x=0.0, xref="paper", y=0.995, yanchor="top",
-                            font=dict(size=13))
+        t_chars, s_chars = TITLE_CHARS["narrow" if narrow else "wide"]
+        # plotly sets a title of several lines above its anchor: the title keeps one line,
+        # and what does not fit goes first into the subtitle, which wraps
+        if len(title) > t_chars and 0 < title.find(" — ") <= t_chars:
+            head, *rest = title.split(" — ", 1)          # at its dash if it has one
+        else:
+            head, *rest = wrap(title, t_chars).split("<br>", 1)
+        subtitle = " · ".join(p for p in (*rest, subtitle) if p).replace("<br>", " ")
+        lay["title"] = dict(text=head, x=0, xref="container", xanchor="left",
+                            y=1, yref="container", yanchor="top", automargin=True,
+                            pad=dict(l=10, t=6, b=6), font=dict(size=13))
         if subtitle:
-            lay["title"]["subtitle"] = dict(text=subtitle, font=dict(size=11, color=GREY))
+            lay["title"]["subtitle"] = dict(text=wrap(subtitle, s_chars),
+                                            font=dict(size=11, color=GREY))
     lay.update(kw)
     fig.update_layout(**lay)
     return fig
 
 
-LEGEND_INSIDE = dict(orientation="v", yanchor="top", y=0.99, xanchor="right", x=0.99,
-                      font=dict(size=11), bgcolor="rgba(255,255,255,0.8)",
-                      bordercolor="#d5dbe2", borderwidth=1)
-
-
 def empty_figure(message="computing…"):
     """A blank figure carrying a message (used while computing or when a core is missing)."""
     fig = new_figure()
-    fig.update_layout(template="plotly_white", margin=dict(l=10, r=10, t=10, b=10),
+    fig.update_layout(template="plotly_white", margin=dict(l=10, r=MODEBAR_MARGIN, t=10, b=10),
+                      modebar=MODEBAR,
                       xaxis=dict(visible=False), yaxis=dict(visible=False),
                       annotations=[dict(text=message, x=0.5, y=0.5, xref="paper", yref="paper",
                                         showarrow=False, font=dict(size=14, color=GREY))])
@@ -104,7 +151,7 @@ def empty_figure(message="computing…"):
 
 
 
-GRAPH_CONFIG = {"displaylogo": False, "responsive": True,
+GRAPH_CONFIG = {"displaylogo": False, "responsive": True, "modeBarButtonsToRemove": MODEBAR_REMOVE,
                 "toImageButtonOptions": {"format": "png", "scale": 2}}
 
 

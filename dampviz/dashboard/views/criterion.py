@@ -210,7 +210,7 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
                               "R = %{y:.4g}<extra></extra>"))
     # the method/road/g as a subtitle: on the title line it ran under the mode bar
     base_layout(fig, "R per tyre", subtitle=method_label, hovermode="closest",
-                 legend=LEGEND_INSIDE,
+                 legend=LEGEND_INSIDE, narrow=True,
                  xaxis=axis(title=dict(text="damping at the wheel of the swept axle [N·s/m]")),
                  yaxis=axis(title=dict(text=_r_axis_title(front_sweep.method))))
     return fig
@@ -229,7 +229,8 @@ def rmap_figure(cmap, c_now, which="total"):
     fig = new_figure()
     fig.add_trace(dict(type="contour", 
         x=cmap.c_front_grid, y=cmap.c_rear_grid, z=z, colorscale="Viridis", ncontours=24,
-        colorbar=dict(title=dict(text=f"R {which} [-]", side="right"), thickness=12),
+        colorbar=dict(title=dict(text=f"R {which} [-]", side="right"), thickness=12,
+                      len=0.8, y=0, yanchor="bottom"),   # its top clear of the mode bar
         hovertemplate="c_front = %{x:.0f} N·s/m<br>c_rear = %{y:.0f} N·s/m<br>R = %{z:.4g}"
                       "<extra></extra>", name=f"R {which}"))
     for label, arr, colour in (("front-tyre optimum", cmap.front, FRONT),
@@ -250,9 +251,7 @@ def rmap_figure(cmap, c_now, which="total"):
                                            "<extra></extra>"))
     n_f, n_r = len(cmap.c_front_grid), len(cmap.c_rear_grid)
     base_layout(fig, f"R map {n_f} × {n_r}, sum of front and rear tyres — method {cmap.method}",
-                 hovermode="closest",
-                 legend=dict(orientation="h", y=-0.1, yanchor="top", x=0, font=dict(size=11)),
-                 margin=dict(l=64, r=20, t=40, b=48),
+                 hovermode="closest", narrow=True, margin=dict(l=64, b=48),
                  xaxis=axis(title=dict(text="front damping at the wheel [N·s/m]"),
                              constrain="domain"),
                  # one N·s/m is as long on both axes: the map is not squashed

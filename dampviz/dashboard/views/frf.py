@@ -209,6 +209,6 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
                               unifiedhovertitle=HZ_HOVER_TITLE, **ticks),
                  yaxis2=axis(title=dict(text="phase [deg]"), domain=[0.0, 0.33], dtick=90,
                               anchor="x2"), annotations=notes,
-                 margin=dict(l=64, r=20, t=88 if baseline else 62, b=48))
+                 margin=dict(l=64, b=48))
     return fig
 

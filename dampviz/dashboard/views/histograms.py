@@ -13,8 +13,8 @@ from dash import Input, Output, State, dcc, html, no_update
 import dampviz as dv
 
 from .. import cache, htmltext, ids, logdata, services
-from ..style import (BASE_DARK, BASE_DASH, FRONT, GREY, REAR, axis, base_layout, empty_figure,
-                     graph, new_figure)
+from ..style import (BASE_DARK, BASE_DASH, FRONT, GREY, REAR, TITLE_CHARS, axis, base_layout,
+                     empty_figure, graph, new_figure, wrap)
 from ..uploads import upload_box
 from . import gate_input, gate_view, logmap, read_gate, register_gate, session_state
 
@@ -357,7 +357,7 @@ def time_strip_figure(st, revision="log"):
     extra = {"yaxis2": axis(overlaying="y", side="right", title=dict(text="speed [km/h]"),
                             fixedrange=True, showgrid=False)} if st.get("speed") else {}
     base_layout(fig, None, dragmode="zoom", uirevision=revision, hovermode="x",
-                margin=dict(l=56, r=56 if st.get("speed") else 16, t=8, b=32),
+                margin=dict(l=56, r=96 if st.get("speed") else 40, t=8, b=32),
                 legend=dict(orientation="h", x=0, y=1.0, yanchor="bottom", font=dict(size=10)),
                 xaxis=axis(title=dict(text="time [s]"), range=st["span_s"]),
                 yaxis=axis(title=dict(text="position [mm], bump +"), fixedrange=True), **extra)
@@ -502,7 +502,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
         axes["xaxis" + sfx] = axis(domain=dom_x[col], anchor=ya,
                                     matches=(None, "x", None, "x3")[n],
                                     title=dict(text="damper velocity at the damper [mm/s] · "
-                                                    "bump + · hatched end bins hold "
+                                                    "bump +<br>hatched end bins hold "
                                                     "everything beyond") if row == 1 else None)
         axes["yaxis" + sfx] = axis(domain=dom_y[row], anchor=xa, rangemode="tozero",
                                     title=dict(text="time [%]") if col == 0 else None)
@@ -571,10 +571,11 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                                                 ft.get("std_m_s", 0) * 1000)
                                              + "%{x:.0f} mm/s: %{y:.2f} %<extra></extra>"))
     fig.add_traces(traces)
+    # the title and its subtitle lines (a long title wraps) above the top row's subplot titles
+    title_lines = 1 + wrap(title, TITLE_CHARS["wide"][0]).count("<br>") if title else 0
     base_layout(fig, title, hovermode="closest", bargap=0, shapes=shapes,
-                 annotations=annotations, margin=dict(l=56, r=16, t=70, b=48),
-                 legend=dict(orientation="h", yanchor="bottom", y=1.04, x=1.0, xanchor="right",
-                             font=dict(size=11)), **axes)
+                 annotations=annotations, margin=dict(l=56, t=36 + 18 * title_lines, b=48),
+                 **axes)
     return fig
 
 

@@ -303,10 +303,8 @@ def sweep_figure(sw, base=None):
                 subtitle=(f"coefficients at the damper × factor, knees kept, not snapped to "
                           f"clicks · at quasi-static tyre loads "
                           f"{sw['reference_lap_time_s']:.3f} s"),
-                hovermode="closest", shapes=shapes,
-                legend=dict(orientation="h", yanchor="top", y=-0.2, xanchor="left", x=0,
-                            font=dict(size=11)),
-                annotations=annotations, margin=dict(l=72, r=20, t=70, b=120),
+                hovermode="closest", shapes=shapes, narrow=True,
+                annotations=annotations, margin=dict(l=72, b=48),
                 xaxis=axis(title=dict(text="damping change from the current setup [%]",
                                       standoff=6),
                            ticksuffix=" %", zeroline=True, zerolinecolor="#c8d0d8"),
@@ -339,7 +337,8 @@ def track_map_figure(cur, s_m, x_m, y_m):
                                    colorscale="YlOrRd", reversescale=True, cmin=0.0,
                                    cmax=max(float(lost_ms.max()), 1e-3),
                                    colorbar=dict(title=dict(text="time lost [ms]"),
-                                                 thickness=14)),
+                                                 thickness=14, len=0.8, y=0,
+                                                 yanchor="bottom")),
                        hovertemplate="%{customdata[0]}<br>time lost %{customdata[1]:.2f} ms"
                                      "<br>tyre efficiency %{customdata[2]:.1f} %"
                                      "<br>s = %{customdata[3]:.0f} m<extra></extra>"))
@@ -362,7 +361,7 @@ def track_map_figure(cur, s_m, x_m, y_m):
                      f"{1000.0 * cur['time_lost_s']:.1f} ms in all",
                 subtitle="synthetic circuit (data/tracks/synthetic_raceway.json); hover for "
                          "the values", hovermode="closest", annotations=annotations,
-                margin=dict(l=64, r=20, t=70, b=48),
+                narrow=True, margin=dict(l=64, b=48),
                 xaxis=axis(title=dict(text="x [m]"), showgrid=False),
                 yaxis=axis(title=dict(text="y [m]"), showgrid=False, scaleanchor="x",
                            scaleratio=1))
@@ -403,9 +402,7 @@ def efficiency_figure(cur, base=None):
     pad = max(0.1 * (hi - lo), 0.5)
     base_layout(fig, "Mean tyre efficiency per segment and tyre (eq. 1.7: traction / vertical "
                      "load)", barmode="group", hovermode="closest",
-                legend=dict(orientation="h", yanchor="bottom", y=1.0, xanchor="right", x=1.0,
-                            font=dict(size=11)),
-                margin=dict(l=64, r=20, t=62, b=70),
+                margin=dict(l=64, b=70),
                 xaxis=axis(title=dict(text="track segment"), tickangle=-25),
                 yaxis=axis(title=dict(text="tyre efficiency [%]"), range=[lo - pad, hi + pad]))
     return fig

@@ -379,7 +379,7 @@ def rig_figure(rig, base=None, mode="heave", source=""):
                                      hovertemplate="%{y:.0f} N<extra>" + axle + label +
                                                    "</extra>"))
     base_layout(fig, f"Contact patch load amplitude per tyre, {mode} sweep (linear method)",
-                 subtitle=source or None, legend=LEGEND_INSIDE, xaxis=axis(title=dict(text="frequency [Hz]"),
+                 subtitle=source or None, legend=LEGEND_INSIDE, narrow=True, xaxis=axis(title=dict(text="frequency [Hz]"),
                                                     unifiedhovertitle=HZ_HOVER_TITLE),
                  yaxis=axis(title=dict(text="CPL amplitude [N]"), rangemode="tozero"))
     return fig
@@ -413,7 +413,7 @@ def rig_sweep_figure(c_grid, cpl_front_n, cpl_rear_n, c_now, base_c=None, mode="
                                      hovertemplate=f"{axle} {lab}: c_eq %{{x:.0f}} N·s/m, "
                                                    "%{y:.0f} N<extra></extra>"))
     base_layout(fig, f"CPL_rms against damping, {mode} (other axle held, linear)",
-                 subtitle=source or None, hovermode="closest", legend=LEGEND_INSIDE,
+                 subtitle=source or None, hovermode="closest", legend=LEGEND_INSIDE, narrow=True,
                  xaxis=axis(title=dict(text="damping at the wheel of the swept axle [N·s/m]")),
                  yaxis=axis(title=dict(text="CPL_rms [N]")))
     return fig
