@@ -90,7 +90,7 @@ LEGEND_BELOW = dict(orientation="h", xref="paper", x=0, xanchor="left", yref="co
 LEGEND_INSIDE = LEGEND_BELOW
 #: characters per title line and subtitle line: a graph in a column of two at 1366 px is about
 #: 460 px wide, one across the main area at least 900 px
-TITLE_CHARS = {"narrow": (52, 64), "wide": (110, 140)}
+TITLE_CHARS = {"narrow": (62, 76), "wide": (130, 160)}
 
 
 def wrap(text, width):
@@ -109,6 +109,19 @@ def wrap(text, width):
     return "<br>".join(lines)
 
 
+def split_title(title, width):
+    """(first line, rest) of a title at most ``width`` characters on its first line: broken at
+    its last " — ", ": " or " (" that fits, else at a space; rest "" when it fits."""
+    if len(title) <= width:
+        return title, ""
+    for sep, keep in ((" — ", ""), (": ", ""), (" (", "(")):
+        i = title.rfind(sep, 0, width + 1)
+        if i > width // 3 and title.count("(", 0, i) == title.count(")", 0, i):
+            return title[:i], keep + title[i + len(sep):]
+    head, _, rest = wrap(title, width).partition("<br>")
+    return head, rest.replace("<br>", " ")
+
+
 def base_layout(fig, title=None, legend=None, subtitle=None, narrow=False, **kw):
     """The shared scaffold: title (and subtitle) in the top left, the plot below them (the top
     margin grows to fit them), the legend below the plot, the mode bar upright in the right
@@ -123,11 +136,8 @@ def base_layout(fig, title=None, legend=None, subtitle=None, narrow=False, **kw)
         t_chars, s_chars = TITLE_CHARS["narrow" if narrow else "wide"]
         # plotly sets a title of several lines above its anchor: the title keeps one line,
         # and what does not fit goes first into the subtitle, which wraps
-        if len(title) > t_chars and 0 < title.find(" — ") <= t_chars:
-            head, *rest = title.split(" — ", 1)          # at its dash if it has one
-        else:
-            head, *rest = wrap(title, t_chars).split("<br>", 1)
-        subtitle = " · ".join(p for p in (*rest, subtitle) if p).replace("<br>", " ")
+        head, rest = split_title(title, t_chars)
+        subtitle = " · ".join(p for p in (rest, subtitle) if p).replace("<br>", " ")
         lay["title"] = dict(text=head, x=0, xref="container", xanchor="left",
                             y=1, yref="container", yanchor="top", automargin=True,
                             pad=dict(l=10, t=6, b=6), font=dict(size=13))

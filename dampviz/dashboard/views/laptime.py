@@ -336,7 +336,7 @@ def track_map_figure(cur, s_m, x_m, y_m):
                        marker=dict(size=7, color=[round(float(v), 2) for v in lost_ms[idx]],
                                    colorscale="YlOrRd", reversescale=True, cmin=0.0,
                                    cmax=max(float(lost_ms.max()), 1e-3),
-                                   colorbar=dict(title=dict(text="time lost [ms]"),
+                                   colorbar=dict(title=dict(text="time lost [ms]", side="right"),
                                                  thickness=14, len=0.8, y=0,
                                                  yanchor="bottom")),
                        hovertemplate="%{customdata[0]}<br>time lost %{customdata[1]:.2f} ms"
