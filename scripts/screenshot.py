@@ -1,9 +1,11 @@
 """Screenshot of the real dashboard in headless Chromium -> docs/screenshot.png.
 
 Usage: python scripts/screenshot.py [--demo] [--tab tab-frf] [--out docs/screenshot.png] [--all-tabs]
-(docs/screenshot.png is made with --demo --tab tab-frf)
+                                   [--size 1920x1080]
+(docs/screenshot.png is made with --demo --tab tab-frf; docs/screen_1366x768.png and
+docs/screen_1920x1080.png with --demo --tab tab-frf --size 1366x768 / 1920x1080)
 
-Starts ``app.py`` on a free local port in a subprocess, opens it at 1920x1080 in Debian's
+Starts ``app.py`` on a free local port in a subprocess, opens it at 1920x1080 (or ``--size``) in Debian's
 headless Chromium (chromedriver from PATH or SE_CHROMEDRIVER), waits until the summary strip and
 the graphs have rendered, optionally switches to a tab, and saves the PNG.
 """
@@ -51,6 +53,7 @@ def main(argv=None):
     ap.add_argument("--tab", default=None, help="tab value to show, e.g. tab-hist")
     ap.add_argument("--all-tabs", action="store_true",
                     help="also save <out>-<tab>.png for every tab (for reviewing the views)")
+    ap.add_argument("--size", default="1920x1080", help="viewport WIDTHxHEIGHT in CSS pixels")
     ap.add_argument("--wait", type=float, default=30.0, help="max seconds to wait for rendering")
     ap.add_argument("--url", default=None, help="use a running app instead of starting one")
     ap.add_argument("--demo", action="store_true",
@@ -70,8 +73,9 @@ def main(argv=None):
     from selenium.webdriver.support.ui import WebDriverWait
 
     driver = _driver()
+    width, height = (int(v) for v in args.size.lower().split("x"))
     driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
-                           {"width": 1920, "height": 1080, "deviceScaleFactor": 1,
+                           {"width": width, "height": height, "deviceScaleFactor": 1,
                             "mobile": False})
     try:
         deadline = time.time() + args.wait
@@ -101,6 +105,9 @@ def main(argv=None):
             wait.until(lambda d: d.execute_script(
                 "return document.getElementById(arguments[0]).textContent;", rid)
                 .startswith(f"{start + 2} clicks"))
+        # the buttons pressed above may have scrolled the left column: show it from its top
+        driver.execute_script("var c = document.getElementById('control-column');"
+                              "if (c) { c.scrollTop = 0; }")
         if args.tab:
             driver.find_element(By.ID, args.tab).click()
         wait.until(lambda d: d.execute_script(
@@ -115,7 +122,7 @@ def main(argv=None):
         print(f"wrote {args.out}")
         if args.all_tabs:
             for tab in ("tab-frf", "tab-criterion", "tab-rig", "tab-curves", "tab-hist",
-                        "tab-sheet"):
+                        "tab-laptime", "tab-optimise", "tab-sheet"):
                 driver.find_element(By.ID, tab).click()
                 wait.until(lambda d: d.execute_script(
                     "return !document.querySelector('[data-dash-is-loading=\"true\"]');"))
