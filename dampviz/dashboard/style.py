@@ -90,7 +90,7 @@ LEGEND_BELOW = dict(orientation="h", xref="paper", x=0, xanchor="left", yref="co
 LEGEND_INSIDE = LEGEND_BELOW
 #: characters per title line and subtitle line: a graph in a column of two at 1366 px is about
 #: 460 px wide, one across the main area at least 900 px
-TITLE_CHARS = {"narrow": (62, 76), "wide": (130, 160)}
+TITLE_CHARS = {"narrow": (66, 80), "wide": (130, 160)}
 
 
 def wrap(text, width):
