@@ -9,6 +9,7 @@ R map, section 4.3 iteration), the test asserts:
 * the mode bar is counted whether hovered or not (the test forces it visible);
 * the page scrolls neither sideways nor does the main area or a table box scroll sideways;
 * the summary strip is on one row, or wraps into rows that do not overlap;
+* on the histogram tab, also with a log uploaded (its time strip shown);
 * Pin as baseline, Clear baseline and Reset are inside the viewport and on top (not covered),
   also with the control column scrolled to its end.
 
@@ -26,8 +27,8 @@ import pytest
 from dash.testing.wait import until
 from selenium.webdriver.common.keys import Keys
 
-from test_dashboard_browser import (SLOW, _thumb, figure_json, idle,  # noqa: F401
-                                    no_console_errors, start, warm_numba_kernels)
+from test_dashboard_browser import (ROOT, SLOW, _thumb, figure_json, idle,  # noqa: F401
+                                    no_console_errors, start, upload, warm_numba_kernels)
 
 pytestmark = pytest.mark.browser
 
@@ -35,6 +36,7 @@ SIZES = [(1366, 768), (1920, 1080)]
 TABS = ["tab-frf", "tab-criterion", "tab-rig", "tab-curves", "tab-hist", "tab-laptime",
         "tab-optimise", "tab-sheet"]
 TOL = 1.0
+LOG = ROOT / "data" / "logs" / "simulated_lap_motec.csv"
 
 # every text-bearing part of every visible plotly graph, as {graph, kind, name, box, graphBox}
 _COLLECT_JS = r"""
@@ -54,7 +56,6 @@ document.querySelectorAll('.js-plotly-plot').forEach(function (gd) {
     var host = gd.closest('[id]');
     var gid = host ? host.id : '?';
     var gbox = box(gd.getBoundingClientRect());
-    var plot = gd.querySelector('.cartesianlayer .bg, .draglayer .nsewdrag');
     var plotTop = Infinity;
     gd.querySelectorAll('.draglayer .nsewdrag').forEach(function (d) {
         plotTop = Math.min(plotTop, d.getBoundingClientRect().top);
@@ -236,6 +237,19 @@ def test_layout_any_screen(dash_duo, size):
                "tab-rig": ["#button-rig-clicksteps", "#button-rig-iteration"],
                "tab-laptime": ["#button-laptime-sweep"]}
     rows = {}
+
+    def check(tab, suffix=""):
+        if shots:
+            Path(shots).mkdir(parents=True, exist_ok=True)
+            driver.save_screenshot(str(Path(shots) / f"{w}x{h}-{tab}{suffix}.png"))
+        items = json.loads(driver.execute_script(_COLLECT_JS))
+        where = tab + suffix
+        problems.extend(f"{where}: {p}" for p in graph_problems(items))
+        problems.extend(f"{where}: {p}" for p in page_problems(driver))
+        bad, rows[where] = strip_problems(driver)
+        problems.extend(f"{where}: {p}" for p in bad)
+        problems.extend(button_problems(driver, where))
+
     for tab in TABS:
         dash_duo.find_element(f"#{tab}").click()
         _settle(driver)
@@ -247,20 +261,25 @@ def test_layout_any_screen(dash_duo, size):
             until(lambda: figure_json(dash_duo, "graph-laptime-sweep") not in (None, "[]"),
                   timeout=2 * SLOW)
             _settle(driver)
-        if shots:
-            Path(shots).mkdir(parents=True, exist_ok=True)
-            driver.save_screenshot(str(Path(shots) / f"{w}x{h}-{tab}.png"))
-        items = json.loads(driver.execute_script(_COLLECT_JS))
-        problems += [f"{tab}: {p}" for p in graph_problems(items)]
-        problems += [f"{tab}: {p}" for p in page_problems(driver)]
-        bad, rows[tab] = strip_problems(driver)
-        problems += [f"{tab}: {p}" for p in bad]
-        problems += button_problems(driver, tab)
-    # the column scrolled to its end: the buttons still on screen
-    driver.execute_script("var c = document.getElementById('control-column');"
-                          "c.scrollTop = c.scrollHeight;")
-    time.sleep(0.2)
-    problems += button_problems(driver, "control column scrolled to its end")
+        check(tab)
+        if tab == "tab-hist":
+            # an uploaded log adds the time strip (with its speed axis on the right)
+            upload(dash_duo, "upload-log", LOG)
+            dash_duo.wait_for_contains_text("#hist-info", f"uploaded log {LOG.name}",
+                                            timeout=SLOW)
+            until(lambda: figure_json(dash_duo, "graph-log-time") not in (None, "[]"),
+                  timeout=SLOW)
+            _settle(driver)
+            check(tab, "-log")
+    # the vehicle panel open (the column at its longest), scrolled half way and to its end:
+    # the buttons still on screen
+    driver.execute_script("var d = document.getElementById('details-vehicle');"
+                          "if (d) { d.open = true; }")
+    for frac, where in ((0.5, "half way"), (1.0, "to its end")):
+        driver.execute_script("var c = document.getElementById('control-column');"
+                              "c.scrollTop = arguments[0] * c.scrollHeight;", frac)
+        time.sleep(0.3)
+        problems += button_problems(driver, f"vehicle panel open, column scrolled {where}")
     driver.execute_script("document.getElementById('control-column').scrollTop = 0;")
     print(f"{w}x{h}: summary rows per tab {rows}")
     assert not problems, f"{w}x{h}:\n" + "\n".join(problems)
