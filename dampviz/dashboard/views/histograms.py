@@ -102,7 +102,7 @@ def layout():
                 html.Button("", id=ids.BUTTON_TRIM_ACCEPT, className="btn", style=HIDDEN),
                 html.Button("whole log", id=ids.BUTTON_TRIM_CLEAR, className="btn"),
                 html.B(id=ids.TRIM_INFO, className="trim-info")]),
-            graph(ids.GRAPH_LOG_TIME, "150px")]),
+            graph(ids.GRAPH_LOG_TIME, "170px")]),
         html.Div(className="view-controls", children=[
             html.Span("v_zone (low/high-speed boundary)", className="unit"),
             dcc.RadioItems(id=ids.HIST_ZONE, value="roll", inline=True, className="radio",
@@ -357,10 +357,10 @@ def time_strip_figure(st, revision="log"):
     extra = {"yaxis2": axis(overlaying="y", side="right", title=dict(text="speed [km/h]"),
                             fixedrange=True, showgrid=False)} if st.get("speed") else {}
     base_layout(fig, None, dragmode="zoom", uirevision=revision, hovermode="x",
-                margin=dict(l=56, r=96 if st.get("speed") else 40, t=8, b=32),
+                margin=dict(l=64, r=96 if st.get("speed") else 40, t=8, b=32),
                 legend=dict(orientation="h", x=0, y=1.0, yanchor="bottom", font=dict(size=10)),
                 xaxis=axis(title=dict(text="time [s]"), range=st["span_s"]),
-                yaxis=axis(title=dict(text="position [mm], bump +"), fixedrange=True), **extra)
+                yaxis=axis(title=dict(text="position [mm]<br>bump +"), fixedrange=True), **extra)
     return fig
 
 
