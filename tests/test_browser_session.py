@@ -288,11 +288,16 @@ def test_axe(dash_duo):
 
     start(dash_duo)
     drv = dash_duo.driver
-    names = drv.execute_script(
-        "return Array.prototype.map.call(document.querySelectorAll('[role=\"slider\"]'),"
-        " function (t) { return t.getAttribute('aria-label'); });")
-    assert names and all(names), names
-    assert "Front LS bump, clicks from closed" in names and "FL LS bump, clicks from closed" in names
+    def names():
+        return drv.execute_script(
+            "return Array.prototype.map.call(document.querySelectorAll('[role=\"slider\"]'),"
+            " function (t) { return t.getAttribute('aria-label'); });")
+    assert names() and all(names()), names()
+    assert "Front LS bump, clicks from closed" in names()
+    # the corner sliders (mounted in per-corner mode) are named too, and pass axe below
+    drv.find_element("css selector", "#check-per-corner input").click()
+    until(lambda: "FL LS bump, clicks from closed" in names(), timeout=SLOW)
+    assert all(names()) and len(names()) == 24, names()
     tab = dash_duo.find_element("#tab-frf")
     assert tab.get_attribute("tabindex") == "0" and tab.get_attribute("role") == "tab"
     tab.send_keys(Keys.ARROW_RIGHT)
