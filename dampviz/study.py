@@ -150,9 +150,62 @@ def _evaluate(setup, track, road, metrics):
     return out
 
 
+#: glibc ``mallopt`` parameters (malloc.h): M_TRIM_THRESHOLD, M_MMAP_THRESHOLD.
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+#: Freed heap a worker keeps for the next lap instead of returning it to the OS [bytes].
+_WORKER_TRIM_THRESHOLD = 256 * 1024 * 1024
+#: Allocations served from the heap rather than by mmap up to this size [bytes] (glibc's
+#: largest allowed value on 64-bit; a lap's arrays are a few MB).
+_WORKER_MMAP_THRESHOLD = 32 * 1024 * 1024
+_tuned_pid = None
+
+
+def _tune_worker_process():
+    """Once per worker process (Dask worker or pool process, never the caller's process): let
+    glibc keep a lap's freed arrays in the heap for the next lap.
+
+    A Dask nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (the
+    ``distributed.nanny.pre-spawn-environ`` default, so idle workers give memory back). Setting
+    it also freezes glibc's mmap threshold at 128 kB, so every array of a lap (a few MB each) is
+    mmap-ed, page-faulted in zeroed and unmapped again: measured ~6800 page faults and ~25 ms of
+    system time per lap on top of ~150 ms, and slower user code on the cold pages. With these
+    two thresholds a worker reuses its heap (~15 faults per lap). Memory only, never the numbers:
+    the results are bit-identical. A no-op where glibc's ``mallopt`` is not available.
+    """
+    global _tuned_pid
+    pid = os.getpid()
+    if _tuned_pid == pid:
+        return
+    _tuned_pid = pid
+    try:
+        import ctypes
+        mallopt = ctypes.CDLL(None).mallopt          # glibc; absent on macOS, musl, Windows
+    except (OSError, AttributeError):
+        return
+    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
+    mallopt(_M_TRIM_THRESHOLD, _WORKER_TRIM_THRESHOLD)
+    mallopt(_M_MMAP_THRESHOLD, _WORKER_MMAP_THRESHOLD)
+
+
 def _evaluate_chunk(tasks):
     """Several combinations in one worker call (cuts the per-task overhead)."""
+    _tune_worker_process()
     return [_evaluate(*t) for t in tasks]
+
+
+def _chunk_sizes(total, workers, largest=16):
+    """Chunk sizes for ``total`` combinations on ``workers`` workers: at most ``largest`` (one
+    task's overhead, ~25 ms of unpickling the damper models and Dask's bookkeeping, spread over
+    many laps), shrinking towards the end ("guided": each chunk at most the remaining laps /
+    (2 * workers)), so the workers finish within about one lap of each other instead of one
+    idling while the other runs a last chunk of 16 laps."""
+    sizes = []
+    left = total
+    while left > 0:
+        size = max(1, min(largest, left // (2 * workers)))
+        sizes.append(size)
+        left -= size
+    return sizes
 
 
 def _check_inputs(setups, tracks, roads, metrics):
@@ -250,7 +303,8 @@ def study(setups, tracks=None, roads=None, metrics=None, client=None, *, n_worke
     n_workers : int, optional
         Local pool size.
     chunk_size : int, optional
-        Combinations per task (default: enough for about 4 tasks per worker, at most 16).
+        Combinations per task (default: at most 16, shrinking towards the end of the study so
+        the workers finish together; see :func:`_chunk_sizes`). Never changes the results.
     progress : callable, optional
         ``progress(done, total)`` after each finished task.
 
@@ -283,15 +337,22 @@ def study(setups, tracks=None, roads=None, metrics=None, client=None, *, n_worke
                 workers = n_workers or os.cpu_count() or 1
             else:
                 workers = max(len(dask_client.scheduler_info().get("workers", {})), 1)
-            size = chunk_size or max(1, min(16, math.ceil(total / (4 * workers))))
-            if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+            if chunk_size is None:
+                sizes = _chunk_sizes(total, workers)
+            elif isinstance(chunk_size, bool) or not isinstance(chunk_size, int) \
+                    or chunk_size < 1:
                 raise DampvizError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
-            # chunks keep one track together where possible, so a worker's lap caches stay warm
-            chunks = [tasks[i:i + size] for i in range(0, total, size)]
+            else:
+                sizes = [chunk_size] * math.ceil(total / chunk_size)
+            # consecutive combinations (one setup's tracks and roads, then the next setup's), so
+            # a worker's lap caches stay warm
+            starts = list(itertools.accumulate([0] + sizes[:-1]))
+            chunks = [tasks[i:i + n] for i, n in zip(starts, sizes)]
             results = [None] * len(chunks)
             done = 0
             if kind == "pool":
-                with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as ex:
+                with concurrent.futures.ProcessPoolExecutor(
+                        max_workers=workers, initializer=_tune_worker_process) as ex:
                     futs = {ex.submit(_evaluate_chunk, c): i for i, c in enumerate(chunks)}
                     for f in concurrent.futures.as_completed(futs):
                         results[futs[f]] = f.result()
