@@ -1,6 +1,9 @@
 """Benchmark of batch studies (issue 13): one process against a local Dask cluster. Asserts nothing.
 
-Run: python benchmarks/bench_study.py [--laps 200] [--workers 2] [--repeat 3]
+Run: python benchmarks/bench_study.py [--laps 200] [--workers 2] [--repeat 3] [--plain]
+
+The cluster is ``dampviz.study.local_cluster`` (single-threaded worker processes, Dask's
+monitoring turned down); ``--plain`` uses a LocalCluster with Dask's default settings instead.
 
 Target (issue 13): dv.study over 200 lap evaluations, a LocalCluster of 2 worker processes at
 least 1.6x faster than one process, the cluster's start-up stated separately, and the same
@@ -22,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import dampviz as dv  # noqa: E402
-from dampviz.study import DEFAULT_METRICS, _evaluate_chunk  # noqa: E402
+from dampviz.study import DEFAULT_METRICS, _evaluate_chunk, local_cluster  # noqa: E402
 
 
 def _warm(setup, roads):
@@ -41,6 +44,8 @@ def main(argv=None):
     ap.add_argument("--laps", type=int, default=200)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--plain", action="store_true",
+                    help="a LocalCluster with Dask's default settings")
     args = ap.parse_args(argv)
     from dask.distributed import Client, LocalCluster
 
@@ -64,15 +69,19 @@ def main(argv=None):
     print(f"one process warm-up (numba cache, lap inputs of {len(roads)} roads): "
           f"{time.perf_counter() - t0:.2f} s")
     t0 = time.perf_counter()
-    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")
+    if args.plain:
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+    else:
+        cluster = local_cluster(args.workers)
     client = Client(cluster)
     client.wait_for_workers(args.workers)
     t_start = time.perf_counter() - t0
     t0 = time.perf_counter()
     client.run(_warm, base, roads)
     t_warm = time.perf_counter() - t0
-    print(f"LocalCluster of {args.workers} processes (1 thread each): start-up {t_start:.2f} s, "
+    kind = "plain LocalCluster" if args.plain else "dampviz.study.local_cluster"
+    print(f"{kind} of {args.workers} processes (1 thread each): start-up {t_start:.2f} s, "
           f"worker warm-up {t_warm:.2f} s (neither is in the timings below)")
 
     ser, clu, equal = [], [], []

@@ -145,3 +145,44 @@ def test_bad_arguments(setups):
         dv.study(setups, client=3)
     with pytest.raises(ValueError, match=r"n_workers must be an integer >= 1"):
         dv.study(setups, n_workers=0)
+
+
+@pytest.mark.parametrize("total, workers", [(1, 1), (1, 2), (4, 2), (7, 1), (200, 2), (37, 3),
+                                            (10_000, 80)])
+def test_default_chunks_cover_every_combination_in_order(total, workers):
+    from dampviz.study import _chunk_sizes
+    sizes = _chunk_sizes(total, workers)
+    assert sum(sizes) == total and min(sizes) >= 1 and max(sizes) <= 16
+    assert sizes == sorted(sizes, reverse=True)               # large first, small at the end
+    assert sizes[-1] == 1                                     # the last task is a single lap
+    # at the end, at most one lap more than an even share of what is left per worker
+    for k, n in enumerate(sizes):
+        assert n <= max(1, sum(sizes[k:]) // (2 * workers))
+
+
+def test_local_cluster_default_chunks_equal_serial_exactly(serial, setups):
+    distributed = pytest.importorskip("dask.distributed")
+    from dampviz.study import LOCAL_CLUSTER_CONFIG, local_cluster
+
+    def worker_state():
+        import os
+        import dask
+        from dampviz import study as st
+        return ({k: dask.config.get(k) for k in LOCAL_CLUSTER_CONFIG}, st._tuned_pid == os.getpid())
+
+    with local_cluster(2) as c, distributed.Client(c) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        got = dv.study(setups, roads=ROADS, client=client)               # default chunks
+        uneven = dv.study(setups, roads=ROADS[:1] * 3, client=client, chunk_size=4)
+        states = list(client.run(worker_state).values())
+    assert got.equals(serial)
+    assert uneven.equals(dv.study(setups, roads=ROADS[:1] * 3, client="serial"))
+    assert all(cfg == LOCAL_CLUSTER_CONFIG for cfg, _ in states)
+    assert any(tuned for _, tuned in states)            # a worker that ran a task is tuned
+    with pytest.raises(ValueError, match=r"n_workers must be an integer >= 1"):
+        local_cluster(0)
+
+
+def test_bad_chunk_size(setups):
+    with pytest.raises(ValueError, match=r"chunk_size must be an integer >= 1, got 0"):
+        dv.study(setups, roads=ROADS, n_workers=1, chunk_size=0)
