@@ -37,7 +37,8 @@ _HIST = Memo(64)
 _LOG = logfiles._LOG       # parsed uploads (logfiles.py)
 _VEL = Memo(32)             # damper velocities of a simulated lap or an uploaded log
 _MOTION = Memo(64)          # "motion" equivalent linear coefficients per setup and log
-MEMOS = (_SETUPS, _METRICS, _SWEEPS, _FRF, _LAP, _HIST, _LOG, _VEL, _MOTION)
+_RIGTIME = Memo(32)         # the rig tab's time-domain table per setup and mode
+MEMOS = (_SETUPS, _METRICS, _SWEEPS, _FRF, _LAP, _HIST, _LOG, _VEL, _MOTION, _RIGTIME)
 #: velocity method of the histograms and of the "motion" equivalent linear (one computation)
 VELOCITY_METHOD = "forward"
 
@@ -237,6 +238,34 @@ def rig_linear(m: Metrics, mode):
     return _SWEEPS.get(key, lambda: dv.seven_post_cpl(
         m.vehicle, c_front_wheel=m.c_eq["front"], c_rear_wheel=m.c_eq["rear"], mode=mode,
         method="linear"))
+
+
+def rig_time(setup, mode):
+    """(time-domain seven-post result of ``setup``'s clicked non-linear dampers in rig ``mode``,
+    its compute time [ms]), memoised per setup and mode: the rig tab shows it on every move."""
+    def compute():
+        t0 = time.perf_counter()
+        r = dv.seven_post_cpl(setup.vehicle, setup=setup, mode=mode, method="time")
+        # the table's numbers only (the full result holds ~6 MB of time histories)
+        small = RigTimeSummary(per_tyre=r.per_tyre, cpl_front_n=float(r.cpl_front_n),
+                               cpl_rear_n=float(r.cpl_rear_n),
+                               cpl_front_pct=float(r.cpl_front_pct),
+                               cpl_rear_pct=float(r.cpl_rear_pct))
+        return small, 1000.0 * (time.perf_counter() - t0)
+    key = sess.fingerprint("rigtime", setup.to_dict(include_models=False), mode)
+    return _RIGTIME.get(key, compute)
+
+
+@dataclass(frozen=True)
+class RigTimeSummary:
+    """What the rig tab's time-domain table shows of a seven-post run: the per-tyre table and
+    the axle CPL_rms [N] and [% of the static load]."""
+
+    per_tyre: object
+    cpl_front_n: float
+    cpl_rear_n: float
+    cpl_front_pct: float
+    cpl_rear_pct: float
 
 
 def frf(m: Metrics, xscale):
@@ -455,7 +484,7 @@ def warm():
     cpl_sweeps(m, "heave")
     frf(m, "log")
     lap_summary(s, o)
-    dv.seven_post_cpl(m.vehicle, setup=setup_of(s), method="time", mode="heave")
+    rig_time(setup_of(s), "heave")
     lap_time(s)             # the grip lap's no-fluctuation reference is cached per vehicle
 
 

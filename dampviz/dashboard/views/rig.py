@@ -136,10 +136,8 @@ def register(app):
     def update_rig_time(g, mode):
         s, _b, _o = read_gate(g)
         check_mode(mode)
-        setup = services.setup_of(s)
-        t0 = time.perf_counter()
-        rig = dv.seven_post_cpl(setup.vehicle, setup=setup, mode=mode, method="time")
-        return htmltext.page(rig_time_table(rig, mode, 1000.0 * (time.perf_counter() - t0)))
+        rig, ms = services.rig_time(services.setup_of(s), mode)
+        return htmltext.page(rig_time_table(rig, mode, ms))
 
     reactions.react(
         app, _STALE_JS, [Output(ids.RIG_CLICKSTEPS_STATUS, "children"),
