@@ -740,3 +740,95 @@ def test_import_of_a_sheet_with_the_shipped_vehicle_selects_its_file(app, client
     other = dict(s, vehicle_key="vehicle:" + "0" * 64)
     resp = _import(app, client, other, _sheet_bytes(dv.Vehicle.v8_supercar()), "plain.csv")
     assert resp["store-pending"]["data"]["session"]["vehicle_key"] == files.DEFAULT_VEHICLE_KEY
+
+
+# ---- the next click the same way, simulated while the engineer looks -------------------------
+def test_next_setup_follows_the_last_move():
+    s = sess.default_session()
+    now = services.setup_of(s)
+    nxt = services.next_setup(s, {"target": "front", "adjuster": "ls_bump", "step": 1})
+    v = now.corner("FL").clicks["ls_bump"]
+    assert nxt.corner("FL").clicks["ls_bump"] == nxt.corner("FR").clicks["ls_bump"] == v + 1
+    assert nxt.corner("RL").clicks == now.corner("RL").clicks
+    one = services.next_setup(s, {"target": "RR", "adjuster": "hs_rebound", "step": -1})
+    assert one.corner("RR").clicks["hs_rebound"] == now.corner("RR").clicks["hs_rebound"] - 1
+    assert one.corner("RL").clicks == now.corner("RL").clicks
+    lo = sess.ranges_of(s)["front"]["ls_bump"][0]
+    at_end = sess.with_setups(s, clicks=now.with_clicks("front", "ls_bump", lo))
+    assert services.next_setup(at_end, {"target": "front", "adjuster": "ls_bump",
+                                        "step": -1}) is None          # no click beyond closed
+
+
+@pytest.mark.parametrize("hint", [None, [], {"target": "front"}, {"target": "front",
+                         "adjuster": "ls_bump", "step": 2}, {"target": "front", "adjuster":
+                         "ls_bump", "step": True}, {"target": "nose", "adjuster": "ls_bump",
+                         "step": 1}, {"target": "front", "adjuster": "knee", "step": 1},
+                         {"target": "front", "adjuster": "ls_bump", "step": 1, "x": 0}])
+def test_a_forged_hint_starts_nothing(hint):
+    s = sess.default_session()
+    assert services.next_setup(s, hint) is None
+    assert services.prefetch_next(s, dict(sess.DEFAULT_OPTIONS), hint) is False
+
+
+def test_prefetch_puts_the_next_lap_in_the_memo():
+    s = sess.default_session()
+    hint = {"target": "rear", "adjuster": "hs_bump", "step": 1}
+    nxt = services.next_setup(s, hint)
+    key = sess.fingerprint("lap", nxt.to_dict(include_models=False))
+    services._LAP.clear()
+    assert services.prefetch_next(s, dict(sess.DEFAULT_OPTIONS), hint) is True
+    t_end = time.time() + 60
+    while not services._LAP.has(key) and time.time() < t_end:
+        time.sleep(0.05)
+    assert services._LAP.has(key)
+    # the prefetched lap is the lap a move there would simulate
+    np.testing.assert_array_equal(services.lap_velocity(nxt)[0].position_m.to_numpy(),
+                                  dv.simulate_lap(nxt).position_m.to_numpy())
+
+
+def test_the_prefetched_session_is_the_one_the_browser_sends():
+    """The browser's slider reaction edits the click in a copy of the session; the prefetch
+    builds it through the core: both must have the same fingerprint, or the memo would miss."""
+    import copy
+    s = sess.default_session()
+    browser = copy.deepcopy(s)
+    for k in ("FL", "FR"):
+        browser["clicks"]["corners"][k]["clicks"]["ls_bump"] += 1
+    nxt = services.next_setup(s, {"target": "front", "adjuster": "ls_bump", "step": 1})
+    assert sess.fingerprint(sess.with_setups(s, clicks=nxt)) == sess.fingerprint(browser)
+
+
+def test_a_forked_child_does_not_wait_for_a_thread_it_does_not_have():
+    """A Dash background job forks the server: a memo computation in flight in another thread
+    at that moment must not leave the child waiting forever for it."""
+    import os
+    import threading as th
+
+    from dampviz.dashboard.memo import Memo
+    memo = Memo(4)
+    started, release = th.Event(), th.Event()
+
+    def slow():
+        started.set()
+        release.wait(30)
+        return "parent"
+    t = th.Thread(target=memo.get, args=("k", slow))
+    t.start()
+    started.wait(10)
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:                                            # the child: compute it itself
+        try:
+            os.write(w, memo.get("k", lambda: "child").encode())
+        finally:
+            os._exit(0)
+    os.close(w)
+    import select
+    ready, _, _ = select.select([r], [], [], 20.0)
+    got = os.read(r, 100).decode() if ready else "child hung"
+    if not ready:
+        os.kill(pid, 9)
+    os.waitpid(pid, 0)
+    release.set()
+    t.join(30)
+    assert got == "child" and memo.get("k", lambda: "again") == "parent"

@@ -42,7 +42,7 @@ def build_layout():
     stores = [dcc.Store(id=ids.STORE_SETUP, data=s), dcc.Store(id=ids.STORE_OPTIONS, data=opts),
               dcc.Store(id=ids.STORE_MODELS, data={})]
     stores += [dcc.Store(id=i) for i in (
-        ids.STORE_BASELINE, ids.STORE_LOG_KEY, ids.STORE_LOG_NAME, ids.STORE_RMAP, ids.STORE_PENDING,
+        ids.STORE_BASELINE, ids.STORE_LAST_MOVE, ids.STORE_LOG_KEY, ids.STORE_LOG_NAME, ids.STORE_RMAP, ids.STORE_PENDING,
         ids.STORE_CLICKSTEPS, ids.STORE_RIG_ITERATION)]
     stores += [gate_store(v.NAME) for v in VIEWS]
     stores += persistence.stores()

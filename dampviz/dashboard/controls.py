@@ -333,15 +333,18 @@ _SLIDER_JS = """
 function (axleVals, cornerVals, s) {
     var dc = window.dash_clientside, c = dc.callback_context, nu = dc.no_update;
     var trig = c.triggered_id;
-    if (!trig || !s || typeof trig !== 'object') { return [nu, nu, nu]; }
+    if (!trig || !s || typeof trig !== 'object') { return [nu, nu, nu, nu]; }
     var value = c.triggered[0].value;
     var AXLE = {FL: 'front', FR: 'front', RL: 'rear', RR: 'rear'};
     var corners = trig.axle ? Object.keys(AXLE).filter(function (k) {
         return AXLE[k] === trig.axle; }) : [trig.corner];
     var cl = s.clicks.corners;
     if (corners.every(function (k) { return cl[k].clicks[trig.adjuster] === value; })) {
-        return [nu, nu, nu];
+        return [nu, nu, nu, nu];
     }
+    var was = cl[corners[0]].clicks[trig.adjuster];
+    var move = {target: trig.axle || trig.corner, adjuster: trig.adjuster,
+                step: value > was ? 1 : -1};
     var n = JSON.parse(JSON.stringify(s));
     corners.forEach(function (k) { n.clicks.corners[k].clicks[trig.adjuster] = value; });
     var first = {front: 'FL', rear: 'RL'};
@@ -352,7 +355,7 @@ function (axleVals, cornerVals, s) {
     var cors = c.inputs_list[1].map(function (x, i) {
         var v = n.clicks.corners[x.id.corner].clicks[x.id.adjuster];
         return v === cornerVals[i] ? nu : v; });
-    return [n, axles, cors];
+    return [n, axles, cors, move];
 }
 """
 
@@ -392,7 +395,8 @@ def register(app):
     reactions.react(
         app, _SLIDER_JS, [Output(ids.STORE_SETUP, "data", allow_duplicate=True),
                           Output(AXLE_SLIDERS, "value", allow_duplicate=True),
-                          Output(CORNER_SLIDERS, "value", allow_duplicate=True)],
+                          Output(CORNER_SLIDERS, "value", allow_duplicate=True),
+                          Output(ids.STORE_LAST_MOVE, "data")],
         [Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value")],
         [State(ids.STORE_SETUP, "data")], initial=False)
     app.clientside_callback(

@@ -9,6 +9,8 @@ result never comes from the browser. No dash import here.
 
 from __future__ import annotations
 
+import os
+import threading
 import time
 from dataclasses import dataclass
 
@@ -391,6 +393,75 @@ def _checked_pick(pick, options):
 def _lap_of(setup):
     return _LAP.get(sess.fingerprint("lap", setup.to_dict(include_models=False)),
                     lambda: dv.simulate_lap(setup))
+
+
+_PREFETCH = {"busy": False}
+_PREFETCH_LOCK = threading.Lock()
+
+
+def _prefetch_after_fork():
+    global _PREFETCH_LOCK
+    _PREFETCH_LOCK = threading.Lock()          # the prefetch thread does not exist in a child
+    _PREFETCH["busy"] = False
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_prefetch_after_fork)
+
+
+def next_setup(s, last_move):
+    """The setup one more click the way the last slider move went (``last_move`` =
+    {"target": axle or corner, "adjuster", "step": +1 or -1}, a hint from the browser), or
+    None where there is none (direct mode, the end of the range, a malformed hint)."""
+    if not isinstance(last_move, dict) or set(last_move) != {"target", "adjuster", "step"}:
+        return None
+    target, adj, step = last_move["target"], last_move["adjuster"], last_move["step"]
+    if target not in (*dv.AXLES, *dv.CORNERS) or adj not in dv.ADJUSTERS or step not in (1, -1) \
+            or isinstance(step, bool):
+        return None
+    setup = setup_of(s)
+    if setup.mode != "clicks":
+        return None
+    corner = dv.AXLE_CORNERS[target][0] if target in dv.AXLES else target
+    try:
+        return setup.with_clicks(target, adj, setup.corner(corner).clicks[adj] + step)
+    except DampvizError:                    # beyond the model's range
+        return None
+
+
+def prefetch_next(s, options, last_move, then=None):
+    """Compute, in one background thread, what the next click the same way needs
+    (:func:`next_setup`): its lap and damper velocities, then its :func:`metrics` under
+    ``options`` and ``then(next_session)`` (the caller's own memoised views), so that the move
+    finds them in the memos. At most one runs per process; a request while it runs is dropped.
+    Never raises: it is only a hint."""
+    try:
+        nxt = next_setup(s, last_move)
+    except (DampvizError, KeyError, TypeError, ValueError):
+        return False
+    if nxt is None:
+        return False
+    key = sess.fingerprint("lap", nxt.to_dict(include_models=False))
+    with _PREFETCH_LOCK:
+        if _PREFETCH["busy"] or _LAP.has(key):
+            return False
+        _PREFETCH["busy"] = True
+
+    nxt_s = sess.with_setups(s, clicks=nxt)
+
+    def run():
+        try:
+            lap_velocity(nxt)
+            metrics(nxt_s, options)
+            if then is not None:
+                then(nxt_s)
+        except Exception:  # noqa: BLE001 - a failed guess costs nothing; the real move raises
+            pass
+        finally:
+            with _PREFETCH_LOCK:
+                _PREFETCH["busy"] = False
+    threading.Thread(target=run, name="dampviz-prefetch", daemon=True).start()
+    return True
 
 
 def simulated_lap(s):

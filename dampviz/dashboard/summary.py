@@ -34,13 +34,14 @@ def layout():
 
 
 def register(app):
-    from dash import Input, callback_context
+    from dash import Input, State, callback_context
 
     @app.callback(Output(ids.SUMMARY_STRIP, "children"), Output(AXLE_READOUTS, "children"),
                   Output(CORNER_READOUTS, "children"), Input(ids.STORE_SETUP, "data"),
                   Input(ids.STORE_BASELINE, "data"), Input(ids.STORE_OPTIONS, "data"),
-                  *view_inputs())
+                  *view_inputs(), State(ids.STORE_LAST_MOVE, "data"))
     def update_summary(s, b, o, *choices):
+        *choices, last_move = choices
         view = hist_view(*choices)
         m = services.metrics(s, o)
         bm = services.metrics(b, o) if b else None
@@ -49,6 +50,8 @@ def register(app):
         setup = services.setup_of(s)
         axle_ids = [x["id"] for x in callback_context.outputs_list[1]]
         corner_ids = [x["id"] for x in callback_context.outputs_list[2]]
+        # the engineer often clicks on the same way: simulate that next lap while they look
+        services.prefetch_next(s, o, last_move, then=lambda s2: logdata.histograms(s2, o, view))
         return (htmltext.page(summary_children(m, bm, cur, base)), readouts(setup, axle_ids),
                 readouts(setup, corner_ids))
 
