@@ -115,8 +115,11 @@ function (g, mode, steps, iter) {
 def register(app):
     register_gate(app, NAME, TAB)
 
+    # one request per move on this tab (with the summary's, two: a server of 2 sync workers
+    # answers both at once): the linear views and the time-domain table of the clicked dampers
     @app.callback(Output(ids.GRAPH_RIG, "figure"), Output(ids.GRAPH_RIG_SWEEP, "figure"),
-                  gate_input(NAME), Input(ids.RIG_MODE, "value"), prevent_initial_call=True)
+                  Output(ids.RIG_TIME_OUT, "children"), gate_input(NAME),
+                  Input(ids.RIG_MODE, "value"), prevent_initial_call=True)
     def update_rig(g, mode):
         s, b, o = read_gate(g)
         check_mode(mode)
@@ -127,17 +130,11 @@ def register(app):
         grid, front, rear = services.cpl_sweeps(m, mode)
         source = (f"front {m.c_eq['front']:.0f} · rear {m.c_eq['rear']:.0f} N·s/m at the wheel — "
                   f"{services.eq_short(m)}")
+        timed, ms = services.rig_time(services.setup_of(s), mode)
         return (rig_figure(rig, brig, mode, source),
                 rig_sweep_figure(grid, front, rear, m.c_eq, bm.c_eq if bm else None, mode,
-                                 source))
-
-    @app.callback(Output(ids.RIG_TIME_OUT, "children"), gate_input(NAME),
-                  Input(ids.RIG_MODE, "value"), prevent_initial_call=True)
-    def update_rig_time(g, mode):
-        s, _b, _o = read_gate(g)
-        check_mode(mode)
-        rig, ms = services.rig_time(services.setup_of(s), mode)
-        return htmltext.page(rig_time_table(rig, mode, ms))
+                                 source),
+                htmltext.page(rig_time_table(timed, mode, ms)))
 
     reactions.react(
         app, _STALE_JS, [Output(ids.RIG_CLICKSTEPS_STATUS, "children"),
