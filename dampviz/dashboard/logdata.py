@@ -9,8 +9,6 @@ canonical JSON of those inputs (:class:`services.Memo`). No dash import here.
 
 from __future__ import annotations
 
-import json
-import threading
 import time
 import warnings
 
