@@ -10,6 +10,8 @@ import os
 import shutil
 import tempfile
 
+import pytest
+
 _CHROMIUM = os.environ.get("DASH_TEST_CHROMEPATH") or shutil.which("chromium") or "/usr/bin/chromium"
 _DRIVER = os.environ.get("SE_CHROMEDRIVER") or shutil.which("chromedriver") or "/usr/bin/chromedriver"
 os.environ["SE_CHROMEDRIVER"] = _DRIVER
@@ -111,3 +113,33 @@ def callback_request(app, output_startswith, layout=None, values=None, changed=N
     from plotly.io.json import to_json_plotly
 
     return json.loads(to_json_plotly(body))
+
+
+# ---- the app for the tests that post callback requests by HTTP ---------------------------------
+@pytest.fixture(scope="module")
+def app():
+    """The dashboard (numba kernels not warmed first: the tests warm what they use)."""
+    from dampviz.dashboard import create_app
+
+    return create_app(warm=False)
+
+
+@pytest.fixture(scope="module")
+def client(app):
+    return app.server.test_client()
+
+
+def print_slowest(request, label, times):
+    """Print the slowest of ``times`` [(seconds, what)] past pytest's capture (a module's
+    report of its callback requests against the 3 s budget)."""
+    if not times:
+        return
+    t, what = max(times)
+    line = (f"\n[{label}] {len(times)} callback requests, slowest {t:.2f} s ({what}); "
+            f"the budget is 3 s")
+    cap = request.config.pluginmanager.getplugin("capturemanager")
+    if cap is None:
+        print(line)
+    else:
+        with cap.global_and_fixture_disabled():
+            print(line)

@@ -21,13 +21,6 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def app():
-    import app as appmod
-
-    return appmod.create_app(warm=False)
-
-
-@pytest.fixture(scope="module")
 def s():
     return sess.default_session()
 

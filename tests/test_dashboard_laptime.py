@@ -172,18 +172,6 @@ def test_strip_shows_lap_time_and_change_in_ms(cur, base):
 
 
 # ---- callbacks ----------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def app():
-    import app as appmod
-
-    return appmod.create_app(warm=False)
-
-
-@pytest.fixture(scope="module")
-def client(app):
-    return app.server.test_client()
-
-
 def test_lap_time_button_fills_the_strip_and_records_what_for(app, client, s, b, cur, base):
     body = callback_request(app, ids.LAPTIME_STRIP + ".children", values={
         (ids.STORE_SETUP, "data"): s, (ids.STORE_BASELINE, "data"): b,

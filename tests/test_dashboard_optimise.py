@@ -18,18 +18,6 @@ from dampviz.dashboard.views import optimise as op
 ALL4 = list(dv.ADJUSTERS)
 
 
-@pytest.fixture(scope="module")
-def app():
-    from dampviz.dashboard import create_app
-
-    return create_app(warm=False)
-
-
-@pytest.fixture(scope="module")
-def client(app):
-    return app.server.test_client()
-
-
 @pytest.fixture()
 def s():
     return sess.default_session()

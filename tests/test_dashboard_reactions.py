@@ -98,14 +98,18 @@ def test_an_output_belongs_to_one_reaction():
         reactions.build(app)
 
 
+#: the toy's inputs as the renderer lists them (a=5, s={"n": 1}, c=0, the pattern's 3 and 4)
+TOY_LISTS = [{"id": "a", "property": "value", "value": 5},
+             {"id": "s", "property": "data", "value": {"n": 1}},
+             {"id": "c", "property": "value", "value": 0},
+             [{"id": {"type": "k", "i": 1}, "property": "value", "value": 3},
+              {"id": {"type": "k", "i": 2}, "property": "value", "value": 4}]]
+
+
 @need_node
 def test_a_written_value_reaches_the_next_reaction():
     js, *_ = _composed(_toy())
-    pat = [{"id": {"type": "k", "i": 1}, "property": "value", "value": 3},
-           {"id": {"type": "k", "i": 2}, "property": "value", "value": 4}]
-    lists = [{"id": "a", "property": "value", "value": 5},
-             {"id": "s", "property": "data", "value": {"n": 1}},
-             {"id": "c", "property": "value", "value": 0}, pat]
+    lists = TOY_LISTS
     r = _run(js, [5, {"n": 1}, 0, [3, 4]], [{"prop_id": "a.value", "value": 5}], lists)
     # A ran (it saw the old store), B ran on A's new value and saw only its own trigger,
     # C and D did not run; the outer context is restored
@@ -116,11 +120,7 @@ def test_a_written_value_reaches_the_next_reaction():
 @need_node
 def test_first_call_and_pattern_triggers():
     js, *_ = _composed(_toy())
-    pat = [{"id": {"type": "k", "i": 1}, "property": "value", "value": 3},
-           {"id": {"type": "k", "i": 2}, "property": "value", "value": 4}]
-    lists = [{"id": "a", "property": "value", "value": 5},
-             {"id": "s", "property": "data", "value": {"n": 1}},
-             {"id": "c", "property": "value", "value": 0}, pat]
+    lists = TOY_LISTS
     first = _run(js, [5, {"n": 1}, 0, [3, 4]], [], lists)
     assert first["out"] == ["NU", "got 1", "", "NU", "NU", "NU", "NU"]   # only B asks for it
     pid = json.dumps({"i": 2, "type": "k"}, separators=(",", ":")) + ".value"

@@ -24,7 +24,7 @@ from dampviz.dashboard import cache, ids
 from dampviz.dashboard import session as sess
 from dampviz.limits import VEHICLE_LIMITS, WHEEL_LIMITS
 
-from conftest import callback_request
+from conftest import callback_request, print_slowest
 
 TIMES: list = []
 CLASS_NAME = re.compile(r"\b[A-Z][A-Za-z]*(Error|Exception)\b")
@@ -33,31 +33,10 @@ O0 = dict(sess.DEFAULT_OPTIONS)
 C_WHEEL = WHEEL_LIMITS["c_wheel_ns_m"]          # the accepted damping range at the wheel
 
 
-@pytest.fixture(scope="module")
-def app():
-    import app as appmod
-
-    return appmod.create_app(warm=False)
-
-
-@pytest.fixture(scope="module")
-def client(app):
-    return app.server.test_client()
-
-
 @pytest.fixture(scope="module", autouse=True)
 def report_slowest(request):
     yield
-    if TIMES:
-        t, what = max(TIMES)
-        cap = request.config.pluginmanager.getplugin("capturemanager")
-        line = (f"\n[fuzz callbacks] {len(TIMES)} callback requests, slowest {t:.2f} s "
-                f"({what}); the budget is 3 s")
-        if cap is None:
-            print(line)
-        else:
-            with cap.global_and_fixture_disabled():
-                print(line)
+    print_slowest(request, "fuzz callbacks", TIMES)
 
 
 def gate(s=None, o=None, b=None, view=None):

@@ -29,37 +29,16 @@ from dampviz.dashboard import cache, ids
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import histograms
 
-from conftest import callback_request, layout_values
+from conftest import callback_request, layout_values, print_slowest
 
 TIMES: list = []                      # (seconds, what) of every callback request of the suite
 CLASS_NAME = re.compile(r"\b[A-Z][A-Za-z]*(Error|Exception)\b")
 
 
-@pytest.fixture(scope="module")
-def app():
-    import app as appmod
-
-    return appmod.create_app(warm=False)
-
-
-@pytest.fixture(scope="module")
-def client(app):
-    return app.server.test_client()
-
-
 @pytest.fixture(scope="module", autouse=True)
 def report_slowest(request):
     yield
-    if TIMES:
-        t, what = max(TIMES)
-        cap = request.config.pluginmanager.getplugin("capturemanager")
-        line = (f"\n[fuzz uploads] {len(TIMES)} callback requests, slowest {t:.2f} s ({what}); "
-                f"the budget is 3 s")
-        if cap is None:
-            print(line)
-        else:
-            with cap.global_and_fixture_disabled():
-                print(line)
+    print_slowest(request, "fuzz uploads", TIMES)
 
 
 def data_url(raw: bytes, mime="text/csv") -> str:
