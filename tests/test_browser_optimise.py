@@ -16,6 +16,8 @@ from dash.testing.wait import until
 from selenium.webdriver.common.keys import Keys
 
 import dampviz as dv
+from test_dashboard_browser import no_console_errors as _no_console_errors
+from test_dashboard_browser import start
 
 pytestmark = pytest.mark.browser
 
@@ -85,20 +87,6 @@ def _move(duo, key=Keys.ARROW_RIGHT, axle="front", adj="ls_bump"):
     v0 = _slider(duo, axle, adj)
     _thumb(duo, axle, adj).send_keys(key)
     until(lambda: _slider(duo, axle, adj) != v0, timeout=SLOW)
-
-
-def _no_console_errors(duo):
-    until(lambda: _idle(duo.driver), timeout=SLOW)
-    logs = duo.get_logs()
-    assert not logs, logs
-
-
-def start(duo):
-    import app as appmod
-
-    duo.start_server(appmod.create_app())
-    duo.wait_for_contains_text("#summary-strip", "R front", timeout=SLOW)
-    until(lambda: _slider(duo) is not None, timeout=SLOW)
 
 
 def open_tab(duo):
