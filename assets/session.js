@@ -65,7 +65,7 @@
             return nu();
         },
 
-        persist: function (s, o, baseline, blabel, logKey, logName, models, notes, restored) {
+        persist: function (s, o, baseline, pins, logKey, logName, models, notes, restored) {
             var n = VIEW_IDS.length, args = Array.prototype.slice.call(arguments);
             var prev = args[9 + n];
             if (triggered("store-restored.data")) { boot.ready = true; }
@@ -80,8 +80,7 @@
                 log = {key: logKey, filename: name || "log"};
             }
             return {format: "dampviz-session", version: 1, session: s, options: o || null,
-                    baseline: baseline || null,
-                    baseline_label: typeof blabel === "string" ? blabel : null,
+                    baseline: baseline || null, baseline_label: null, baselines: pins || null,
                     notes: notes || "", log: log, uploaded: models || {}, view: view};
         },
 

@@ -73,7 +73,8 @@ def test_restore_plan_names_uploads_the_server_dropped():
     text = " ".join(plan["missing"])
     assert "“run3.csv” is no longer on the server: upload it again" in text
     assert "“B5 rear” is no longer on the server" in text
-    assert "baseline used a file the server no longer has" in text
+    assert "baseline A used a file the server no longer has" in text
+    assert plan["baselines"] == {"A": None, "B": None, "C": None}
     assert plan["session"] == s
 
 

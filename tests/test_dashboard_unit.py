@@ -502,7 +502,7 @@ def test_forged_store_gets_a_message_and_costs_no_work(app, client, s, o, forged
     ans = _post(app, client, "graph-frf.figure",
                 {("gate-frf", "data"): dict(gate(s, o), metrics={"c_eq": 1e6})},
                 ["gate-frf.data"])
-    assert "view input must hold exactly setup, baseline and options" in \
+    assert "view input must hold setup, baseline and options" in \
         ans["sideUpdate"]["alert-error"]["children"]
 
 

@@ -40,7 +40,8 @@ def build_layout():
     s = sess.default_session()
     opts = dict(sess.DEFAULT_OPTIONS)
     stores = [dcc.Store(id=ids.STORE_SETUP, data=s), dcc.Store(id=ids.STORE_OPTIONS, data=opts),
-              dcc.Store(id=ids.STORE_MODELS, data={})]
+              dcc.Store(id=ids.STORE_MODELS, data={}),
+              dcc.Store(id=ids.STORE_BASELINES, data={k: None for k in sess.SLOTS})]
     stores += [dcc.Store(id=i) for i in (
         ids.STORE_BASELINE, ids.STORE_LAST_MOVE, ids.STORE_LOG_KEY, ids.STORE_LOG_NAME, ids.STORE_RMAP, ids.STORE_PENDING,
         ids.STORE_CLICKSTEPS, ids.STORE_RIG_ITERATION)]

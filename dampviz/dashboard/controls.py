@@ -19,6 +19,8 @@ from dampviz.errors import DampvizError
 
 from . import files, ids, messages, persistence, reactions, services
 from . import session as sess
+from .session import SLOTS
+from .style import SLOT_DASH_NAMES
 from .uploads import upload_box
 
 AXLE_SLIDERS = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
@@ -307,14 +309,38 @@ def layout(s, opts):
             _corner_panel(clicks, ranges, s["per_corner"])]),
         _direct_panel(s),
         html.Div(className="button-row", children=[
-            html.Button("Pin as baseline", id=ids.BUTTON_PIN, className="btn"),
-            html.Button("Clear baseline", id=ids.BUTTON_CLEAR_PIN, className="btn"),
+            html.Button("Pin as baseline", id=ids.BUTTON_PIN, className="btn",
+                        title="pin the setup on screen as the reference baseline (the slot "
+                              "chosen under “compare with”); the other slots are kept"),
+            html.Button("Clear baselines", id=ids.BUTTON_CLEAR_PIN, className="btn",
+                        title="clear all three baseline slots"),
             html.Button("Reset", id=ids.BUTTON_RESET, className="btn",
                         title="return to the damper models' default clicks")]),
+        _pin_row(),
         html.Div(id=ids.BASELINE_LABEL, className="baseline-label", children="no baseline pinned"),
         _vehicle_panel(s["clicks"]["vehicle"]),
     ])
 
+
+
+def _pin_row():
+    """Baseline slots A, B, C: pin the setup on screen into one, clear one, and choose the one
+    the summary strip compares against. Every view draws every pinned slot (its dash style
+    named in the legend)."""
+    slots = []
+    for slot in SLOTS:
+        slots.append(html.Span(className="pin-slot", children=[
+            html.Button(f"pin {slot}", id=ids.pin_slot(slot), className="btn small",
+                        title=f"pin the setup on screen as baseline {slot} (drawn "
+                              f"{SLOT_DASH_NAMES[slot]} on every view)"),
+            html.Button("×", id=ids.unpin_slot(slot), className="btn small unpin",
+                        title=f"clear baseline {slot}", **{"aria-label": f"clear baseline {slot}"})]))
+    return html.Div(className="pin-row", children=[
+        *slots,
+        html.Span("compare with", className="unit",
+                  title="the baseline the summary strip's changes are measured against"),
+        dcc.RadioItems(id=ids.RADIO_BASELINE_REF, value="A", inline=True, className="radio",
+                       options=[{"label": s, "value": s} for s in SLOTS])])
 
 
 def panel_styles(mode, per_corner):
@@ -374,19 +400,48 @@ function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, 
 }
 """
 
-_PIN_JS = """
-function (pin, clear, s) {
-    var c = window.dash_clientside.callback_context;
-    if (c.triggered_id === '%s' || !s) { return [null, 'no baseline pinned']; }
+# the baseline slots (reactions: the pins, the reference and the label reach the view gates in
+# the same clientside call). "Pin as baseline" fills the reference slot; "pin B" fills B.
+_PINS_JS = """
+function (pin, clear, slotPins, slotClears, s, pins, ref) {
+    var c = window.dash_clientside.callback_context, trig = c.triggered_id;
+    var SLOTS = %s, out = {};
+    SLOTS.forEach(function (k) { out[k] = (pins && pins[k]) || null; });
+    if (trig === '%s') { SLOTS.forEach(function (k) { out[k] = null; }); return [out]; }
+    if (!s || !trig) { return [window.dash_clientside.no_update]; }
+    var slot = null, value = c.triggered[0] && c.triggered[0].value;
+    if (!value) { return [window.dash_clientside.no_update]; }
+    if (trig === '%s') { slot = SLOTS.indexOf(ref) >= 0 ? ref : SLOTS[0]; }
+    else if (typeof trig === 'object' && SLOTS.indexOf(trig.slot) >= 0) {
+        if (trig.type === '%s') { out[trig.slot] = null; return [out]; }
+        slot = trig.slot;
+    }
+    if (!slot) { return [window.dash_clientside.no_update]; }
     var ADJ = ['ls_bump', 'hs_bump', 'ls_rebound', 'hs_rebound'];
     var k = s.clicks.corners;
     var what = s.mode === 'direct' ? 'direct mode' :
         'front ' + ADJ.map(function (a) { return k.FL.clicks[a]; }).join('/') +
         ', rear ' + ADJ.map(function (a) { return k.RL.clicks[a]; }).join('/');
     var t = new Date().toTimeString().slice(0, 8);
-    return [JSON.parse(JSON.stringify(s)), 'baseline pinned ' + t + ' (' + what + ')'];
+    out[slot] = {session: JSON.parse(JSON.stringify(s)),
+                 label: 'baseline pinned ' + t + ' (' + what + ')'};
+    return [out];
 }
-""" % ids.BUTTON_CLEAR_PIN
+""" % (json.dumps(list(SLOTS)), ids.BUTTON_CLEAR_PIN, ids.BUTTON_PIN, ids.UNPIN_SLOT)
+
+# the reference baseline (the strip's and the exports' "baseline") and the label of every slot
+_PINS_SHOW_JS = """
+function (pins, ref) {
+    var SLOTS = %s, DASH = %s;
+    pins = pins || {};
+    var pinned = SLOTS.filter(function (k) { return pins[k] && pins[k].session; });
+    if (!pinned.length) { return [null, 'no baseline pinned']; }
+    var r = pinned.indexOf(ref) >= 0 ? ref : pinned[0];
+    var lines = pinned.map(function (k) {
+        return k + ' (' + DASH[k] + (k === r ? ', reference' : '') + '): ' + pins[k].label; });
+    return [pins[r].session, lines.join('\\n')];
+}
+""" % (json.dumps(list(SLOTS)), json.dumps(SLOT_DASH_NAMES))
 
 
 def register(app):
@@ -428,10 +483,18 @@ def register(app):
         "function (eq) { var off = eq !== 'gaussian'; return [off, off]; }",
         Output(ids.INPUT_V_RMS, "disabled"), Output(ids.INPUT_V_RMS_REAR, "disabled"),
         Input(ids.RADIO_EQ_SOURCE, "value"), prevent_initial_call=True)
-    app.clientside_callback(
-        _PIN_JS, Output(ids.STORE_BASELINE, "data"), Output(ids.BASELINE_LABEL, "children"),
-        Input(ids.BUTTON_PIN, "n_clicks"), Input(ids.BUTTON_CLEAR_PIN, "n_clicks"),
-        State(ids.STORE_SETUP, "data"), prevent_initial_call=True)
+    reactions.react(
+        app, _PINS_JS, [Output(ids.STORE_BASELINES, "data")],
+        [Input(ids.BUTTON_PIN, "n_clicks"), Input(ids.BUTTON_CLEAR_PIN, "n_clicks"),
+         Input({"type": ids.PIN_SLOT, "slot": ALL}, "n_clicks"),
+         Input({"type": ids.UNPIN_SLOT, "slot": ALL}, "n_clicks")],
+        [State(ids.STORE_SETUP, "data"), State(ids.STORE_BASELINES, "data"),
+         State(ids.RADIO_BASELINE_REF, "value")], initial=False)
+    reactions.react(
+        app, _PINS_SHOW_JS, [Output(ids.STORE_BASELINE, "data"),
+                             Output(ids.BASELINE_LABEL, "children")],
+        [Input(ids.STORE_BASELINES, "data"), Input(ids.RADIO_BASELINE_REF, "value")],
+        initial=False)
 
     @app.callback(output=CONTROL_OUTPUTS, inputs=CONTROL_INPUTS, prevent_initial_call=True)
     def update_session(**kw):

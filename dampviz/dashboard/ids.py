@@ -60,7 +60,8 @@ def vehicle_input(field: str) -> dict:
 # --- stores: per-user state lives only here, and only inputs (no derived numbers) ---------------
 STORE_SETUP = "store-setup"           # the session: setups as Setup.to_dict + selector keys
 STORE_OPTIONS = "store-options"       # road, R method, g, equivalent-linear source, rear targets
-STORE_BASELINE = "store-baseline"     # the pinned session or None
+STORE_BASELINE = "store-baseline"     # the reference baseline's session or None (derived)
+STORE_BASELINES = "store-baselines"   # {"A"|"B"|"C": {"session", "label"} | None}: the pins
 STORE_LOG_KEY = "store-log-key"       # cache key of the uploaded log (the browser holds only it)
 STORE_LOG_NAME = "store-log-name"     # this session's name of that log (the cache holds no names)
 STORE_MODELS = "store-models"         # uploaded damper models / vehicles: {cache key: label}
@@ -108,6 +109,20 @@ BUTTON_PIN = "button-pin-baseline"
 BUTTON_CLEAR_PIN = "button-clear-baseline"
 BUTTON_RESET = "button-reset"
 BASELINE_LABEL = "baseline-label"
+RADIO_BASELINE_REF = "radio-baseline-ref"   # "A" | "B" | "C": the strip's reference pin
+PIN_SLOT = "button-pin-slot"          # pattern type: {"type": PIN_SLOT, "slot": "A"}
+UNPIN_SLOT = "button-unpin-slot"      # pattern type: {"type": UNPIN_SLOT, "slot": "A"}
+RADIO_UNITS = "radio-units"           # "si" | "imperial": every readout, axis, field, export
+
+
+def pin_slot(slot: str) -> dict:
+    """Id of the "pin the current setup as baseline ``slot``" button."""
+    return {"type": PIN_SLOT, "slot": slot}
+
+
+def unpin_slot(slot: str) -> dict:
+    """Id of the "clear baseline ``slot``" button."""
+    return {"type": UNPIN_SLOT, "slot": slot}
 DETAILS_VEHICLE = "details-vehicle"
 BUTTON_APPLY_VEHICLE = "button-apply-vehicle"
 

@@ -35,7 +35,7 @@ from .uploads import upload_box
 #: view options kept with the session: control id -> property "value"
 VIEW_CONTROLS = (ids.TABS, ids.FRF_DOFS, ids.FRF_XSCALE, ids.RIG_MODE, ids.CURVES_AT,
                  ids.CURVES_UNITS, ids.HIST_SOURCE, ids.HIST_PICK, ids.HIST_ZONE,
-                 ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR)
+                 ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.RADIO_BASELINE_REF, ids.RADIO_UNITS)
 #: analysis options -> the control that shows them (the options store follows the controls)
 #: (keys the options do not hold are skipped: the histogram choices the options copy travel
 #: with the view options)
@@ -75,18 +75,19 @@ def bar():
                 **{"aria-keyshortcuts": "Control+Shift+Z"}),
             btn("Dark theme", ids.TOGGLE_THEME, "switch between the light and the dark theme "
                 "(remembered in this browser)", **{"aria-pressed": "false"})]),
+        html.Div(className="session-row", children=[
+            html.Span("units", className="unit",
+                      title="SI (mm/s, N, N·s/m, N/mm) or imperial (in/s, lbf, lbf·s/in, lbf/in) "
+                            "on every readout, axis, input field and export"),
+            dcc.RadioItems(id=ids.RADIO_UNITS, value="si", inline=True, className="radio",
+                           options=[{"label": "SI", "value": "si"},
+                                    {"label": "imperial", "value": "imperial"}])]),
         html.Div(id=ids.SESSION_NOTE, className="session-note", role="status")])
 
 
 # ------------------------------------------------------------------------------------------------
 # the server side of a restore
 # ------------------------------------------------------------------------------------------------
-def _baseline_label(plan):
-    if plan["baseline"] is None:
-        return "no baseline pinned"
-    return plan["baseline_label"] or f"baseline restored ({sess.label_of(plan['baseline'])})"
-
-
 def apply_plan(plan, source):
     """Set the controls and stores of a restore plan (:func:`session.restore_plan`) with
     ``set_props``; returns the session note."""
@@ -98,8 +99,7 @@ def apply_plan(plan, source):
     set_props(ids.SELECT_MODEL_REAR, {"options": opts["models"]})
     set_props(ids.STORE_SETUP, {"data": plan["session"]})
     set_props(ids.STORE_PENDING, {"data": {"session": plan["session"], "nonce": time.time()}})
-    set_props(ids.STORE_BASELINE, {"data": plan["baseline"]})
-    set_props(ids.BASELINE_LABEL, {"children": _baseline_label(plan)})
+    set_props(ids.STORE_BASELINES, {"data": plan["baselines"]})
     o = plan["options"]
     for key, cid in OPTION_CONTROLS.items():
         if cid is not None and key in o:
@@ -152,7 +152,7 @@ def register(app):
         [Output(ids.STORE_PERSIST, "data"), Output(ids.BUTTON_UNDO, "disabled"),
          Output(ids.BUTTON_REDO, "disabled")],
         [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_OPTIONS, "data"),
-         Input(ids.STORE_BASELINE, "data"), Input(ids.BASELINE_LABEL, "children"),
+         Input(ids.STORE_BASELINE, "data"), Input(ids.STORE_BASELINES, "data"),
          Input(ids.STORE_LOG_KEY, "data"), Input(ids.UPLOAD_LOG, "filename"),
          Input(ids.STORE_MODELS, "data"), Input(ids.SHEET_NOTES, "value"),
          Input(ids.STORE_RESTORED, "data"), *[Input(c, "value") for c in VIEW_CONTROLS]],

@@ -382,10 +382,12 @@ def imported(s, setup, model_keys, vehicle_key):
 # the tab's saved state (sessionStorage) and session files (issue 14 item 1)
 # ------------------------------------------------------------------------------------------------
 #: what a saved session holds (the browser's persisted store and a session file)
+#: the baseline slots, in the order they are drawn and listed
+SLOTS = ("A", "B", "C")
 STATE_FORMAT = "dampviz-session"
 STATE_VERSION = 1
 STATE_KEYS = frozenset(("format", "version", "session", "options", "baseline", "baseline_label",
-                        "notes", "log", "uploaded", "view"))
+                        "baselines", "notes", "log", "uploaded", "view"))
 FILE_KEYS = STATE_KEYS | {"uploads", "saved_utc"}
 #: longest notes text kept [characters]
 MAX_NOTES = 4000
@@ -436,12 +438,33 @@ def check_state(d, view_keys, what="saved session") -> dict:
     view = {k: _plain_view_value(k, v) for k, v in view.items() if k in view_keys}
     label = d.get("baseline_label")
     return {"session": d["session"], "options": d.get("options"), "baseline": d.get("baseline"),
-            "baseline_label": label if isinstance(label, str) else None, "notes": notes,
+            "baseline_label": label if isinstance(label, str) else None,
+            "baselines": _check_pins(d.get("baselines"), d.get("baseline"), label, what),
+            "notes": notes,
             "log": None if log is None else {"key": log["key"],
                                              "filename": str(log.get("filename") or "log")},
             "uploaded": {"vehicles": dict(up.get("vehicles", {})),
                          "models": dict(up.get("models", {}))},
             "view": view}
+
+
+def _check_pins(pins, baseline, label, what) -> dict:
+    """The baseline slots of a saved state: {"A"|"B"|"C": {"session", "label"} | None}. A state
+    saved before the slots existed (one "baseline") gives it as slot A."""
+    if pins is None:
+        pins = {"A": {"session": baseline, "label": label if isinstance(label, str) else
+                      "baseline restored"}} if isinstance(baseline, dict) else {}
+    if not isinstance(pins, dict) or set(pins) - set(SLOTS):
+        raise DampvizError(f"{what}: 'baselines' must be an object with slots {list(SLOTS)}")
+    out = {}
+    for slot in SLOTS:
+        p = pins.get(slot)
+        if p is not None and not (isinstance(p, dict) and isinstance(p.get("session"), dict)
+                                  and isinstance(p.get("label", ""), str)):
+            raise DampvizError(f"{what}: baseline {slot} must be null or {{session, label}}")
+        out[slot] = None if p is None else {"session": p["session"],
+                                            "label": p.get("label", "")[:200]}
+    return out
 
 
 def upload_keys(state) -> dict:
@@ -511,17 +534,24 @@ def restore_plan(state, fallback) -> dict:
         session = fallback
         notes.append("the setup used a file the server no longer has: the default setup is shown")
     setups_of(session)
+    baselines = {}
+    for slot, pin in state["baselines"].items():
+        if pin is not None and gone(pin["session"]):
+            pin = None
+            notes.append(f"baseline {slot} used a file the server no longer has: it was cleared")
+        if pin is not None:
+            setups_of(pin["session"])
+        baselines[slot] = pin
     baseline = state["baseline"]
     if gone(baseline):
         baseline = None
-        notes.append("the baseline used a file the server no longer has: it was cleared")
     if baseline is not None:
         setups_of(baseline)
     opts = state["options"] if isinstance(state["options"], dict) else {}
     opts = {**DEFAULT_OPTIONS, **{k: v for k, v in opts.items() if k in OPTION_KEYS}}
     options_of(opts)
     log = state["log"] if state["log"] and state["log"]["key"] not in missing else None
-    return {"session": session, "baseline": baseline,
+    return {"session": session, "baseline": baseline, "baselines": baselines,
             "baseline_label": state["baseline_label"] if baseline is not None else None,
             "options": opts, "uploaded": uploaded, "log": log, "notes": state["notes"],
             "view": state["view"], "missing": notes}

@@ -20,6 +20,9 @@ AXLE_COLOURS = {"front": FRONT, "rear": REAR}
 # baseline over histogram bars of the same hue: a darker shade of it, dashed
 BASE_DARK = {"F": "#0a2f5c", "R": "#7a2b00"}
 BASE_DASH = "dash"
+#: line dash of each baseline slot (the current setup is solid) and its name in labels
+SLOT_DASH = {"A": "dash", "B": "dot", "C": "dashdot"}
+SLOT_DASH_NAMES = {"A": "dashed", "B": "dotted", "C": "dash-dot"}
 # header of an "x unified" hover box on a frequency axis (the raw x had no unit: "2.392902")
 HZ_HOVER_TITLE = dict(text="f = %{x:.3g} Hz")
 N_PER_LBF = 4.4482216152605

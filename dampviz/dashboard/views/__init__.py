@@ -17,6 +17,7 @@ from dash.exceptions import PreventUpdate
 from dampviz.errors import DampvizError
 
 from .. import ids, reactions
+from ..session import SLOTS
 
 #: one clientside callback writes every gate: the open tab's gets the session, baseline,
 #: options (and its own choices, as "view"); the others get no_update. One callback per change
@@ -24,18 +25,26 @@ from .. import ids, reactions
 _ROUTER_JS = """
 function () {
     var nu = window.dash_clientside.no_update, a = arguments, spec = %s;
-    var setup = a[0], baseline = a[1] === undefined ? null : a[1], options = a[2], tab = a[3];
-    var at = 4;
+    var setup = a[0], baseline = a[1] === undefined ? null : a[1], pins = a[2] || {};
+    var options = a[3], units = a[4] === 'imperial' ? 'imperial' : 'si', tab = a[5];
+    var baselines = ['A', 'B', 'C'].filter(function (k) {
+        return pins[k] && pins[k].session; }).map(function (k) {
+        return {slot: k, session: pins[k].session, label: pins[k].label || ''}; });
+    var at = 6;
     return spec.map(function (v) {
         var own = Array.prototype.slice.call(a, at, at + v[1]);
         at += v[1];
         if (v[0] !== tab) { return nu; }
-        var g = {setup: setup, baseline: baseline, options: options};
+        var g = {setup: setup, baseline: baseline, baselines: baselines, units: units,
+                 options: options};
         if (v[1] > 0) { g.view = own; }
         return g;
     });
 }
 """
+
+#: what a gate may hold
+GATE_KEYS = frozenset(("setup", "baseline", "baselines", "units", "options", "view"))
 
 
 def gate_store(name):
@@ -64,7 +73,8 @@ def register_router(app):
     spec = json.dumps([[tab, len(vi)] for _n, tab, vi in gates])
     reactions.react(app, _ROUTER_JS % spec, [Output(ids.gate(n), "data") for n, _t, _v in gates],
                     [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
-                     Input(ids.STORE_OPTIONS, "data"), Input(ids.TABS, "value"),
+                     Input(ids.STORE_BASELINES, "data"), Input(ids.STORE_OPTIONS, "data"),
+                     Input(ids.RADIO_UNITS, "value"), Input(ids.TABS, "value"),
                      *[i for _n, _t, vi in gates for i in vi]])
 
 
@@ -79,10 +89,40 @@ def read_gate(g):
     if g is None:
         raise PreventUpdate
     keys = set(g) if isinstance(g, dict) else set()
-    if not {"setup", "baseline", "options"} <= keys <= {"setup", "baseline", "options", "view"}:
-        raise DampvizError(f"view input must hold exactly setup, baseline and options, got "
+    if not {"setup", "baseline", "options"} <= keys <= GATE_KEYS:
+        raise DampvizError(f"view input must hold setup, baseline and options (and optionally "
+                           f"baselines, units, view), got "
                            f"{sorted(g) if isinstance(g, dict) else type(g).__name__}")
     return g["setup"], g["baseline"], g["options"]
+
+
+def gate_baselines(g):
+    """The pinned baselines carried in a gate: [(slot, session, label)] in slot order A, B, C
+    (the sessions are validated by the core where they are used). A gate without pins (an
+    older page) gives its single baseline as slot A."""
+    pins = g.get("baselines")
+    if pins is None:
+        b = g.get("baseline")
+        return [("A", b, "")] if b else []
+    if not isinstance(pins, list) or len(pins) > len(SLOTS):
+        raise DampvizError(f"view input: baselines must be a list of at most {len(SLOTS)} pins")
+    out = []
+    for p in pins:
+        if not (isinstance(p, dict) and p.get("slot") in SLOTS and isinstance(p.get("session"),
+                                                                               dict)):
+            raise DampvizError("view input: each baseline must be {slot: A|B|C, session, label}")
+        if any(p["slot"] == o[0] for o in out):
+            raise DampvizError(f"view input: baseline {p['slot']} given twice")
+        out.append((p["slot"], p["session"], str(p.get("label") or "")[:200]))
+    return sorted(out)
+
+
+def gate_units(g):
+    """The units switch carried in a gate: "si" (default) or "imperial"."""
+    u = g.get("units", "si")
+    if u not in ("si", "imperial"):
+        raise DampvizError(f"view input: units must be 'si' or 'imperial', got {u!r}")
+    return u
 
 
 def gate_view(g, n):

@@ -394,6 +394,15 @@ def apply_optimum(s, result):
     return new, s, label
 
 
+def pin_reference(pins, ref, session, label):
+    """The baseline slots with ``session`` pinned in the reference slot ``ref`` (A when
+    ``ref`` is not a slot); the other slots are kept."""
+    pins = dict(pins) if isinstance(pins, dict) else {}
+    out = {k: pins.get(k) for k in sess.SLOTS}
+    out[ref if ref in sess.SLOTS else sess.SLOTS[0]] = {"session": session, "label": label}
+    return out
+
+
 def nearest_click(model, adjuster, mr, c_wheel_ns_m):
     """The click of ``adjuster`` whose coefficient AT THE WHEEL (coefficient at the damper ×
     MR², eq. 1.5) is nearest ``c_wheel_ns_m`` [N·s/m]; returns (click, its coefficient at the
@@ -519,15 +528,15 @@ def register(app):
         return "cancelling: the search stops after the current candidate and keeps the best so far"
 
     @app.callback(Output(ids.STORE_PENDING, "data", allow_duplicate=True),
-                  Output(ids.STORE_BASELINE, "data", allow_duplicate=True),
-                  Output(ids.BASELINE_LABEL, "children", allow_duplicate=True),
+                  Output(ids.STORE_BASELINES, "data", allow_duplicate=True),
                   Output(ids.OPT_APPLY_NOTE, "children"),
                   Input(ids.BUTTON_APPLY_OPTIMUM, "n_clicks"), State(ids.STORE_SETUP, "data"),
-                  State(ids.STORE_OPT_RESULT, "data"), prevent_initial_call=True)
-    def press_apply(_n, s, result):
+                  State(ids.STORE_OPT_RESULT, "data"), State(ids.STORE_BASELINES, "data"),
+                  State(ids.RADIO_BASELINE_REF, "value"), prevent_initial_call=True)
+    def press_apply(_n, s, result, pins, ref):
         new, base, label = apply_optimum(s, result)
         messages.ok()
-        return (pending(new), base, label,
+        return (pending(new), pin_reference(pins, ref, base, label),
                 f"applied: the sliders show the optimum; the previous setup is the baseline "
                 f"({sess.label_of(s)})")
 
