@@ -55,7 +55,7 @@ HIST_CHOICES = ("radio-hist-source", "store-log-key", "select-hist-segment", "ra
                 "input-hist-zone-front", "input-hist-zone-rear", "radio-velocity-method",
                 "store-trim", "input-trim-min-speed", "input-hist-bin-front",
                 "input-hist-bin-rear", "input-hist-range-front", "input-hist-range-rear",
-                "store-log-name")
+                "store-log-name", "radio-hist-compare", "store-log-compare")
 
 
 def hist_gate(s, o, b=None, **choices):
@@ -65,7 +65,8 @@ def hist_gate(s, o, b=None, **choices):
             "radio-hist-zone": "roll", "input-hist-zone-front": 15.2,
             "input-hist-zone-rear": 24.1, "radio-velocity-method": "forward", "store-trim": None,
             "input-trim-min-speed": None, "input-hist-bin-front": 4, "input-hist-bin-rear": 4,
-            "input-hist-range-front": 290, "input-hist-range-rear": 290, "store-log-name": None}
+            "input-hist-range-front": 290, "input-hist-range-rear": 290, "store-log-name": None,
+            "radio-hist-compare": "none", "store-log-compare": None}
     view.update({k.replace("_", "-"): v for k, v in choices.items()})
     return dict(gate(s, o, b), view=[view[k] for k in HIST_CHOICES])
 
@@ -366,6 +367,18 @@ def test_summary_strip_shows_deltas(s, o):
     b = services.metrics(with_clicks(s, "front", "ls_bump", 10), o)
     text = " ".join(_texts(summary.summary_children(m, b, None, None)))
     assert f"Δ {m.r['front'] - b.r['front']:+.4f}" in text
+    assert "Δ against baseline A" in text
+    text = " ".join(_texts(summary.summary_children(m, b, None, None, "C")))
+    assert "Δ against baseline C" in text
+    assert "Δ against" not in " ".join(_texts(summary.summary_children(m, None, None, None)))
+
+
+def test_the_strip_compares_against_the_chosen_pin_or_the_first_pinned():
+    pin = {"session": {}, "label": "x"}
+    assert summary.reference_slot({"A": None, "B": pin, "C": pin}, "C") == "C"
+    assert summary.reference_slot({"A": None, "B": pin, "C": None}, "A") == "B"
+    assert summary.reference_slot({"A": None, "B": None, "C": None}, "A") is None
+    assert summary.reference_slot(None, "A") is None
 
 
 def test_summary_strip_marks_shares_of_an_uploaded_log(s, o):
@@ -650,7 +663,7 @@ def test_baseline_histograms_follow_the_view_selection(app, client, s, o):
                                                   radio_hist_zone="knee")}, ["gate-hist.data"])
     fig = ans["response"]["graph-histogram"]["figure"]
     want = services.lap_summary(base, o, "segment:T1", "knee")
-    line = next(t for t in fig["data"] if t["name"] == "front baseline")
+    line = next(t for t in fig["data"] if t["name"] == "front baseline A")
     np.testing.assert_allclose(line["y"], want["corners"]["FL"]["percent"], rtol=1e-12)
     assert "segment T1" in ans["response"]["hist-info"]["children"]
 
@@ -832,3 +845,20 @@ def test_a_forked_child_does_not_wait_for_a_thread_it_does_not_have():
     release.set()
     t.join(30)
     assert got == "child" and memo.get("k", lambda: "again") == "parent"
+
+
+def test_pinned_baselines_through_the_gate_are_drawn_and_validated(app, client, s, o):
+    """The gate's pins reach every view: each slot drawn (FRF), a forged pin refused by the core
+    with a message naming the field, and nothing drawn from it."""
+    b1, b3 = with_clicks(s, "front", "ls_bump", 10), with_clicks(s, "rear", "hs_rebound", 2)
+    g = dict(gate(s, o, b1), units="si", baselines=[
+        {"slot": "A", "session": b1, "label": "a"}, {"slot": "C", "session": b3, "label": "c"}])
+    ans = _post(app, client, "graph-frf.figure", {("gate-frf", "data"): g}, ["gate-frf.data"])
+    names = {t["name"] for t in ans["response"]["graph-frf"]["figure"]["data"]}
+    assert "heave (half car) · baseline A" in names and "heave (half car) · baseline C" in names
+    assert not any(n.endswith("baseline B") for n in names)
+    forged = dict(b3, c_eq={"front": 1e6})
+    bad = dict(g, baselines=[{"slot": "B", "session": forged, "label": "x"}])
+    ans = _post(app, client, "graph-frf.figure", {("gate-frf", "data"): bad}, ["gate-frf.data"])
+    assert "unknown field(s) ['c_eq']" in ans["sideUpdate"]["alert-error"]["children"]
+    assert ans["response"] == {}

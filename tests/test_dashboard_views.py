@@ -8,9 +8,9 @@ import plotly.graph_objects as go
 import pytest
 
 import dampviz as dv
-from dampviz.dashboard import services, style
+from dampviz.dashboard import logdata, services, style
 from dampviz.dashboard import session as sess
-from dampviz.dashboard.views import criterion, curves, frf, histograms, rig, sheet
+from dampviz.dashboard.views import criterion, curves, frf, histcompare, histograms, rig, sheet
 
 ROOT = Path(__file__).resolve().parents[1]
 COMPACT = 6e-4          # figures carry 4 significant digits (compact payloads)
@@ -71,7 +71,7 @@ def test_frf_figure_traces_are_the_frf():
     np.testing.assert_allclose(mag.x, f, rtol=COMPACT)
     ph = by_name[("pitch (half car)", "y2")]
     np.testing.assert_allclose(ph.y, np.degrees(np.unwrap(np.angle(half.pitch))), rtol=COMPACT)
-    assert by_name[("front unsprung (half car) · baseline", "y")].line.dash == "dash"
+    assert by_name[("front unsprung (half car) · baseline A", "y")].line.dash == "dash"
     assert mag.line.color == style.FRONT
     marks = [t for t in fig.data if t.name.startswith("damped modal")][0]
     want = sorted(fd for fd, od in zip(modes.damped_hz, modes.overdamped) if not od)
@@ -276,8 +276,8 @@ def test_damper_curves_units_toggle():
 def test_curves_and_empty_figures_are_valid_plotly(setup):
     fig = go.Figure(curves.curves_figure(setup, setup, "wheel", "imperial"))
     assert "at the wheel" in fig.layout.title.text
-    assert [t.name for t in fig.data if t.name.endswith("baseline")] == [
-        "front (L = R) · baseline", "rear (L = R) · baseline"]
+    assert [t.name for t in fig.data if "baseline" in t.name] == [
+        "front (L = R) · baseline A", "rear (L = R) · baseline A"]
     empty = go.Figure(style.empty_figure("no data"))
     assert empty.layout.annotations[0].text == "no data"
     assert empty.layout.template.layout.paper_bgcolor == "white"     # plotly_white travels
@@ -319,8 +319,8 @@ def test_histogram_figure_bars_and_zone_shading():
     assert len(rects) == 8
     assert sorted(r.x1 for r in rects if r.xref == "x4") == pytest.approx([0.0, 24.1])
     assert any("LS bump 20.0 %" in a.text for a in fig.layout.annotations)
-    base = [t for t in fig.data if t.name.endswith("baseline")]
-    assert [t.name for t in base] == ["front baseline"] * 2 + ["rear baseline"] * 2
+    base = [t for t in fig.data if t.name.endswith("baseline A")]
+    assert [t.name for t in base] == ["front baseline A"] * 2 + ["rear baseline A"] * 2
     assert all(t.line.dash == "dash" for t in base)
     # front and rear keep their hue (a darker shade over the bars); one legend entry per axle
     assert [t.line.color for t in base] == [style.BASE_DARK["F"]] * 2 + \
@@ -328,6 +328,60 @@ def test_histogram_figure_bars_and_zone_shading():
     assert [t.showlegend for t in base] == [True, False, True, False]
     assert not any(b.showlegend for b in bars)        # the subplot titles name the corners
     assert [t.showlegend for t in over] == [True, False, False, False]
+
+
+def test_histogram_figure_draws_three_baselines_and_a_compared_source():
+    """Each pinned slot a step line in its dash style per corner; a compared source (another
+    log, or the lap beside a log) a solid dark step line, named once in the legend."""
+    centres = np.arange(-0.1, 0.1001, 0.01)
+
+    def corners(scale):
+        p = np.exp(-0.5 * (centres / scale) ** 2)
+        return {k: {"centres_m_s": centres.tolist(), "percent": (100 * p / p.sum()).tolist(),
+                    "shares": {"ls_bump": 20.0, "ls_rebound": 20.0, "hs_bump": 30.0,
+                               "hs_rebound": 30.0}} for k in dv.CORNERS}
+    base = {"A": corners(0.02), "B": corners(0.03), "C": corners(0.04)}
+    other = corners(0.05)
+    fig = histogram_figure(corners(0.025), base, None, "t", compare=("uploaded log b.csv", other))
+    for slot in "ABC":
+        tr = [t for t in fig.data if t.name.endswith(f"baseline {slot}")]
+        assert len(tr) == 4 and {t.line.dash for t in tr} == {style.SLOT_DASH[slot]}
+        np.testing.assert_allclose(tr[0].y, base[slot]["FL"]["percent"])
+        assert [t.showlegend for t in tr] == [True, False, True, False]
+    cmp_ = [t for t in fig.data if t.name == "compare: uploaded log b.csv"]
+    assert len(cmp_) == 4 and [t.showlegend for t in cmp_] == [True, False, False, False]
+    np.testing.assert_allclose(cmp_[3].y, other["RR"]["percent"])
+    assert cmp_[0].line.color == histcompare.COMPARE_COLOUR and cmp_[0].line.dash == "solid"
+
+
+def test_compare_view_takes_the_other_source_whole():
+    view = histograms.hist_view("log", "upload:aa", "lap 2", "value", 20.0, 25.0,
+                                trim={"t_range": [1.0, 9.0], "exclude": None})
+    lap = histcompare.compare_view(view, "lap", None)
+    assert lap["source"] == "lap" and lap["pick"] == "all" and lap["trim"] is None
+    assert lap["zone"] == view["zone"] and lap["bins"] == view["bins"]
+    kept = histcompare.compare_view(view, "kept", {"key": "upload:bb", "name": "run2.csv"})
+    assert kept["source"] == "log" and kept["log_key"] == "upload:bb" and kept["name"] == "run2.csv"
+    assert histcompare.compare_view(view, "kept", {"key": "upload:aa", "name": "x"}) is None
+    assert histcompare.compare_view(view, "none", None) is None
+    lap_view = histograms.hist_view("lap", None, "all", "roll", 20.0, 25.0)
+    assert histcompare.compare_view(lap_view, "lap", None) is None
+    with pytest.raises(dv.DampvizError, match="no log kept"):
+        histcompare.compare_view(lap_view, "kept", None)
+    with pytest.raises(dv.DampvizError, match="none, lap or kept"):
+        histcompare.compare_view(lap_view, "both", None)
+
+
+def test_the_lap_compared_beside_the_lap_is_the_core_lap(setup):
+    """The compared simulated lap is the same summary the lap source shows (one path)."""
+    s, o = sess.default_session(), dict(sess.DEFAULT_OPTIONS)
+    view = histograms.hist_view("lap", None, "all", "roll", 20.0, 25.0)
+    other, note = histcompare.compared(s, o, dict(view, source="log", log_key="upload:zz"),
+                                       "lap", None)
+    direct = logdata.histograms(s, o, view)
+    assert note.startswith("compared with ") and other["corners"]["FL"]["percent"] == \
+        direct["corners"]["FL"]["percent"]
+    assert histcompare.compared(s, o, view, "kept", None)[0] is None
 
 
 def test_zone_options_disable_a_lat_without_the_channel():
@@ -359,3 +413,78 @@ def test_setup_table_shows_the_cores_corner_numbers(setup):
     assert f"{fl.damper_at_wheel.c_ls_bump:.0f}" in text and f"{fl.mr:.3f}" in text
     assert " / ".join(str(fl.clicks[a]) for a in dv.ADJUSTERS) in text
     assert setup.vehicle.name in text and setup.model("front").name in text
+
+
+# ---- baselines A, B, C on every view --------------------------------------------------------------
+def test_three_baselines_on_the_frf_each_in_its_slot_style():
+    """Three pinned baselines: each slot's traces are its own FRF, in the slot's dash style and
+    named by slot; the current setup stays solid."""
+    car = dv.Vehicle.v8_supercar()
+    f = np.geomspace(0.3, 30, 120)
+    cur = _series(car, 4250.0, 3000.0, f)[1]
+    pins = {k: _series(car, cf, cr, f) for k, (cf, cr) in
+            {"A": (2000.0, 2000.0), "B": (3000.0, 2500.0), "C": (6000.0, 5000.0)}.items()}
+    fig = frf_figure(f, cur, {k: v[1] for k, v in pins.items()}, ["heave"], "log", None)
+    mags = {t.name: t for t in fig.data if t.yaxis == "y"}
+    assert mags["heave (half car)"].line.dash == "solid"
+    for slot, (half, _series_) in pins.items():
+        tr = mags[f"heave (half car) · baseline {slot}"]
+        assert tr.line.dash == style.SLOT_DASH[slot]
+        np.testing.assert_allclose(tr.y, np.abs(half.heave), rtol=COMPACT)
+    assert len({style.SLOT_DASH[k] for k in "ABC"} | {"solid"}) == 4      # four distinct styles
+
+
+def test_three_baselines_on_r_rig_and_curves(setup):
+    car = dv.Vehicle.v8_supercar()
+    grid = np.arange(1000.0, 8001.0, 100.0)
+
+    def sweeps(cf, cr):
+        return (dv.criterion_sweep(car, grid, swept="front", held_c_wheel=cr),
+                dv.criterion_sweep(car, grid, swept="rear", held_c_wheel=cf),
+                {"front": cf, "rear": cr})
+    base = {"A": sweeps(2000.0, 2000.0), "B": sweeps(3000.0, 2500.0), "C": sweeps(6000.0, 5000.0)}
+    fig = criterion_figure(*sweeps(4000.0, 3000.0)[:2], {"front": 4000.0, "rear": 3000.0}, base)
+    for slot, (fs, _rs, _c) in base.items():
+        tr = [t for t in fig.data if t.name.startswith("front tyre R") and
+              t.name.endswith(f"baseline {slot}")]
+        assert len(tr) == 1 and tr[0].line.dash == style.SLOT_DASH[slot]
+        np.testing.assert_allclose(tr[0].y, fs.front, rtol=COMPACT)
+        # the baseline's current point on its own (held) sweep
+        pt = [t for t in fig.data if t.name == f"front current · baseline {slot}"][0]
+        assert pt.x[0] == base[slot][2]["front"]
+    res = {k: dv.seven_post_cpl(car, c_front_wheel=cf, c_rear_wheel=cr, mode="heave",
+                                method="linear")
+           for k, (cf, cr) in {"A": (2000.0, 2000.0), "C": (6000.0, 5000.0)}.items()}
+    rfig = rig_figure(res["A"], res, "heave")
+    got = {t.name: t for t in rfig.data}
+    assert got["front tyres · baseline C"].line.dash == style.SLOT_DASH["C"]
+    amp = np.asarray(res["C"].amplitude_front_n)
+    np.testing.assert_allclose(got["front tyres · baseline C"].y, amp[0] if amp.ndim == 2 else amp,
+                               rtol=COMPACT)
+    assert "front tyres · baseline B" not in got                 # B not pinned: not drawn
+    y = 1000.0 + (grid - 3000.0) ** 2 / 1e4
+    sweep = rig_sweep_figure(grid, y, y, {"front": 3050.0, "rear": 2000.0},
+                             {"A": {"front": 2500.0, "rear": 2500.0},
+                              "B": {"front": 4000.0, "rear": 4000.0}})
+    pts = {t.name: t for t in sweep.data}
+    assert pts["front baseline B"].marker.symbol == style.SLOT_MARKER["B"]
+    assert pts["front baseline B"].y[0] == pytest.approx(float(np.interp(4000.0, grid, y)))
+    cfig = go.Figure(curves.curves_figure(setup, {"B": setup, "C": setup}, "damper", "si"))
+    names = [t.name for t in cfig.data if "baseline" in t.name]
+    assert names == ["front (L = R) · baseline B", "rear (L = R) · baseline B",
+                     "front (L = R) · baseline C", "rear (L = R) · baseline C"]
+    assert {t.line.dash for t in cfig.data if t.name.endswith("baseline C")} == {"dashdot"}
+
+
+def test_the_gate_gives_its_pins_in_slot_order_and_refuses_bad_ones():
+    from dampviz.dashboard.views import gate_baselines
+    s = sess.default_session()
+    g = {"setup": s, "baseline": s, "options": {}, "units": "si",
+         "baselines": [{"slot": "C", "session": s, "label": "c"},
+                       {"slot": "A", "session": s, "label": "a"}]}
+    assert [p[0] for p in gate_baselines(g)] == ["A", "C"]
+    assert gate_baselines({"setup": s, "baseline": s, "options": {}}) == [("A", s, "")]
+    for bad in ([{"slot": "D", "session": s}], [{"slot": "A", "session": 1}],
+                [{"slot": "A", "session": s}] * 2, [{"slot": k, "session": s} for k in "ABCA"]):
+        with pytest.raises(dv.DampvizError, match="baseline"):
+            gate_baselines(dict(g, baselines=bad))

@@ -216,6 +216,11 @@ INPUT_HIST_RANGE_FRONT = "input-hist-range-front"
 INPUT_HIST_RANGE_REAR = "input-hist-range-rear"
 TABLE_HIST_CORNERS = "table-hist-corners"
 BUTTON_EXPORT_HIST_CSV = "button-export-hist-csv"
+HIST_COMPARE = "radio-hist-compare"             # "none" | "lap" | "kept": a second source drawn
+BUTTON_HIST_KEEP = "button-hist-keep-log"       # keep the log shown for comparison
+HIST_KEPT_NOTE = "hist-kept-note"
+STORE_LOG_COMPARE = "store-log-compare"         # {"key", "name"} of the kept log
+TABLE_HIST_COMPARE = "table-hist-compare"       # the compared source's per-corner table
 DOWNLOAD_HIST = "download-hist"
 
 

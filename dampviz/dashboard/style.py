@@ -23,6 +23,21 @@ BASE_DASH = "dash"
 #: line dash of each baseline slot (the current setup is solid) and its name in labels
 SLOT_DASH = {"A": "dash", "B": "dot", "C": "dashdot"}
 SLOT_DASH_NAMES = {"A": "dashed", "B": "dotted", "C": "dash-dot"}
+#: marker of a baseline slot's point (the current setup's is a filled circle)
+SLOT_MARKER = {"A": "circle-open", "B": "square-open", "C": "diamond-open"}
+#: opacity of a baseline's lines (the current setup's are opaque)
+BASE_OPACITY = 0.75
+
+
+def baseline_series(baselines):
+    """(legend suffix, series, dash, opacity) of each pinned baseline, in slot order: ``baselines``
+    is {slot: series} (a bare series, not keyed by slot, is baseline A; None or {} is none)."""
+    if not baselines:
+        return []
+    if not set(baselines) <= set(SLOT_DASH):
+        baselines = {"A": baselines}
+    return [(f" · baseline {slot}", baselines[slot], SLOT_DASH[slot], BASE_OPACITY)
+            for slot in sorted(baselines) if baselines[slot]]
 # header of an "x unified" hover box on a frequency axis (the raw x had no unit: "2.392902")
 HZ_HOVER_TITLE = dict(text="f = %{x:.3g} Hz")
 N_PER_LBF = 4.4482216152605

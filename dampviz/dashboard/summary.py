@@ -12,6 +12,7 @@ from dash import ALL, Output, html
 import dampviz as dv
 
 from . import htmltext, ids, logdata, services
+from .session import SLOTS
 from .views.histograms import hist_view, view_inputs
 
 AXLE_READOUTS = {"type": ids.READOUT, "axle": ALL, "adjuster": ALL}
@@ -39,9 +40,10 @@ def register(app):
     @app.callback(Output(ids.SUMMARY_STRIP, "children"), Output(AXLE_READOUTS, "children"),
                   Output(CORNER_READOUTS, "children"), Input(ids.STORE_SETUP, "data"),
                   Input(ids.STORE_BASELINE, "data"), Input(ids.STORE_OPTIONS, "data"),
-                  *view_inputs(), State(ids.STORE_LAST_MOVE, "data"))
+                  *view_inputs(), State(ids.STORE_LAST_MOVE, "data"),
+                  State(ids.STORE_BASELINES, "data"), State(ids.RADIO_BASELINE_REF, "value"))
     def update_summary(s, b, o, *choices):
-        *choices, last_move = choices
+        *choices, last_move, pins, ref = choices
         view = hist_view(*choices)
         m = services.metrics(s, o)
         bm = services.metrics(b, o) if b else None
@@ -52,8 +54,19 @@ def register(app):
         corner_ids = [x["id"] for x in callback_context.outputs_list[2]]
         # the engineer often clicks on the same way: simulate that next lap while they look
         services.prefetch_next(s, o, last_move, then=lambda s2: logdata.histograms(s2, o, view))
-        return (htmltext.page(summary_children(m, bm, cur, base)), readouts(setup, axle_ids),
+        ref = reference_slot(pins, ref) if b else None
+        return (htmltext.page(summary_children(m, bm, cur, base, ref)), readouts(setup, axle_ids),
                 readouts(setup, corner_ids))
+
+
+def reference_slot(pins, ref):
+    """The slot the strip compares against: ``ref`` when it holds a pin, else the first pinned
+    slot (as the browser's baseline label does); None when nothing is pinned."""
+    pins = pins if isinstance(pins, dict) else {}
+    pinned = [k for k in SLOTS if isinstance(pins.get(k), dict)]
+    if not pinned:
+        return None
+    return ref if ref in pinned else pinned[0]
 
 
 def readouts(setup, slider_ids):
@@ -87,11 +100,17 @@ def _delta(cur, base, fmt, unit="", better_low=True, target=None, delta_unit=Non
 
 
 
-def summary_children(m, bm, lap, blap):
+def summary_children(m, bm, lap, blap, ref=None):
     """Children of the always-visible summary strip: R and linear CPL of the current setup
     (:class:`services.Metrics` ``m``) and the front LS shares of its histograms (``lap``), with
-    their change from the pinned baseline (``bm``, ``blap``) where one is pinned."""
+    their change from the reference baseline (``bm``, ``blap``; slot ``ref``, named first)
+    where one is pinned."""
     items = []
+    if bm is not None:
+        items.append(html.Div(className="sum-item ref", title=(
+            "the changes (Δ) are measured against this baseline; choose another under "
+            "“compare with”"), children=[html.Span("Δ against", className="lab"),
+                                          html.Span(f"baseline {ref or 'A'}", className="val")]))
 
     def item(label, cur, base, fmt, unit="", colour="", target=None, delta_unit=None):
         items.append(html.Div(className=f"sum-item {colour}", children=[

@@ -15,9 +15,9 @@ import dampviz as dv
 
 from .. import ids, services
 from .. import session as sess
-from ..style import (BASE_DASH, FRONT, LEGEND_INSIDE, REAR, axis, base_layout, compact, graph,
-                     new_figure)
-from . import gate_input, read_gate, register_gate, session_state
+from ..style import (FRONT, LEGEND_INSIDE, REAR, axis, base_layout, baseline_series, compact,
+                     graph, new_figure)
+from . import gate_baselines, gate_input, read_gate, register_gate, session_state
 from . import optimise
 
 NAME = "criterion"
@@ -60,14 +60,14 @@ def register(app):
                   Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
                   gate_input(NAME), State(ids.STORE_RMAP, "data"), prevent_initial_call=True)
     def update_criterion(g, rmap_for):
-        s, b, o = read_gate(g)
+        s, _b, o = read_gate(g)
         m = services.metrics(s, o)
         opts = sess.options_of(o)
         fs, rs = services.r_sweeps(m, o)
-        base = None
-        if b:
+        base = {}
+        for slot, b, _label in gate_baselines(g):
             bm = services.metrics(b, o)
-            base = (*services.r_sweeps(bm, o), bm.c_eq)
+            base[slot] = (*services.r_sweeps(bm, o), bm.c_eq)
         road = opts.road_psd().label if not opts.road.startswith("iso8608-") else \
             f"{opts.road_title()} ({opts.road_speed_kmh / 3.6:.1f} m/s)"
         info = (f"R method: {m.r_method_label}. Road: {road}. Current points use the equivalent "
@@ -173,14 +173,14 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
     ``front_sweep`` sweeps the front with the rear held at its current value (a CriterionSweep
     with swept="front"), ``rear_sweep`` the other way round. ``c_now`` = {"front": c, "rear": c}
     at the wheel marks the current equivalent coefficients; optima are marked with stars.
-    ``base`` = (front_sweep, rear_sweep, c_base) of the pinned baseline.
+    ``base`` = {slot "A"|"B"|"C": (front_sweep, rear_sweep, c_base)} of the pinned baselines,
+    each drawn in its slot's dash style (a bare tuple is baseline A).
     """
     fig = new_figure()
-    for label, fs, rs, cn, dash, opac in (
-            ("", front_sweep, rear_sweep, c_now, "solid", 1.0),
-            (" · baseline", *(base or (None, None, None)), BASE_DASH, 0.75)):
-        if fs is None:
-            continue
+    if isinstance(base, tuple):
+        base = {"A": base}
+    for label, (fs, rs, cn), dash, opac in (
+            ("", (front_sweep, rear_sweep, c_now), "solid", 1.0), *baseline_series(base)):
         for axle, sw, colour in (("front", fs, FRONT), ("rear", rs, REAR)):
             r = sw.front if axle == "front" else sw.rear
             c_opt = sw.c_opt_front if axle == "front" else sw.c_opt_rear

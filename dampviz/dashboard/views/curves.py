@@ -11,9 +11,9 @@ import dampviz as dv
 from dampviz.errors import DampvizError
 
 from .. import ids, services
-from ..style import (AXLE_COLOURS, BASE_DASH, CORNER_COLOURS, LEGEND_INSIDE, N_PER_LBF, axis,
-                     base_layout, compact, graph, new_figure)
-from . import gate_input, read_gate, register_gate
+from ..style import (AXLE_COLOURS, CORNER_COLOURS, LEGEND_INSIDE, N_PER_LBF, SLOT_DASH, axis,
+                     base_layout, baseline_series, compact, graph, new_figure)
+from . import gate_baselines, gate_input, read_gate, register_gate
 
 NAME = "curves"
 TAB = ids.TAB_CURVES
@@ -44,7 +44,7 @@ def register(app):
             raise DampvizError(f"curves: place must be damper|wheel and units si|imperial, "
                                f"got {at!r}, {units!r}")
         setup = services.setup_of(s)
-        base = services.setup_of(b) if b else None
+        base = {slot: services.setup_of(bs) for slot, bs, _label in gate_baselines(g)}
         return curves_figure(setup, base, at, units, per_corner=s["per_corner"])
 
 
@@ -91,9 +91,12 @@ def nowlan_band_series(setup, at):
 
 
 def curves_figure(setup, base, at, units, per_corner=False):
-    """The damper-curves figure of a setup (and the pinned baseline's curves dashed)."""
+    """The damper-curves figure of a setup and of the pinned baselines ``base`` = {slot: Setup}
+    (a bare Setup is baseline A), each in its slot's dash style."""
     curves, dyno = curve_series(setup, at, per_corner)
-    bcurves = curve_series(base, at, per_corner)[0] if base is not None else None
+    if base is not None and not isinstance(base, dict):
+        base = {"A": base}
+    bcurves = {slot: curve_series(b, at, per_corner)[0] for slot, b in (base or {}).items()}
     return damper_curves_figure(curves, bcurves, dyno, nowlan_band_series(setup, at), at, units)
 
 
@@ -102,8 +105,10 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
 
     Parameters
     ----------
-    curves, baseline : dict
+    curves : dict
         {label: {"v": v [m/s], "f": F [N], "knees": [(v, F), ...], "colour": str}}.
+    baseline : dict, optional
+        {slot "A"|"B"|"C": curves of that baseline} (a bare curves dict is baseline A).
     dyno : dict, optional
         {label: (v [m/s], F [N], colour)} measured points.
     bands : dict, optional
@@ -121,12 +126,13 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
                                      fillcolor=colour, line=dict(width=0), hoverinfo="skip",
                                      opacity=0.13, name=f"Nowlan ζ band {label} (Table 7-2)",
                                      legendgroup=f"band{label}", showlegend=side == "bump"))
-    for suffix, group, dash, opac in (("", curves, "solid", 1.0),
-                                      (" · baseline", baseline, BASE_DASH, 0.8)):
+    if baseline and not set(baseline) <= set(SLOT_DASH):
+        baseline = {"A": baseline}
+    for suffix, group, dash, opac in (("", curves, None, 1.0), *baseline_series(baseline)):
         for label, c in (group or {}).items():
             fig.add_trace(dict(type="scatter", x=compact(np.asarray(c["v"]) * vs), y=compact(np.asarray(c["f"]) * fs), mode="lines",
                                      name=label + suffix, opacity=opac,
-                                     line=dict(color=c["colour"], dash=dash, width=2),
+                                     line=dict(color=c["colour"], dash=dash or "solid", width=2),
                                      hovertemplate=f"v = %{{x:.1f}} {vu}<br>F = %{{y:.0f}} {fu}"
                                                    f"<extra>{label}{suffix}</extra>"))
             if not suffix and c.get("knees"):

@@ -1,7 +1,7 @@
 """FRF tab: Bode plot of the half-car and quarter-car responses to road displacement.
 
 The linear models use the equivalent linear damping at the wheel of the current setup
-(:func:`services.metrics`, its source named in the info line and the title); the pinned baseline
+(:func:`services.metrics`, its source named in the info line and the title); the pinned baselines
 is drawn dashed. Every oscillating mode of the half car (each complex eigenvalue pair) is marked
 at its damped frequency, mixed modes named as mixed ("pitch / rear wheel hop, 7.67 Hz"), the
 labels stacked so that none overlaps another; overdamped modes are listed in the legend.
@@ -13,9 +13,9 @@ import numpy as np
 from dash import Input, Output, dcc, html
 
 from .. import ids, services
-from ..style import (BASE_DASH, FRONT, GREY, HEAVE, HZ_HOVER_TITLE, PITCH, REAR, axis,
-                     base_layout, compact, graph, new_figure)
-from . import gate_input, read_gate, register_gate
+from ..style import (FRONT, GREY, HEAVE, HZ_HOVER_TITLE, PITCH, REAR, axis,
+                     base_layout, baseline_series, compact, graph, new_figure)
+from . import gate_baselines, gate_input, read_gate, register_gate
 
 NAME = "frf"
 TAB = ids.TAB_FRF
@@ -51,12 +51,13 @@ def register(app):
                   gate_input(NAME), Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value"),
                   prevent_initial_call=True)
     def update_frf(g, dofs, xscale):
-        s, b, o = read_gate(g)
+        s, _b, o = read_gate(g)
         m = services.metrics(s, o)
         f, cur, modes = services.frf(m, xscale)
-        base = services.frf(services.metrics(b, o), xscale)[1] if b else None
+        bases = {slot: services.frf(services.metrics(b, o), xscale)[1]
+                 for slot, b, _label in gate_baselines(g)}
         dofs = [d for d in (dofs or []) if d in DOF_LABELS]
-        fig = frf_figure(f, cur, base, dofs, xscale, modes,
+        fig = frf_figure(f, cur, bases, dofs, xscale, modes,
                          subtitle=f"c_eq front {m.c_eq['front']:.0f} · rear "
                                   f"{m.c_eq['rear']:.0f} N·s/m at the wheel — "
                                   f"{services.eq_short(m)}")
@@ -136,14 +137,18 @@ _DOF_STYLE = {
 
 def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None,
                subtitle=""):
-    """Bode plot: |H| over phase, current solid and baseline dashed, modal frequencies marked.
+    """Bode plot: |H| over phase, current solid and baselines A/B/C in their dash styles, modal
+    frequencies marked.
 
     Parameters
     ----------
     f_hz : ndarray
         Frequency grid [Hz].
-    current, baseline : dict
-        {dof: complex FRF} as :func:`services.frf` gives (baseline optional).
+    current : dict
+        {dof: complex FRF} as :func:`services.frf` gives.
+    baseline : dict, optional
+        The pinned baselines: {slot "A"|"B"|"C": {dof: complex FRF}}, each drawn in its slot's
+        dash style (a bare {dof: FRF} is baseline A).
     modes : Modes, optional
         Half-car modes of the current setup (damped frequencies are marked).
     """
@@ -152,7 +157,7 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
     fig = new_figure()
     traces = []
     for label_suffix, series, dash_override, opacity in (
-            ("", current, None, 1.0), (" · baseline", baseline, BASE_DASH, 0.75)):
+            ("", current, None, 1.0), *baseline_series(baseline)):
         if not series:
             continue
         for d in dofs:

@@ -13,10 +13,12 @@ from dash import Input, Output, State, dcc, html, no_update
 import dampviz as dv
 
 from .. import cache, htmltext, ids, logdata, reactions, services
-from ..style import (BASE_DARK, BASE_DASH, FRONT, GREY, REAR, TITLE_CHARS, axis, base_layout,
+from ..style import (BASE_DARK, FRONT, GREY, REAR, SLOT_DASH, TITLE_CHARS, axis, base_layout,
                      empty_figure, graph, new_figure, wrap)
 from ..uploads import upload_box
-from . import gate_input, gate_view, logmap, read_gate, register_gate, session_state
+from . import (gate_baselines, gate_input, gate_view, histcompare, logmap, read_gate,
+               register_gate, session_state)
+from .histcompare import COMPARE_COLOUR
 
 NAME = "hist"
 TAB = ids.TAB_HIST
@@ -35,7 +37,8 @@ def view_inputs():
             Input(ids.INPUT_TRIM_MIN_SPEED, "value"),
             Input(ids.INPUT_HIST_BIN_FRONT, "value"), Input(ids.INPUT_HIST_BIN_REAR, "value"),
             Input(ids.INPUT_HIST_RANGE_FRONT, "value"), Input(ids.INPUT_HIST_RANGE_REAR, "value"),
-            Input(ids.STORE_LOG_NAME, "data"))
+            Input(ids.STORE_LOG_NAME, "data"), Input(ids.HIST_COMPARE, "value"),
+            Input(ids.STORE_LOG_COMPARE, "data"))
 
 
 def view_states():
@@ -45,9 +48,10 @@ def view_states():
 
 def hist_view(source, log_key, pick, zone_kind, zone_front, zone_rear, method="forward",
               trim=None, min_speed_kmh=None, bin_front=None, bin_rear=None, range_front=None,
-              range_rear=None, log_name=None):
+              range_rear=None, log_name=None, compare="none", kept=None):
     bins, rng = logdata.bins_arg(bin_front, bin_rear, range_front, range_rear)
-    return {"source": source, "log_key": log_key, "pick": pick,
+    return {"source": source, "log_key": log_key, "pick": pick, "compare": compare or "none",
+            "kept": kept,
             "zone": services.zone_arg(zone_kind, zone_front, zone_rear),
             "method": method or "forward", "trim": trim if source == "log" else None,
             "min_speed_kmh": min_speed_kmh if source == "log" else None,
@@ -138,6 +142,7 @@ def layout():
                       className="unit"),
             html.Button("Export table CSV", id=ids.BUTTON_EXPORT_HIST_CSV, className="btn"),
             dcc.Download(id=ids.DOWNLOAD_HIST)]),
+        histcompare.layout(),
         html.Div(id=ids.HIST_INFO, className="info-line"),
         htmltext.block(ids.HIST_VERDICT, className="verdict-row"),
         html.Div(className="view-controls", children=[
@@ -148,6 +153,7 @@ def layout():
         dcc.Loading(type="dot", delay_show=400, children=[
             graph(ids.GRAPH_HISTOGRAM, "calc(100vh - 330px)")]),
         htmltext.block(ids.TABLE_HIST_CORNERS, className="hist-corners"),
+        htmltext.block(ids.TABLE_HIST_COMPARE, className="hist-corners"),
         *logmap.stores(), dcc.Store(id=ids.STORE_TRIM), dcc.Store(id=ids.STORE_TRIM_PROPOSAL)])
 
 
@@ -201,33 +207,44 @@ def register(app):
     # must not wake the view while its tab is hidden
     register_gate(app, NAME, TAB, view_inputs())
     logmap.register(app)
+    histcompare.register(app)
 
     @app.callback(Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
                   Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
                   Output(ids.HIST_ZONE, "options"), Output(ids.TABLE_HIST_CORNERS, "children"),
-                  Output(ids.TRIM_INFO, "children"), gate_input(NAME),
-                  prevent_initial_call=True)
+                  Output(ids.TRIM_INFO, "children"), Output(ids.TABLE_HIST_COMPARE, "children"),
+                  gate_input(NAME), prevent_initial_call=True)
     def update_histogram(g):
-        s, b, o = read_gate(g)
+        s, _b, o = read_gate(g)
         view = hist_view(*gate_view(g, len(view_inputs())))
         cur = logdata.histograms(s, o, view)
         if "corners" not in cur:
             msg = cur.get("message", "no histogram")
-            return empty_figure(msg), "", msg, no_update, no_update, "", ""
+            return empty_figure(msg), "", msg, no_update, no_update, "", "", ""
         # an uploaded log does not change with the setup: no baseline overlay then
-        base = logdata.histograms(b, o, view) if b and view["source"] == "lap" else None
+        base = {}
+        if view["source"] == "lap":
+            for slot, b, _label in gate_baselines(g):
+                bh = logdata.histograms(b, o, view)
+                if "corners" in bh:
+                    base[slot] = bh["corners"]
+        other, note = histcompare.compared(s, o, view, view["compare"], view["kept"])
         sel = cur.get("selection") or ""
-        fig = histogram_figure(cur["corners"], base["corners"] if base else None,
-                               cur.get("zones"), title=f"Damper velocity histograms — "
-                                                       f"{cur['source']}{', ' + sel if sel else ''}"
-                                                       f" ({cur.get('included_text', '')})")
+        fig = histogram_figure(cur["corners"], base, cur.get("zones"),
+                               title=f"Damper velocity histograms — "
+                                     f"{cur['source']}{', ' + sel if sel else ''}"
+                                     f" ({cur.get('included_text', '')})",
+                               compare=(histcompare.compare_label(other), other["corners"])
+                               if other else None)
         car = services.setup_of(s).vehicle
-        return (fig, htmltext.page(verdict_children(cur)), hist_info_text(cur),
+        info = hist_info_text(cur) + (f" · {note}" if note else "")
+        return (fig, htmltext.page(verdict_children(cur)), info,
                 cur.get("pick_options", no_update),
                 zone_options(cur.get("has_a_lat", True), car.name),
                 htmltext.page(html.Table(className="data-table hist-corners",
                                          children=table_children(cur))),
-                f"{cur.get('included_text', '')} included")
+                f"{cur.get('included_text', '')} included",
+                histcompare.compare_table(other, table_children) if other else "")
 
     @app.callback(Output(ids.GRAPH_LOG_TIME, "figure"),
                   Output(ids.GRAPH_LOG_TIME + "-box", "style"),
@@ -303,7 +320,8 @@ def register(app):
     # no stale advice: any change of what the histogram holds marks the suggestion stale
     app.clientside_callback(
         _STALE_JS, Output(ids.HIST_RESIM, "children", allow_duplicate=True),
-        *[i for i in view_inputs() if i.component_id != ids.STORE_LOG_NAME],
+        *[i for i in view_inputs() if i.component_id not in (
+            ids.STORE_LOG_NAME, ids.HIST_COMPARE, ids.STORE_LOG_COMPARE)],
         prevent_initial_call=True)
 
     @app.callback(Output(ids.HIST_RESIM, "children"), Input(ids.HIST_RESIM_BUTTON, "n_clicks"),
@@ -480,17 +498,27 @@ def hist_info_text(lap):
     return " · ".join(parts)
 
 
-def histogram_figure(hist, base=None, zones=None, title="", fit=True):
+def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=None):
     """Damper-velocity histograms of the four corners, zone shading and shares.
 
     Parameters
     ----------
-    hist, base : dict
+    hist : dict
         {corner: {"centres_m_s": [...], "percent": [...], "shares": {ls_bump: %, ...},
         "fit_percent": [...] or None}} (JSON-ready summaries of the core's CornerHistograms).
+    base : dict, optional
+        {slot "A"|"B"|"C": such a dict} of the pinned baselines, each a step line in its
+        slot's dash style (a bare corner dict is baseline A).
     zones : dict
         {corner: (v_zone_rebound, v_zone_bump)} at the damper [m/s].
+    compare : (str, dict), optional
+        (legend name, corner dict) of a second source, drawn as a solid dark step line.
     """
+    if base and not set(base) <= set(SLOT_DASH):
+        base = {"A": base}
+    overlays = [(f"baseline {k}", base[k], SLOT_DASH[k], None) for k in sorted(base or {})]
+    if compare is not None:
+        overlays.append((f"compare: {compare[0]}", compare[1], "solid", COMPARE_COLOUR))
     fig = new_figure()
     traces, shapes, annotations, axes = [], [], [], {}
     dom_x = ([0.0, 0.475], [0.525, 1.0])
@@ -551,16 +579,21 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                                             showarrow=False, yanchor="bottom",
                                             xanchor="left" if xv < 0 else "right",
                                             font=dict(size=9, color=colour)))
-        if base and base.get(corner):
-            b = base[corner]
+        for name, series, dash, line_colour in overlays:
+            b = series.get(corner)
+            if not b:
+                continue
+            axle = "front" if corner[0] == "F" else "rear"
             traces.append(dict(type="scatter", x=np.asarray(b["centres_m_s"]) * 1000.0,
                                y=b["percent"], mode="lines", xaxis=xa, yaxis=ya,
-                               line=dict(color=BASE_DARK[corner[0]], dash=BASE_DASH, width=1.4,
-                                         shape="hvh"),
-                               name=("front" if corner[0] == "F" else "rear") + " baseline",
-                               legendgroup="base" + corner[0], showlegend=corner in ("FL", "RL"),
-                               hovertemplate="baseline %{x:.0f} mm/s: %{y:.2f} %"
-                                             "<extra></extra>"))
+                               line=dict(color=line_colour or BASE_DARK[corner[0]], dash=dash,
+                                         width=1.4, shape="hvh"),
+                               name=f"{axle} {name}" if line_colour is None else name,
+                               legendgroup=name + (axle if line_colour is None else ""),
+                               showlegend=corner in (("FL", "RL") if line_colour is None
+                                                     else ("FL",)),
+                               hovertemplate=f"{name} %{{x:.0f}} mm/s: %{{y:.2f}} %"
+                                             "<extra>" + corner + "</extra>"))
         if fit and h.get("fit_percent"):
             ft = h.get("fit") or {}
             traces.append(dict(type="scatter", x=x, y=h["fit_percent"], mode="lines",

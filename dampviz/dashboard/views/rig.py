@@ -18,9 +18,9 @@ import dampviz as dv
 from dampviz.errors import DampvizError
 
 from .. import htmltext, ids, reactions, services
-from ..style import (BASE_DASH, FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, axis, base_layout,
-                     compact, graph, new_figure)
-from . import gate_input, read_gate, register_gate
+from ..style import (FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, SLOT_MARKER, axis, base_layout,
+                     baseline_series, compact, graph, new_figure)
+from . import gate_baselines, gate_input, read_gate, register_gate
 from . import optimise
 
 NAME = "rig"
@@ -121,19 +121,19 @@ def register(app):
                   Output(ids.RIG_TIME_OUT, "children"), gate_input(NAME),
                   Input(ids.RIG_MODE, "value"), prevent_initial_call=True)
     def update_rig(g, mode):
-        s, b, o = read_gate(g)
+        s, _b, o = read_gate(g)
         check_mode(mode)
         m = services.metrics(s, o)
-        bm = services.metrics(b, o) if b else None
+        bms = {slot: services.metrics(b, o) for slot, b, _label in gate_baselines(g)}
         rig = services.rig_linear(m, mode)
-        brig = services.rig_linear(bm, mode) if bm else None
+        brig = {slot: services.rig_linear(bm, mode) for slot, bm in bms.items()}
         grid, front, rear = services.cpl_sweeps(m, mode)
         source = (f"front {m.c_eq['front']:.0f} · rear {m.c_eq['rear']:.0f} N·s/m at the wheel — "
                   f"{services.eq_short(m)}")
         timed, ms = services.rig_time(services.setup_of(s), mode)
         return (rig_figure(rig, brig, mode, source),
-                rig_sweep_figure(grid, front, rear, m.c_eq, bm.c_eq if bm else None, mode,
-                                 source),
+                rig_sweep_figure(grid, front, rear, m.c_eq,
+                                 {slot: bm.c_eq for slot, bm in bms.items()}, mode, source),
                 htmltext.page(rig_time_table(timed, mode, ms)))
 
     reactions.react(
@@ -360,11 +360,12 @@ def rig_time_table(rig, mode, ms):
 
 def rig_figure(rig, base=None, mode="heave", source=""):
     """CPL amplitude against frequency, per tyre (linear method); ``source`` (subtitle) names
-    the equivalent linear coefficients it uses."""
+    the equivalent linear coefficients it uses; ``base`` = {slot: linear rig result} of the
+    pinned baselines (a bare result is baseline A), each in its slot's dash style."""
     fig = new_figure()
-    for label, r, dash, opac in (("", rig, "solid", 1.0), (" · baseline", base, BASE_DASH, 0.75)):
-        if r is None:
-            continue
+    if base is not None and not isinstance(base, dict):
+        base = {"A": base}
+    for label, r, dash, opac in (("", rig, "solid", 1.0), *baseline_series(base)):
         for axle, amp, colour in (("front", r.amplitude_front_n, FRONT),
                                   ("rear", r.amplitude_rear_n, REAR)):
             amp = np.asarray(amp)
@@ -385,6 +386,7 @@ def rig_figure(rig, base=None, mode="heave", source=""):
 def rig_sweep_figure(c_grid, cpl_front_n, cpl_rear_n, c_now, base_c=None, mode="heave",
                      source=""):
     """Linear CPL_rms against damping at the wheel (the other axle held), current marked;
+    ``base_c`` = {slot: {axle: c_eq}} marks the pinned baselines (a bare {axle: c_eq} is A);
     ``source`` (subtitle) names the equivalent linear coefficients of the current point."""
     fig = new_figure()
     for axle, y, colour in (("front", cpl_front_n, FRONT), ("rear", cpl_rear_n, REAR)):
@@ -399,9 +401,11 @@ def rig_sweep_figure(c_grid, cpl_front_n, cpl_rear_n, c_now, base_c=None, mode="
                                  marker=dict(symbol="star", size=13, color=colour),
                                  hovertemplate=f"{axle} minimum: %{{x:.0f}} N·s/m, %{{y:.0f}} N"
                                                "<extra></extra>"))
-        for cval, sym, lab in ((c_now, "circle", "current"), (base_c, "circle-open", "baseline")):
-            if cval is None:
-                continue
+        if base_c is not None and not set(base_c) <= set(SLOT_MARKER):
+            base_c = {"A": base_c}
+        for cval, sym, lab in ((c_now, "circle", "current"),
+                               *((c, SLOT_MARKER[k], f"baseline {k}")
+                                 for k, c in sorted((base_c or {}).items()))):
             c = float(cval[axle])
             fig.add_trace(dict(type="scatter", x=[c], y=[float(np.interp(c, c_grid, y))], mode="markers",
                                      name=f"{axle} {lab}",
