@@ -10,10 +10,8 @@
 (function () {
     "use strict";
     var PERSIST_ID = "store-persist";
-    var VIEW_IDS = ["tabs-views", "check-frf-dofs", "radio-frf-xscale", "radio-rig-mode",
-                    "radio-curves-at", "radio-curves-units", "radio-hist-source",
-                    "select-hist-segment", "radio-hist-zone", "input-hist-zone-front",
-                    "input-hist-zone-rear"];
+    // the view options' ids are the persist callback's inputs after the first nine
+    // (persistence.VIEW_CONTROLS, in that order): read from its callback context, not listed here
     var STEPS = 200;
     var boot = {ready: false};
     var H = {past: [], future: [], cur: null, curObj: null, shown: [null, null], echo: {}};
@@ -66,6 +64,8 @@
         },
 
         persist: function (s, o, baseline, pins, logKey, logName, models, notes, restored) {
+            var ctx = window.dash_clientside.callback_context || {};
+            var VIEW_IDS = (ctx.inputs_list || []).slice(9).map(function (x) { return x.id; });
             var n = VIEW_IDS.length, args = Array.prototype.slice.call(arguments);
             var prev = args[9 + n];
             if (triggered("store-restored.data")) { boot.ready = true; }

@@ -407,16 +407,16 @@ function (pin, clear, slotPins, slotClears, s, pins, ref) {
     var c = window.dash_clientside.callback_context, trig = c.triggered_id;
     var SLOTS = %s, out = {};
     SLOTS.forEach(function (k) { out[k] = (pins && pins[k]) || null; });
-    if (trig === '%s') { SLOTS.forEach(function (k) { out[k] = null; }); return [out]; }
-    if (!s || !trig) { return [window.dash_clientside.no_update]; }
+    if (trig === '%s') { SLOTS.forEach(function (k) { out[k] = null; }); return out; }
+    if (!s || !trig) { return window.dash_clientside.no_update; }
     var slot = null, value = c.triggered[0] && c.triggered[0].value;
-    if (!value) { return [window.dash_clientside.no_update]; }
+    if (!value) { return window.dash_clientside.no_update; }
     if (trig === '%s') { slot = SLOTS.indexOf(ref) >= 0 ? ref : SLOTS[0]; }
     else if (typeof trig === 'object' && SLOTS.indexOf(trig.slot) >= 0) {
-        if (trig.type === '%s') { out[trig.slot] = null; return [out]; }
+        if (trig.type === '%s') { out[trig.slot] = null; return out; }
         slot = trig.slot;
     }
-    if (!slot) { return [window.dash_clientside.no_update]; }
+    if (!slot) { return window.dash_clientside.no_update; }
     var ADJ = ['ls_bump', 'hs_bump', 'ls_rebound', 'hs_rebound'];
     var k = s.clicks.corners;
     var what = s.mode === 'direct' ? 'direct mode' :
@@ -425,7 +425,7 @@ function (pin, clear, slotPins, slotClears, s, pins, ref) {
     var t = new Date().toTimeString().slice(0, 8);
     out[slot] = {session: JSON.parse(JSON.stringify(s)),
                  label: 'baseline pinned ' + t + ' (' + what + ')'};
-    return [out];
+    return out;
 }
 """ % (json.dumps(list(SLOTS)), ids.BUTTON_CLEAR_PIN, ids.BUTTON_PIN, ids.UNPIN_SLOT)
 
