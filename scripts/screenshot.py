@@ -59,6 +59,9 @@ def main(argv=None):
     ap.add_argument("--demo", action="store_true",
                     help="pin the default setup as baseline, then soften the front LS bump by "
                          "two clicks, so the views show a comparison")
+    ap.add_argument("--baselines", type=int, default=1, choices=(1, 2, 3),
+                    help="with --demo: pin this many baselines (A, then B and C, each after "
+                         "two more clicks of front LS bump)")
     args = ap.parse_args(argv)
 
     proc = None
@@ -100,11 +103,17 @@ def main(argv=None):
                 "return document.getElementById(arguments[0]).querySelector('[role=slider]');",
                 '{"adjuster":"ls_bump","axle":"front","type":"click"}')
             start = int(float(thumb.get_attribute("aria-valuenow")))
-            thumb.send_keys(Keys.ARROW_RIGHT)
-            thumb.send_keys(Keys.ARROW_RIGHT)
-            wait.until(lambda d: d.execute_script(
-                "return document.getElementById(arguments[0]).textContent;", rid)
-                .startswith(f"{start + 2} clicks"))
+            for n, slot in enumerate(["A", "B", "C"][:args.baselines]):
+                if slot != "A":
+                    pin = '{"slot":"%s","type":"button-pin-slot"}' % slot
+                    driver.execute_script("document.getElementById(arguments[0]).click();", pin)
+                    wait.until(lambda d, k=slot: f"{k} (" in d.find_element(
+                        By.ID, "baseline-label").text)
+                thumb.send_keys(Keys.ARROW_RIGHT)
+                thumb.send_keys(Keys.ARROW_RIGHT)
+                wait.until(lambda d, n=n: d.execute_script(
+                    "return document.getElementById(arguments[0]).textContent;", rid)
+                    .startswith(f"{start + 2 * (n + 1)} clicks"))
         # the buttons pressed above may have scrolled the left column: show it from its top
         driver.execute_script("var c = document.getElementById('control-column');"
                               "if (c) { c.scrollTop = 0; }")

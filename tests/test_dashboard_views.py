@@ -163,7 +163,7 @@ def test_rig_figures_are_the_cores_numbers():
     front = [t for t in fig.data if t.name == "front tyres"][0]
     amp = np.asarray(res.amplitude_front_n)
     np.testing.assert_allclose(front.y, amp[0] if amp.ndim == 2 else amp, rtol=COMPACT)
-    assert [t.line.dash for t in fig.data if "baseline" in t.name] == ["dash", "dash"]
+    assert [t.line.dash for t in fig.data if "· baseline" in t.name] == ["dash", "dash"]
     grid = np.arange(500.0, 8001.0, 100.0)
     y = 1000.0 + (grid - 3000.0) ** 2 / 1e4
     sweep = rig_sweep_figure(grid, y, y + 5.0, {"front": 3050.0, "rear": 2000.0})
@@ -276,8 +276,12 @@ def test_damper_curves_units_toggle():
 def test_curves_and_empty_figures_are_valid_plotly(setup):
     fig = go.Figure(curves.curves_figure(setup, setup, "wheel", "imperial"))
     assert "at the wheel" in fig.layout.title.text
-    assert [t.name for t in fig.data if "baseline" in t.name] == [
+    assert [t.name for t in fig.data if "· baseline" in t.name] == [
         "front (L = R) · baseline A", "rear (L = R) · baseline A"]
+    # one legend entry for the baseline, its curves in its legend group
+    assert [t.name for t in fig.data if t.showlegend is not False and "baseline" in t.name] == \
+        ["baseline A"]
+    assert {t.legendgroup for t in fig.data if "baseline" in t.name} == {"baseline A"}
     empty = go.Figure(style.empty_figure("no data"))
     assert empty.layout.annotations[0].text == "no data"
     assert empty.layout.template.layout.paper_bgcolor == "white"     # plotly_white travels
@@ -432,6 +436,9 @@ def test_three_baselines_on_the_frf_each_in_its_slot_style():
         assert tr.line.dash == style.SLOT_DASH[slot]
         np.testing.assert_allclose(tr.y, np.abs(half.heave), rtol=COMPACT)
     assert len({style.SLOT_DASH[k] for k in "ABC"} | {"solid"}) == 4      # four distinct styles
+    legend = [t for t in fig.data if t.showlegend is not False and "baseline" in t.name]
+    assert [(t.name, t.line.dash) for t in legend] == [
+        (f"baseline {k}", style.SLOT_DASH[k]) for k in "ABC"]
 
 
 def test_three_baselines_on_r_rig_and_curves(setup):
@@ -470,7 +477,7 @@ def test_three_baselines_on_r_rig_and_curves(setup):
     assert pts["front baseline B"].marker.symbol == style.SLOT_MARKER["B"]
     assert pts["front baseline B"].y[0] == pytest.approx(float(np.interp(4000.0, grid, y)))
     cfig = go.Figure(curves.curves_figure(setup, {"B": setup, "C": setup}, "damper", "si"))
-    names = [t.name for t in cfig.data if "baseline" in t.name]
+    names = [t.name for t in cfig.data if "· baseline" in t.name]
     assert names == ["front (L = R) · baseline B", "rear (L = R) · baseline B",
                      "front (L = R) · baseline C", "rear (L = R) · baseline C"]
     assert {t.line.dash for t in cfig.data if t.name.endswith("baseline C")} == {"dashdot"}

@@ -315,8 +315,8 @@ def layout(s, opts):
             html.Button("Clear baselines", id=ids.BUTTON_CLEAR_PIN, className="btn",
                         title="clear all three baseline slots"),
             html.Button("Reset", id=ids.BUTTON_RESET, className="btn",
-                        title="return to the damper models' default clicks")]),
-        _pin_row(),
+                        title="return to the damper models' default clicks"),
+            _pin_row()]),
         html.Div(id=ids.BASELINE_LABEL, className="baseline-label", children="no baseline pinned"),
         _vehicle_panel(s["clicks"]["vehicle"]),
     ])

@@ -29,6 +29,21 @@ SLOT_MARKER = {"A": "circle-open", "B": "square-open", "C": "diamond-open"}
 BASE_OPACITY = 0.75
 
 
+def slot_legend(slots, xaxis="x", yaxis="y"):
+    """One legend entry per pinned baseline slot (a grey line in the slot's dash style): the
+    slot's traces go into its legend group with no entry of their own, so three baselines add
+    three entries, not three per curve, and a click on the entry hides the whole baseline."""
+    return [dict(type="scatter", x=[None], y=[None], mode="lines", xaxis=xaxis, yaxis=yaxis,
+                 name=f"baseline {slot}", legendgroup=f"baseline {slot}", hoverinfo="skip",
+                 line=dict(color=GREY, dash=SLOT_DASH[slot], width=1.6))
+            for slot in sorted(slots)]
+
+
+def slot_of(suffix):
+    """The slot letter of a :func:`baseline_series` legend suffix (None for the current)."""
+    return suffix.rsplit(" ", 1)[-1] if suffix else None
+
+
 def baseline_series(baselines):
     """(legend suffix, series, dash, opacity) of each pinned baseline, in slot order: ``baselines``
     is {slot: series} (a bare series, not keyed by slot, is baseline A; None or {} is none)."""

@@ -16,7 +16,7 @@ import dampviz as dv
 from .. import ids, services
 from .. import session as sess
 from ..style import (FRONT, LEGEND_INSIDE, REAR, axis, base_layout, baseline_series, compact,
-                     graph, new_figure)
+                     graph, new_figure, slot_legend, slot_of)
 from . import gate_baselines, gate_input, read_gate, register_gate, session_state
 from . import optimise
 
@@ -179,8 +179,11 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
     fig = new_figure()
     if isinstance(base, tuple):
         base = {"A": base}
+    pins = baseline_series(base)
+    fig.add_traces(slot_legend(slot_of(p[0]) for p in pins))
     for label, (fs, rs, cn), dash, opac in (
-            ("", (front_sweep, rear_sweep, c_now), "solid", 1.0), *baseline_series(base)):
+            ("", (front_sweep, rear_sweep, c_now), "solid", 1.0), *pins):
+        slot = slot_of(label)
         for axle, sw, colour in (("front", fs, FRONT), ("rear", rs, REAR)):
             r = sw.front if axle == "front" else sw.rear
             c_opt = sw.c_opt_front if axle == "front" else sw.c_opt_rear
@@ -189,6 +192,7 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
             fig.add_trace(dict(type="scatter", 
                 x=sw.c_grid, y=compact(r), mode="lines", opacity=opac,
                 name=f"{axle} tyre R (c_{other} held {sw.held_c_wheel:.0f}){label}",
+                showlegend=not slot, **({"legendgroup": f"baseline {slot}"} if slot else {}),
                 line=dict(color=colour, dash=dash, width=2),
                 hovertemplate="c = %{x:.0f} N·s/m<br>R = %{y:.4g}<extra>" + axle + label +
                               "</extra>"))
@@ -204,6 +208,7 @@ def criterion_figure(front_sweep, rear_sweep, c_now, base=None, method_label="")
             fig.add_trace(dict(type="scatter", 
                 x=[c] if inside else [], y=[r_c] if inside else [], mode="markers", opacity=opac,
                 name=f"{axle} current{label}",
+                showlegend=not slot, **({"legendgroup": f"baseline {slot}"} if slot else {}),
                 marker=dict(symbol="circle-open" if label else "circle", size=11, color=colour,
                             line=dict(width=2, color=colour)),
                 hovertemplate=f"{axle} current{label}: c_eq = %{{x:.0f}} N·s/m at the wheel, "

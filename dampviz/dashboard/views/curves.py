@@ -12,7 +12,8 @@ from dampviz.errors import DampvizError
 
 from .. import ids, services
 from ..style import (AXLE_COLOURS, CORNER_COLOURS, LEGEND_INSIDE, N_PER_LBF, SLOT_DASH, axis,
-                     base_layout, baseline_series, compact, graph, new_figure)
+                     base_layout, baseline_series, compact, graph, new_figure, slot_legend,
+                     slot_of)
 from . import gate_baselines, gate_input, read_gate, register_gate
 
 NAME = "curves"
@@ -128,10 +129,14 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
                                      legendgroup=f"band{label}", showlegend=side == "bump"))
     if baseline and not set(baseline) <= set(SLOT_DASH):
         baseline = {"A": baseline}
-    for suffix, group, dash, opac in (("", curves, None, 1.0), *baseline_series(baseline)):
+    pins = baseline_series(baseline)
+    fig.add_traces(slot_legend(slot_of(p[0]) for p in pins))
+    for suffix, group, dash, opac in (("", curves, None, 1.0), *pins):
+        slot = slot_of(suffix)
         for label, c in (group or {}).items():
             fig.add_trace(dict(type="scatter", x=compact(np.asarray(c["v"]) * vs), y=compact(np.asarray(c["f"]) * fs), mode="lines",
-                                     name=label + suffix, opacity=opac,
+                                     name=label + suffix, opacity=opac, showlegend=not slot,
+                                     **({"legendgroup": f"baseline {slot}"} if slot else {}),
                                      line=dict(color=c["colour"], dash=dash or "solid", width=2),
                                      hovertemplate=f"v = %{{x:.1f}} {vu}<br>F = %{{y:.0f}} {fu}"
                                                    f"<extra>{label}{suffix}</extra>"))

@@ -14,7 +14,8 @@ from dash import Input, Output, dcc, html
 
 from .. import ids, services
 from ..style import (FRONT, GREY, HEAVE, HZ_HOVER_TITLE, PITCH, REAR, axis,
-                     base_layout, baseline_series, compact, graph, new_figure)
+                     base_layout, baseline_series, compact, graph, new_figure, slot_legend,
+                     slot_of)
 from . import gate_baselines, gate_input, read_gate, register_gate
 
 NAME = "frf"
@@ -156,18 +157,20 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
     fx = compact(f_hz)
     fig = new_figure()
     traces = []
-    for label_suffix, series, dash_override, opacity in (
-            ("", current, None, 1.0), *baseline_series(baseline)):
+    pins = baseline_series(baseline)
+    traces += slot_legend(slot_of(p[0]) for p in pins if p[1])
+    for label_suffix, series, dash_override, opacity in (("", current, None, 1.0), *pins):
         if not series:
             continue
+        slot = slot_of(label_suffix)
         for d in dofs:
             name, colour, dash, unit = _DOF_STYLE[d]
             h = series[d]
             dash = dash_override or dash
-            group = d + label_suffix
+            group = f"baseline {slot}" if slot else d
             traces.append(dict(
                 type="scatter", x=fx, y=compact(np.abs(h)), name=name + label_suffix, legendgroup=group,
-                opacity=opacity, xaxis="x", yaxis="y",
+                opacity=opacity, xaxis="x", yaxis="y", showlegend=not slot,
                 line=dict(color=colour, dash=dash, width=2 if not label_suffix else 1.6),
                 hovertemplate=f"%{{y:.3g}} {unit}<extra>{name}{label_suffix}</extra>"))
             traces.append(dict(

@@ -19,7 +19,7 @@ from dampviz.errors import DampvizError
 
 from .. import htmltext, ids, reactions, services
 from ..style import (FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, SLOT_MARKER, axis, base_layout,
-                     baseline_series, compact, graph, new_figure)
+                     baseline_series, compact, graph, new_figure, slot_legend, slot_of)
 from . import gate_baselines, gate_input, read_gate, register_gate
 from . import optimise
 
@@ -365,14 +365,18 @@ def rig_figure(rig, base=None, mode="heave", source=""):
     fig = new_figure()
     if base is not None and not isinstance(base, dict):
         base = {"A": base}
-    for label, r, dash, opac in (("", rig, "solid", 1.0), *baseline_series(base)):
+    pins = baseline_series(base)
+    fig.add_traces(slot_legend(slot_of(p[0]) for p in pins))
+    for label, r, dash, opac in (("", rig, "solid", 1.0), *pins):
+        slot = slot_of(label)
         for axle, amp, colour in (("front", r.amplitude_front_n, FRONT),
                                   ("rear", r.amplitude_rear_n, REAR)):
             amp = np.asarray(amp)
             if amp.ndim == 2:          # (tyre pair, f): one trace per tyre
                 amp = amp[0]
             fig.add_trace(dict(type="scatter", x=compact(r.f_hz), y=compact(amp), mode="lines", opacity=opac,
-                                     name=f"{axle} tyres{label}",
+                                     name=f"{axle} tyres{label}", showlegend=not slot,
+                                     legendgroup=f"baseline {slot}" if slot else axle,
                                      line=dict(color=colour, dash=dash, width=2),
                                      hovertemplate="%{y:.0f} N<extra>" + axle + label +
                                                    "</extra>"))
