@@ -130,3 +130,30 @@ def test_sheet_exports_carry_the_baseline(tmp_path):
     wb = openpyxl.load_workbook(io.BytesIO(data))
     cells = [c for row in wb["Setup"].iter_rows(values_only=True) for c in row if c is not None]
     assert "n1" in " ".join(str(c) for c in cells)
+
+
+def test_sheet_exports_carry_every_pinned_baseline(tmp_path):
+    """Three pins in the sheet, each re-imported as the setup it holds; empty slots are left
+    out; a malformed pin is refused with its slot named."""
+    s = sess.default_session()
+    o = dict(sess.DEFAULT_OPTIONS)
+    pins = {}
+    for n, slot in enumerate("ABC"):
+        b = json.loads(json.dumps(s))
+        for k in ("RL", "RR"):
+            b["clicks"]["corners"][k]["clicks"]["hs_rebound"] -= n + 1
+        pins[slot] = {"session": b, "label": slot}
+    setup, kw = sheet.sheet_contents(s, o, pins, "lap", None, "all", "roll", None, None, "")
+    p = tmp_path / "s.csv"
+    setup.to_csv(p, **kw)
+    got = dv.read_setup_sheet(p)
+    assert set(got.baselines) == {"A", "B", "C"}
+    for slot, pin in pins.items():
+        assert got.baselines[slot] == services.setup_of(pin["session"])
+    _, kw = sheet.sheet_contents(s, o, dict(pins, B=None), "lap", None, "all", "roll", None,
+                                 None, "")
+    assert set(kw["baselines"]) == {"A", "C"}
+    assert sheet.sheet_contents(s, o, {"A": None, "B": None, "C": None}, "lap", None, "all",
+                                "roll", None, None, "")[1]["baselines"] is None
+    with pytest.raises(ValueError, match="baseline B"):
+        sheet.pinned_setups(dict(pins, B={"label": "no session"}))

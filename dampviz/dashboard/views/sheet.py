@@ -11,9 +11,10 @@ import re
 from dash import Input, Output, State, dcc, html
 
 import dampviz as dv
+from dampviz.errors import DampvizError
 
 from .. import htmltext, ids, logdata, services
-from ..session import DAMPER_PARAMS
+from ..session import DAMPER_PARAMS, SLOTS
 from ..uploads import upload_box
 from . import gate_input, read_gate, register_gate, session_state
 from .histograms import hist_view, zone_text
@@ -49,7 +50,7 @@ def register(app):
         s, _b, _o = read_gate(g)
         return htmltext.page(setup_table(services.setup_of(s)))
 
-    export_state = (*session_state(), State(ids.STORE_BASELINE, "data"),
+    export_state = (*session_state(), State(ids.STORE_BASELINES, "data"),
                     State(ids.HIST_SOURCE, "value"), State(ids.STORE_LOG_KEY, "data"),
                     State(ids.HIST_PICK, "value"), State(ids.HIST_ZONE, "value"),
                     State(ids.HIST_ZONE_FRONT, "value"), State(ids.HIST_ZONE_REAR, "value"),
@@ -76,13 +77,34 @@ def register(app):
 
 def sheet_contents(s, o, baseline, *rest):
     """(Setup, keyword arguments of Setup.to_csv / to_xlsx) of an export: the views' results,
-    the notes and the pinned baseline (as baseline "A")."""
+    the notes and the pinned baselines (``baseline``: the slots {"A"|"B"|"C": {"session",
+    "label"} | None}, or one session, exported as baseline "A")."""
     *choices, notes = rest
     setup = services.setup_of(s)
     m = services.metrics(s, o)
     hist = logdata.histograms(s, o, hist_view(*choices))
-    baselines = None if baseline is None else {"A": services.setup_of(baseline)}
+    baselines = pinned_setups(baseline)
     return setup, dict(results=sheet_results(m, o, hist), notes=notes or "", baselines=baselines)
+
+
+def pinned_setups(pins):
+    """{slot: Setup} of the pinned baselines (None when none is pinned): ``pins`` are the
+    baseline slots, or a bare session (slot A); every session is validated by the core."""
+    if pins is None:
+        return None
+    if isinstance(pins, dict) and "mode" in pins:            # one session
+        pins = {"A": {"session": pins}}
+    if not isinstance(pins, dict) or set(pins) - set(SLOTS):
+        raise DampvizError(f"setup sheet: baselines must be slots {list(SLOTS)}")
+    out = {}
+    for slot in SLOTS:
+        p = pins.get(slot)
+        if p is None:
+            continue
+        if not isinstance(p, dict) or not isinstance(p.get("session"), dict):
+            raise DampvizError(f"setup sheet: baseline {slot} must be {{session, label}}")
+        out[slot] = services.setup_of(p["session"])
+    return out or None
 
 
 def setup_table(setup):
