@@ -3,6 +3,7 @@ distinct dash styles, the summary strip's reference, and the pins surviving a re
 Headless Debian Chromium; ends with no SEVERE console entry."""
 
 import json
+from pathlib import Path
 
 import pytest
 from dash.testing.wait import until
@@ -11,7 +12,7 @@ from selenium.webdriver.common.keys import Keys
 
 from test_browser_session import _move, _persisted, _reload, _value
 from test_dashboard_browser import (SLOW, idle, no_console_errors, open_tab, start, text_of,
-                                    warm_numba_kernels)  # noqa: F401 (module fixture)
+                                    upload, warm_numba_kernels)  # noqa: F401 (module fixture)
 
 pytestmark = pytest.mark.browser
 
@@ -92,5 +93,39 @@ def test_three_baselines(dash_duo):
     until(lambda: _baseline_dashes(dash_duo, "graph-frf", "· baseline ") ==
           {"A": {"dash"}, "C": {"dashdot"}}, timeout=SLOW)
     assert "B (" not in text_of(dash_duo, "#baseline-label")
+    assert text_of(dash_duo, "#alert-error") == ""
+    no_console_errors(dash_duo)
+
+
+def _names(duo, graph_id):
+    return [n for n, _d, _y in duo.driver.execute_script(_TRACES_JS, graph_id) or []]
+
+
+def test_two_logs(dash_duo):
+    """Two logs side by side: the first kept for comparison, the second uploaded, both drawn
+    (the compared one named in the legend and given its own table); then the simulated lap
+    beside the log."""
+    root = Path(__file__).resolve().parents[1] / "data" / "logs"
+    first, second = root / "simulated_lap_b5.txt", root / "simulated_lap_motec.csv"
+    start(dash_duo)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    upload(dash_duo, "upload-log", first)
+    dash_duo.wait_for_contains_text("#hist-info", f"uploaded log {first.name}", timeout=SLOW)
+    dash_duo.find_element("#button-hist-keep-log").click()
+    dash_duo.wait_for_contains_text("#hist-kept-note", f"kept: {first.name}", timeout=10)
+    dash_duo.wait_for_contains_text("#hist-info", "the kept log is the log shown", timeout=SLOW)
+    upload(dash_duo, "upload-log", second)
+    dash_duo.wait_for_contains_text("#hist-info", f"uploaded log {second.name}", timeout=SLOW)
+    dash_duo.wait_for_contains_text("#hist-info", f"compared with uploaded log {first.name}",
+                                    timeout=SLOW)
+    until(lambda: f"compare: uploaded log {first.name}" in " ".join(
+        _names(dash_duo, "graph-histogram")), timeout=SLOW)
+    dash_duo.wait_for_contains_text("#table-hist-compare", f"Compared: uploaded log {first.name}",
+                                    timeout=SLOW)
+    assert "RR" in text_of(dash_duo, "#table-hist-compare")
+    # the simulated lap beside the log
+    dash_duo.driver.find_element("css selector", "#radio-hist-compare input[value='lap']").click()
+    until(lambda: any(n.startswith("compare: simulated lap") for n in
+                      _names(dash_duo, "graph-histogram")), timeout=SLOW)
     assert text_of(dash_duo, "#alert-error") == ""
     no_console_errors(dash_duo)

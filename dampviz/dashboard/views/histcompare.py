@@ -22,7 +22,7 @@ COMPARE_OPTIONS = [
     {"label": "kept log", "value": "kept"},
 ]
 #: line colour of the compared source (the shown source's bars are front blue / rear orange)
-COMPARE_COLOUR = "#2b2b2b"
+COMPARE_COLOUR = "#c2185b"
 
 
 def layout():

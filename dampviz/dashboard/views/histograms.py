@@ -512,7 +512,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
     zones : dict
         {corner: (v_zone_rebound, v_zone_bump)} at the damper [m/s].
     compare : (str, dict), optional
-        (legend name, corner dict) of a second source, drawn as a solid dark step line.
+        (legend name, corner dict) of a second source, drawn as a solid magenta step line.
     """
     if base and not set(base) <= set(SLOT_DASH):
         base = {"A": base}
