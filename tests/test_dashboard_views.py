@@ -336,7 +336,7 @@ def test_histogram_figure_bars_and_zone_shading():
 
 def test_histogram_figure_draws_three_baselines_and_a_compared_source():
     """Each pinned slot a step line in its dash style per corner; a compared source (another
-    log, or the lap beside a log) a solid dark step line, named once in the legend."""
+    log, or the lap beside a log) a solid magenta step line, named once in the legend."""
     centres = np.arange(-0.1, 0.1001, 0.01)
 
     def corners(scale):
