@@ -11,9 +11,9 @@
     "use strict";
     var PERSIST_ID = "store-persist";
     var VIEW_IDS = ["tabs-views", "check-frf-dofs", "radio-frf-xscale", "radio-rig-mode",
-                    "radio-curves-at", "radio-curves-units", "radio-hist-source",
-                    "select-hist-segment", "radio-hist-zone", "input-hist-zone-front",
-                    "input-hist-zone-rear"];
+                    "radio-curves-at", "radio-hist-source", "select-hist-segment",
+                    "radio-hist-zone", "input-hist-zone-front", "input-hist-zone-rear",
+                    "radio-baseline-ref", "radio-units"];   // persistence.VIEW_CONTROLS
     var STEPS = 200;
     var boot = {ready: false};
     var H = {past: [], future: [], cur: null, curObj: null, shown: [null, null], echo: {}};

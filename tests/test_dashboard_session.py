@@ -130,3 +130,13 @@ def test_sheet_exports_carry_the_baseline(tmp_path):
     wb = openpyxl.load_workbook(io.BytesIO(data))
     cells = [c for row in wb["Setup"].iter_rows(values_only=True) for c in row if c is not None]
     assert "n1" in " ".join(str(c) for c in cells)
+
+
+def test_session_js_saves_every_view_control_in_order():
+    """assets/session.js names the view controls by position: its list must be VIEW_CONTROLS
+    (the units switch and the baseline reference were missing, so they were never saved)."""
+    import re
+    from pathlib import Path
+    js = (Path(__file__).resolve().parents[1] / "assets" / "session.js").read_text()
+    block = re.search(r"var VIEW_IDS = \[(.*?)\];", js, re.S).group(1)
+    assert re.findall(r'"([^"]+)"', block) == list(VIEW)

@@ -531,8 +531,7 @@ def test_malformed_callback_requests_never_500(client, payload):
 @pytest.mark.parametrize("output,values,message", [
     ("summary-strip.children", {("store-setup", "data"): {"mode": "clicks"}}, "session: "),
     ("graph-frf.figure", {("radio-frf-xscale", "value"): "sideways"}, "frequency scale must be"),
-    ("graph-damper-curves.figure", {("radio-curves-units", "value"): "furlongs"},
-     "units si|imperial"),
+    ("graph-damper-curves.figure", {"units": "furlongs"}, "units must be 'si' or 'imperial'"),
     ("graph-histogram.figure", {"radio_hist_source": "tea"}, "histogram source must be"),
     ("graph-histogram.figure", {"radio_hist_zone": "banana"}, "v_zone must be one of"),
     ("graph-histogram.figure", {"radio_hist_zone": "value", "input_hist_zone_rear": "fast"},
@@ -544,6 +543,8 @@ def test_malformed_callback_requests_never_500(client, payload):
 def test_bad_values_answer_with_alert_error(app, client, s, o, output, values, message):
     if output.startswith("graph-histogram"):
         values = {("gate-hist", "data"): hist_gate(s, o, **values)}
+    if output.startswith("graph-damper-curves"):     # the units switch travels in the gate
+        values = {("gate-curves", "data"): dict(gate(s, o), **values)}
     changed = [f"{k[0]}.{k[1]}" for k in values]
     gates = {(f"gate-{v}", "data"): gate(s, o) for v in ("frf", "curves", "rig")}
     body = callback_request(app, output, values={**gates, ("store-options", "data"): o, **values},

@@ -34,7 +34,7 @@ from .uploads import upload_box
 
 #: view options kept with the session: control id -> property "value"
 VIEW_CONTROLS = (ids.TABS, ids.FRF_DOFS, ids.FRF_XSCALE, ids.RIG_MODE, ids.CURVES_AT,
-                 ids.CURVES_UNITS, ids.HIST_SOURCE, ids.HIST_PICK, ids.HIST_ZONE,
+                 ids.HIST_SOURCE, ids.HIST_PICK, ids.HIST_ZONE,
                  ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.RADIO_BASELINE_REF, ids.RADIO_UNITS)
 #: analysis options -> the control that shows them (the options store follows the controls)
 #: (keys the options do not hold are skipped: the histogram choices the options copy travel

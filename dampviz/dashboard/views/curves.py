@@ -9,11 +9,12 @@ from dash import Input, Output, dcc, html
 
 import dampviz as dv
 from dampviz.errors import DampvizError
+from dampviz.units import display
 
 from .. import ids, services
-from ..style import (AXLE_COLOURS, BASE_DASH, CORNER_COLOURS, LEGEND_INSIDE, N_PER_LBF, axis,
+from ..style import (AXLE_COLOURS, BASE_DASH, CORNER_COLOURS, LEGEND_INSIDE, axis,
                      base_layout, compact, graph, new_figure)
-from . import gate_input, read_gate, register_gate
+from . import gate_input, gate_units, read_gate, register_gate
 
 NAME = "curves"
 TAB = ids.TAB_CURVES
@@ -25,10 +26,7 @@ def layout():
         html.Div(className="view-controls", children=[
             dcc.RadioItems(id=ids.CURVES_AT, value="damper", inline=True, className="radio",
                            options=[{"label": "at the damper", "value": "damper"},
-                                    {"label": "at the wheel", "value": "wheel"}]),
-            dcc.RadioItems(id=ids.CURVES_UNITS, value="si", inline=True, className="radio",
-                           options=[{"label": "N, mm/s", "value": "si"},
-                                    {"label": "lbf, in/s", "value": "imperial"}])]),
+                                    {"label": "at the wheel", "value": "wheel"}])]),
         graph(ids.GRAPH_DAMPER_CURVES, "calc(100vh - 210px)")])
 
 
@@ -36,10 +34,10 @@ def register(app):
     register_gate(app, NAME, TAB)
 
     @app.callback(Output(ids.GRAPH_DAMPER_CURVES, "figure"), gate_input(NAME),
-                  Input(ids.CURVES_AT, "value"), Input(ids.CURVES_UNITS, "value"),
-                  prevent_initial_call=True)
-    def update_curves(g, at, units):
+                  Input(ids.CURVES_AT, "value"), prevent_initial_call=True)
+    def update_curves(g, at):
         s, b, _o = read_gate(g)
+        units = gate_units(g)           # the session bar's units switch (radio-units)
         if at not in ("damper", "wheel") or units not in ("si", "imperial"):
             raise DampvizError(f"curves: place must be damper|wheel and units si|imperial, "
                                f"got {at!r}, {units!r}")
@@ -109,9 +107,8 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
     bands : dict, optional
         {label: nowlan_band(...) output, colour} shaded.
     """
-    vs = 1000.0 if units == "si" else 1.0 / 0.0254
-    fs = 1.0 if units == "si" else 1.0 / N_PER_LBF
-    vu, fu = ("mm/s", "N") if units == "si" else ("in/s", "lbf")
+    vs, vu = display("velocity", units)
+    fs, fu = display("force", units)
     fig = new_figure()
     for label, (band, colour) in (bands or {}).items():
         for side in ("bump", "rebound"):
