@@ -55,7 +55,7 @@ HIST_CHOICES = ("radio-hist-source", "store-log-key", "select-hist-segment", "ra
                 "input-hist-zone-front", "input-hist-zone-rear", "radio-velocity-method",
                 "store-trim", "input-trim-min-speed", "input-hist-bin-front",
                 "input-hist-bin-rear", "input-hist-range-front", "input-hist-range-rear",
-                "store-log-name")
+                "store-log-name", "store-hist-field-units")
 
 
 def hist_gate(s, o, b=None, **choices):
@@ -65,7 +65,8 @@ def hist_gate(s, o, b=None, **choices):
             "radio-hist-zone": "roll", "input-hist-zone-front": 15.2,
             "input-hist-zone-rear": 24.1, "radio-velocity-method": "forward", "store-trim": None,
             "input-trim-min-speed": None, "input-hist-bin-front": 4, "input-hist-bin-rear": 4,
-            "input-hist-range-front": 290, "input-hist-range-rear": 290, "store-log-name": None}
+            "input-hist-range-front": 290, "input-hist-range-rear": 290, "store-log-name": None,
+            "store-hist-field-units": "si"}
     view.update({k.replace("_", "-"): v for k, v in choices.items()})
     return dict(gate(s, o, b), view=[view[k] for k in HIST_CHOICES])
 

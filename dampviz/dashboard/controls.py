@@ -508,7 +508,8 @@ CONTROL_INPUTS = dict(
     model_front=Input(ids.SELECT_MODEL_FRONT, "value"),
     model_rear=Input(ids.SELECT_MODEL_REAR, "value"), vehicle=Input(ids.SELECT_VEHICLE, "value"),
     pending=Input(ids.STORE_PENDING, "data"), s=State(ids.STORE_SETUP, "data"),
-    zone_front=State(ids.HIST_ZONE_FRONT, "value"), zone_rear=State(ids.HIST_ZONE_REAR, "value"))
+    zone_front=State(ids.HIST_ZONE_FRONT, "value"), zone_rear=State(ids.HIST_ZONE_REAR, "value"),
+    field_units=State(ids.STORE_HIST_FIELD_UNITS, "data"))
 CONTROL_OUTPUTS = dict(
     session=Output(ids.STORE_SETUP, "data", allow_duplicate=True),
     axle_value=Output(AXLE_SLIDERS, "value", allow_duplicate=True),
@@ -596,7 +597,7 @@ def change_session(kw):
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
         out["zone_front"], out["zone_rear"] = zone_fields(
             services.setup_of(s).vehicle, services.setup_of(new).vehicle, kw["zone_front"],
-            kw["zone_rear"])
+            kw["zone_rear"], kw.get("field_units"))
     messages.ok()
     return out
 
@@ -637,13 +638,18 @@ def _sync_controls(out, new, old, sync):
         out["per_corner"] = ["on"] if new["per_corner"] else []
 
 
-def zone_fields(old_car, car, front, rear):
-    """New values of the typed v_zone fields [mm/s at the damper] when the vehicle changes.
+def zone_fields(old_car, car, front, rear, field_units=None):
+    """New values of the typed v_zone fields [mm/s at the damper, in/s when ``field_units`` is
+    "imperial"] when the vehicle changes.
 
     A field still showing the old vehicle's section 6.1 roll velocity (or empty) takes the new
     vehicle's; a field the user typed something else into keeps it. Returns (front, rear),
     ``no_update`` where a field keeps its value."""
+    from .views.histograms import field_shown
     was, new = services.default_zone_mm_s(old_car), services.default_zone_mm_s(car)
+    if field_units == "imperial":                # compared and written as the fields show them
+        was = {a: field_shown(v, "imperial") for a, v in was.items()}
+        new = {a: field_shown(v, "imperial") for a, v in new.items()}
 
     def follow(value, axle):
         untouched = value is None or (isinstance(value, (int, float)) and

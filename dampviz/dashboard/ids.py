@@ -213,6 +213,11 @@ INPUT_HIST_BIN_FRONT = "input-hist-bin-front"   # [mm/s at the damper]
 INPUT_HIST_BIN_REAR = "input-hist-bin-rear"
 INPUT_HIST_RANGE_FRONT = "input-hist-range-front"
 INPUT_HIST_RANGE_REAR = "input-hist-range-rear"
+# the units the six velocity fields above (v_zone, bins, ranges) show: "si" (mm/s) | "imperial"
+# (in/s); written in the browser when radio-units flips and the fields are converted
+STORE_HIST_FIELD_UNITS = "store-hist-field-units"
+HIST_ZONE_UNIT = "hist-zone-unit"               # the v_zone fields' unit label
+HIST_BINS_UNIT = "hist-bins-unit"               # the bin fields' unit label
 TABLE_HIST_CORNERS = "table-hist-corners"
 BUTTON_EXPORT_HIST_CSV = "button-export-hist-csv"
 DOWNLOAD_HIST = "download-hist"

@@ -307,11 +307,19 @@ def histograms(s, options, view) -> dict:
     return lap_hist(s, options, view)
 
 
-def csv_text(s, options, view) -> str:
-    """The per-corner table of what the view shows as CSV (dv.write_histogram_table_csv)."""
+def csv_text(s, options, view, units="si") -> str:
+    """The per-corner table of what the view shows as CSV (dv.write_histogram_table_csv); in
+    imperial ``units`` the RMS column is ``rms_in_s`` [in/s] instead of ``rms_mm_s``."""
     import pandas as pd
+    from dampviz.units import MM_PER_IN, check_system
+    check_system(units)
     cur = histograms(s, options, view)
     if "table" not in cur:
         raise DampvizError(cur.get("message", "no histogram to export"))
     table = pd.DataFrame(cur["table"])
-    return dv.write_histogram_table_csv(table)
+    text = dv.write_histogram_table_csv(table)
+    if units == "si":
+        return text
+    cols = [c if c != "rms_mm_s" else "rms_in_s" for c in dv.HISTOGRAM_TABLE_COLUMNS]
+    table = table.assign(rms_in_s=table["rms_mm_s"] / MM_PER_IN)[cols]
+    return table.to_csv(index=False, lineterminator="\n", float_format="%.4f")

@@ -88,9 +88,25 @@ def bar():
 # ------------------------------------------------------------------------------------------------
 # the server side of a restore
 # ------------------------------------------------------------------------------------------------
-def apply_plan(plan, source):
+def zone_view_values(view, field_units="si"):
+    """The saved view options with the typed v_zone values (saved in the units of the saved
+    ``radio-units``, SI when it is absent) in the units the page's fields show now
+    (``field_units``): the units switch, set with them, converts every field itself."""
+    from .views.histograms import field_mm_s, field_shown
+    saved = view.get(ids.RADIO_UNITS) or "si"
+    out = dict(view)
+    for cid in (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR):
+        if cid in out and saved != (field_units or "si"):
+            v = field_mm_s(out[cid], saved)
+            out[cid] = field_shown(v, "imperial") if field_units == "imperial" else (
+                float(f"{v:.10g}") if isinstance(v, float) else v)
+    return out
+
+
+def apply_plan(plan, source, field_units="si"):
     """Set the controls and stores of a restore plan (:func:`session.restore_plan`) with
-    ``set_props``; returns the session note."""
+    ``set_props``; returns the session note. ``field_units``: the units the histogram's
+    velocity fields show now."""
     uploaded = plan["uploaded"]
     opts = files.options(uploaded)
     set_props(ids.STORE_MODELS, {"data": uploaded})
@@ -108,7 +124,7 @@ def apply_plan(plan, source):
     set_props(ids.INPUT_REAR_TARGET_BUMP, {"value": rt[0]})
     set_props(ids.INPUT_REAR_TARGET_REBOUND, {"value": rt[1]})
     set_props(ids.SHEET_NOTES, {"value": plan["notes"]})
-    view = dict(plan["view"])
+    view = zone_view_values(plan["view"], field_units)
     log = plan["log"]
     set_props(ids.STORE_LOG_KEY, {"data": None if log is None else log["key"]})
     if log is None and view.get(ids.HIST_SOURCE) == "log":
@@ -121,7 +137,7 @@ def apply_plan(plan, source):
     return f"Restored {what}." if source == "file" else ""
 
 
-def restore(state, source, filename=None):
+def restore(state, source, filename=None, field_units="si"):
     """Validate and apply a saved state (from the tab's storage, or a session file's bytes);
     returns the session note. Bad input raises DampvizError (nothing is changed)."""
     if source == "file":
@@ -131,7 +147,7 @@ def restore(state, source, filename=None):
     plan = sess.restore_plan(state, sess.default_session())
     if plan["log"] is not None:
         services.load_log(plan["log"]["key"])        # parse now: a bad log is named here
-    return apply_plan(plan, source)
+    return apply_plan(plan, source, field_units)
 
 
 def session_download(state, now=None):
@@ -184,17 +200,19 @@ def register(app):
 
     @app.callback(Output(ids.SESSION_NOTE, "children"), Output(ids.STORE_RESTORED, "data"),
                   Input(ids.STORE_RESTORE, "data"), Input(ids.UPLOAD_SESSION, "contents"),
-                  State(ids.UPLOAD_SESSION, "filename"), prevent_initial_call=True)
-    def restore_session(saved, contents, filename):
+                  State(ids.UPLOAD_SESSION, "filename"),
+                  State(ids.STORE_HIST_FIELD_UNITS, "data"), prevent_initial_call=True)
+    def restore_session(saved, contents, filename, field_units=None):
         from dash import ctx
         source = "file" if ctx.triggered_id == ids.UPLOAD_SESSION else "tab"
         if (saved if source == "tab" else contents) is None:
             raise PreventUpdate
         try:
             if source == "file":
-                note = restore(cache.decode_upload(contents, filename), "file", filename)
+                note = restore(cache.decode_upload(contents, filename), "file", filename,
+                               field_units or "si")
             else:
-                note = restore(saved, "tab")
+                note = restore(saved, "tab", field_units=field_units or "si")
         except ValueError as err:                    # named in the banner; the state is kept
             messages.handle_error(err)
             return "", {"ok": False, "source": source, "t": time.time()}

@@ -11,12 +11,13 @@ import numpy as np
 from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
+from dampviz.units import MM_PER_IN, display
 
 from .. import cache, htmltext, ids, logdata, reactions, services
 from ..style import (BASE_DARK, BASE_DASH, FRONT, GREY, REAR, TITLE_CHARS, axis, base_layout,
                      empty_figure, graph, new_figure, wrap)
 from ..uploads import upload_box
-from . import gate_input, gate_view, logmap, read_gate, register_gate, session_state
+from . import gate_input, gate_units, gate_view, logmap, read_gate, register_gate, session_state
 
 NAME = "hist"
 TAB = ids.TAB_HIST
@@ -26,8 +27,8 @@ RESIM_HINT = ("re-simulates the lap one click harder per front adjuster (≈ 1 s
 
 def view_inputs():
     """The histogram view's own choices (source, log, lap/segment, v_zone, velocity method,
-    trim, bins, the log's name), also read by the summary strip: ``hist_view(*values)`` turns
-    them into :func:`logdata.histograms`'s dict."""
+    trim, bins, the log's name, the units the velocity fields show), also read by the summary
+    strip: ``hist_view(*values)`` turns them into :func:`logdata.histograms`'s dict."""
     return (Input(ids.HIST_SOURCE, "value"), Input(ids.STORE_LOG_KEY, "data"),
             Input(ids.HIST_PICK, "value"), Input(ids.HIST_ZONE, "value"),
             Input(ids.HIST_ZONE_FRONT, "value"), Input(ids.HIST_ZONE_REAR, "value"),
@@ -35,7 +36,7 @@ def view_inputs():
             Input(ids.INPUT_TRIM_MIN_SPEED, "value"),
             Input(ids.INPUT_HIST_BIN_FRONT, "value"), Input(ids.INPUT_HIST_BIN_REAR, "value"),
             Input(ids.INPUT_HIST_RANGE_FRONT, "value"), Input(ids.INPUT_HIST_RANGE_REAR, "value"),
-            Input(ids.STORE_LOG_NAME, "data"))
+            Input(ids.STORE_LOG_NAME, "data"), Input(ids.STORE_HIST_FIELD_UNITS, "data"))
 
 
 def view_states():
@@ -45,13 +46,37 @@ def view_states():
 
 def hist_view(source, log_key, pick, zone_kind, zone_front, zone_rear, method="forward",
               trim=None, min_speed_kmh=None, bin_front=None, bin_rear=None, range_front=None,
-              range_rear=None, log_name=None):
+              range_rear=None, log_name=None, field_units=None):
+    # the velocity fields show mm/s or in/s at the damper (``field_units``): mm/s from here on
+    zone_front, zone_rear, bin_front, bin_rear, range_front, range_rear = (
+        field_mm_s(v, field_units) for v in (zone_front, zone_rear, bin_front, bin_rear,
+                                             range_front, range_rear))
     bins, rng = logdata.bins_arg(bin_front, bin_rear, range_front, range_rear)
     return {"source": source, "log_key": log_key, "pick": pick,
             "zone": services.zone_arg(zone_kind, zone_front, zone_rear),
             "method": method or "forward", "trim": trim if source == "log" else None,
             "min_speed_kmh": min_speed_kmh if source == "log" else None,
             "bins": bins, "range": rng, "name": log_name, "log_name": log_name}
+
+
+def field_mm_s(value, field_units=None):
+    """A typed velocity field's value [mm/s, or in/s when ``field_units`` is "imperial"] in
+    mm/s (anything not a number is passed on, for the checks to name)."""
+    if field_units not in (None, "si", "imperial"):
+        raise dv.DampvizError(f"histogram fields' units must be 'si' or 'imperial', got "
+                              f"{field_units!r}")
+    if field_units != "imperial" or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return value
+    return value * MM_PER_IN
+
+
+def field_shown(value_mm_s, field_units=None):
+    """A velocity [mm/s] as a field shows it (mm/s, or in/s when ``field_units`` is
+    "imperial"), to 10 significant digits as the browser converts it."""
+    if (field_units != "imperial" or isinstance(value_mm_s, bool)
+            or not isinstance(value_mm_s, (int, float))):
+        return value_mm_s
+    return float(f"{value_mm_s / MM_PER_IN:.10g}")
 
 
 ZONE_OPTIONS = [
@@ -113,7 +138,8 @@ def layout():
             html.Span("rear", className="unit"),
             _num(ids.HIST_ZONE_REAR, zone["rear"], "num-input small rear", min=0.1, max=1000,
                  step=0.1),
-            html.Span("mm/s at the damper (used with “value”)", className="unit"),
+            html.Span("mm/s at the damper (used with “value”)", id=ids.HIST_ZONE_UNIT,
+                      className="unit"),
             html.Button(f"MoTeC {logdata.MOTEC_ZONE_MM_S:g} mm/s", id=ids.BUTTON_ZONE_MOTEC,
                         className="btn", title="MoTeC i2's customary low/high-speed boundary "
                                                "as a typed value"),
@@ -122,7 +148,8 @@ def layout():
             _num(ids.INPUT_REAR_TARGET_REBOUND, None, min=0, max=100, placeholder="none"),
             html.Span("%", className="unit")]),
         html.Div(className="view-controls", children=[
-            html.Span("bins [mm/s at the damper]: front width", className="unit"),
+            html.Span("bins [mm/s at the damper]: front width", id=ids.HIST_BINS_UNIT,
+                      className="unit"),
             _num(ids.INPUT_HIST_BIN_FRONT, bins["front"][0], "num-input small front", min=0.1,
                  max=200, step=0.1),
             html.Span("range ±", className="unit"),
@@ -148,7 +175,8 @@ def layout():
         dcc.Loading(type="dot", delay_show=400, children=[
             graph(ids.GRAPH_HISTOGRAM, "calc(100vh - 330px)")]),
         htmltext.block(ids.TABLE_HIST_CORNERS, className="hist-corners"),
-        *logmap.stores(), dcc.Store(id=ids.STORE_TRIM), dcc.Store(id=ids.STORE_TRIM_PROPOSAL)])
+        *logmap.stores(), dcc.Store(id=ids.STORE_TRIM), dcc.Store(id=ids.STORE_TRIM_PROPOSAL),
+        dcc.Store(id=ids.STORE_HIST_FIELD_UNITS, data="si")])
 
 
 # the trim store: the strip's x range, an accepted proposal, "whole log", a new log
@@ -176,6 +204,31 @@ function (relayout, nAccept, nClear, key, proposal, trim) {
     return t;
 }
 """ % {"key": ids.STORE_LOG_KEY, "clear": ids.BUTTON_TRIM_CLEAR, "accept": ids.BUTTON_TRIM_ACCEPT}
+
+#: the velocity fields (v_zone, bins, ranges) in the units of the switch: a flip converts the
+#: values they show (to 10 significant digits) and their labels; the store says which units they
+#: show, so a second call with the same units changes nothing
+FIELDS = (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.INPUT_HIST_BIN_FRONT,
+          ids.INPUT_HIST_BIN_REAR, ids.INPUT_HIST_RANGE_FRONT, ids.INPUT_HIST_RANGE_REAR)
+FIELD_STEPS_SI = (0.1, 0.1, 0.1, 0.1, 1, 1)
+_FIELD_UNITS_JS = """
+function (units, shown) {
+    var nu = window.dash_clientside.no_update, a = arguments;
+    units = units === 'imperial' ? 'imperial' : 'si';
+    shown = shown === 'imperial' ? 'imperial' : 'si';
+    var u = units === 'imperial' ? 'in/s' : 'mm/s';
+    var labels = [u + ' at the damper (used with \u201cvalue\u201d)',
+                  'bins [' + u + ' at the damper]: front width'];
+    var steps = units === 'imperial' ? %(any)s : %(steps)s;
+    if (units === shown) { return [nu, nu, nu, nu, nu, nu, nu].concat(labels, steps); }
+    var f = units === 'imperial' ? 1 / %(mm_in)r : %(mm_in)r, out = [];
+    for (var i = 2; i < 8; i++) {
+        var v = a[i];
+        out.push(typeof v === 'number' && isFinite(v) ? Number((v * f).toPrecision(10)) : v);
+    }
+    return out.concat([units], labels, steps);
+}
+""" % {"mm_in": MM_PER_IN, "steps": list(FIELD_STEPS_SI), "any": ["any"] * len(FIELDS)}
 
 _STALE_JS = ("function () { return 'the histogram choices changed (source, trim, zone, bins or "
              "velocity): press the button to re-simulate the click sensitivities'; }")
@@ -209,6 +262,7 @@ def register(app):
                   prevent_initial_call=True)
     def update_histogram(g):
         s, b, o = read_gate(g)
+        units = gate_units(g)
         view = hist_view(*gate_view(g, len(view_inputs())))
         cur = logdata.histograms(s, o, view)
         if "corners" not in cur:
@@ -220,13 +274,14 @@ def register(app):
         fig = histogram_figure(cur["corners"], base["corners"] if base else None,
                                cur.get("zones"), title=f"Damper velocity histograms — "
                                                        f"{cur['source']}{', ' + sel if sel else ''}"
-                                                       f" ({cur.get('included_text', '')})")
+                                                       f" ({cur.get('included_text', '')})",
+                               units=units)
         car = services.setup_of(s).vehicle
-        return (fig, htmltext.page(verdict_children(cur)), hist_info_text(cur),
+        return (fig, htmltext.page(verdict_children(cur)), hist_info_text(cur, units),
                 cur.get("pick_options", no_update),
                 zone_options(cur.get("has_a_lat", True), car.name),
                 htmltext.page(html.Table(className="data-table hist-corners",
-                                         children=table_children(cur))),
+                                         children=table_children(cur, units))),
                 f"{cur.get('included_text', '')} included")
 
     @app.callback(Output(ids.GRAPH_LOG_TIME, "figure"),
@@ -275,20 +330,30 @@ def register(app):
         Output(ids.GRAPH_LOG_TIME, "figure", allow_duplicate=True),
         Input(ids.STORE_TRIM, "data"), State(ids.GRAPH_LOG_TIME, "figure"),
         prevent_initial_call=True)
-    # MoTeC's 25 mm/s as a typed value, one click
+    # MoTeC's 25 mm/s as a typed value, one click (in the units the fields show)
     app.clientside_callback(
-        "function (n) { return ['value', %g, %g]; }" % (logdata.MOTEC_ZONE_MM_S,
-                                                         logdata.MOTEC_ZONE_MM_S),
+        "function (n, fu) { var v = fu === 'imperial' ? %r : %r; return ['value', v, v]; }"
+        % (field_shown(logdata.MOTEC_ZONE_MM_S, "imperial"), float(logdata.MOTEC_ZONE_MM_S)),
         Output(ids.HIST_ZONE, "value", allow_duplicate=True),
         Output(ids.HIST_ZONE_FRONT, "value", allow_duplicate=True),
         Output(ids.HIST_ZONE_REAR, "value", allow_duplicate=True),
-        Input(ids.BUTTON_ZONE_MOTEC, "n_clicks"), prevent_initial_call=True)
+        Input(ids.BUTTON_ZONE_MOTEC, "n_clicks"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+        prevent_initial_call=True)
+    # the units switch converts the velocity fields (no request)
+    app.clientside_callback(
+        _FIELD_UNITS_JS, *[Output(f, "value", allow_duplicate=True) for f in FIELDS],
+        Output(ids.STORE_HIST_FIELD_UNITS, "data"), Output(ids.HIST_ZONE_UNIT, "children"),
+        Output(ids.HIST_BINS_UNIT, "children"), *[Output(f, "step") for f in FIELDS],
+        Input(ids.RADIO_UNITS, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+        *[State(f, "value") for f in FIELDS], prevent_initial_call=True)
 
     @app.callback(Output(ids.DOWNLOAD_HIST, "data"), Input(ids.BUTTON_EXPORT_HIST_CSV, "n_clicks"),
-                  *session_state(), *view_states(), prevent_initial_call=True)
+                  *session_state(), *view_states(), State(ids.RADIO_UNITS, "value"),
+                  prevent_initial_call=True)
     def export_csv(_n, s, o, *choices):
+        *choices, units = choices
         view = hist_view(*choices)
-        text = logdata.csv_text(s, o, view)
+        text = logdata.csv_text(s, o, view, units=units or "si")
         stem = "log" if view["source"] == "log" else "lap"
         return dict(content=text, filename=f"dampviz_histogram_{stem}.csv", type="text/csv")
 
@@ -309,8 +374,10 @@ def register(app):
     @app.callback(Output(ids.HIST_RESIM, "children"), Input(ids.HIST_RESIM_BUTTON, "n_clicks"),
                   *session_state(), State(ids.HIST_SOURCE, "value"), State(ids.HIST_PICK, "value"),
                   State(ids.HIST_ZONE, "value"), State(ids.HIST_ZONE_FRONT, "value"),
-                  State(ids.HIST_ZONE_REAR, "value"), prevent_initial_call=True)
-    def resimulate_clicks(_n, s, _o, source, pick, zone_kind, zone_front, zone_rear):
+                  State(ids.HIST_ZONE_REAR, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+                  prevent_initial_call=True)
+    def resimulate_clicks(_n, s, _o, source, pick, zone_kind, zone_front, zone_rear, fu=None):
+        zone_front, zone_rear = field_mm_s(zone_front, fu), field_mm_s(zone_rear, fu)
         setup = services.setup_of(s)
         if setup.mode != "clicks":
             raise dv.DampvizError("click sensitivities need click mode (a damper model per axle)")
@@ -324,17 +391,21 @@ TABLE_HEAD = ("corner", "LS bump [%]", "HS bump [%]", "LS rebound [%]", "HS rebo
               "bump / rebound [-]", "RMS [mm/s]", "skewness [-]", "time [s]")
 
 
-def table_children(cur):
-    """The per-corner table: one row per corner, starting with its code (FL ... RR)."""
+def table_children(cur, units="si"):
+    """The per-corner table: one row per corner, starting with its code (FL ... RR); the RMS in
+    mm/s or in/s (``units``)."""
+    vs, vu = display("velocity", units)
+    head = tuple(f"RMS [{vu}]" if h == "RMS [mm/s]" else h for h in TABLE_HEAD)
     rows = []
     for r in cur.get("table", []):
         axle = "front" if r["corner"][0] == "F" else "rear"
         rows.append(html.Tr(className=axle, children=[html.Td(html.B(r["corner"]))] + [
             html.Td(f"{r[k]:.1f}") for k in ("ls_bump_pct", "hs_bump_pct", "ls_rebound_pct",
                                              "hs_rebound_pct")] + [
-            html.Td(f"{r['bump_rebound_ratio']:.2f}"), html.Td(f"{r['rms_mm_s']:.1f}"),
+            html.Td(f"{r['bump_rebound_ratio']:.2f}"),
+            html.Td(f"{r['rms_mm_s'] * vs / 1000.0:.{1 if units == 'si' else 3}f}"),
             html.Td(_signed(r["skewness"], 2)), html.Td(f"{r['included_s']:.1f}")]))
-    return [html.Thead(html.Tr([html.Th(h) for h in TABLE_HEAD])), html.Tbody(rows)]
+    return [html.Thead(html.Tr([html.Th(h) for h in head])), html.Tbody(rows)]
 
 
 def time_strip_figure(st, revision="log"):
@@ -441,13 +512,17 @@ def resim_children(setup, pick="all", zone="roll"):
         html.Div(className="verdict-row", children=verdicts)])
 
 
-def zone_text(zones):
+def zone_text(zones, units="si"):
     """v_zone per axle, or per corner where left and right differ; "bump / rebound" where they
-    differ. ``zones``: {corner: [v_rebound, v_bump]} [m/s at the damper]."""
+    differ. ``zones``: {corner: [v_rebound, v_bump]} [m/s at the damper]; shown in mm/s or in/s
+    (``units``)."""
+    vs, vu = display("velocity", units)
+    fmt = ".1f" if units == "si" else ".3f"
+
     def one(v):
         if abs(v[0] - v[1]) < 5e-5:
-            return f"{v[1] * 1000:.1f}"
-        return f"bump {v[1] * 1000:.1f} / rebound {v[0] * 1000:.1f}"
+            return f"{v[1] * vs:{fmt}}"
+        return f"bump {v[1] * vs:{fmt}} / rebound {v[0] * vs:{fmt}}"
     parts = []
     for axle, (left, right) in (("front", ("FL", "FR")), ("rear", ("RL", "RR"))):
         zl, zr = zones.get(left), zones.get(right)
@@ -457,10 +532,10 @@ def zone_text(zones):
             parts.append(f"{axle} {one(zl)}")
         else:
             parts.append(f"{left} {one(zl)}, {right} {one(zr)}")
-    return ", ".join(parts) + " mm/s"
+    return ", ".join(parts) + f" {vu}"
 
 
-def hist_info_text(lap):
+def hist_info_text(lap, units="si"):
     parts = [lap["source"]]
     if lap.get("selection"):
         parts.append(lap["selection"])
@@ -469,7 +544,7 @@ def hist_info_text(lap):
     if lap.get("lap_time_s"):
         parts.append(f"lap time {lap['lap_time_s']:.2f} s")
     if lap.get("zones"):
-        parts.append(f"v_zone at the damper {zone_text(lap['zones'])} "
+        parts.append(f"v_zone at the damper {zone_text(lap['zones'], units)} "
                      f"({lap.get('zone_text') or lap.get('zone_source', '')})")
     if lap.get("method"):
         parts.append(f"velocity: {lap['method']}")
@@ -480,7 +555,7 @@ def hist_info_text(lap):
     return " · ".join(parts)
 
 
-def histogram_figure(hist, base=None, zones=None, title="", fit=True):
+def histogram_figure(hist, base=None, zones=None, title="", fit=True, units="si"):
     """Damper-velocity histograms of the four corners, zone shading and shares.
 
     Parameters
@@ -490,7 +565,11 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
         "fit_percent": [...] or None}} (JSON-ready summaries of the core's CornerHistograms).
     zones : dict
         {corner: (v_zone_rebound, v_zone_bump)} at the damper [m/s].
+    units : {"si", "imperial"}
+        Velocities shown in mm/s or in/s.
     """
+    vs, vu = display("velocity", units)
+    xd = 0 if units == "si" else 2          # decimals of a hovered velocity
     fig = new_figure()
     traces, shapes, annotations, axes = [], [], [], {}
     dom_x = ([0.0, 0.475], [0.525, 1.0])
@@ -501,7 +580,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
         xa, ya = "x" + sfx, "y" + sfx
         axes["xaxis" + sfx] = axis(domain=dom_x[col], anchor=ya,
                                     matches=(None, "x", None, "x3")[n],
-                                    title=dict(text="damper velocity at the damper [mm/s] · "
+                                    title=dict(text=f"damper velocity at the damper [{vu}] · "
                                                     "bump +<br>hatched end bins hold "
                                                     "everything beyond") if row == 1 else None)
         axes["yaxis" + sfx] = axis(domain=dom_y[row], anchor=xa, rangemode="tozero",
@@ -513,11 +592,11 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
         if h is None:
             continue
         colour = FRONT if corner[0] == "F" else REAR
-        x = np.asarray(h["centres_m_s"]) * 1000.0
+        x = np.asarray(h["centres_m_s"]) * vs
         width = float(x[1] - x[0]) if x.size > 1 else 4.0
         vz = (zones or {}).get(corner)
         if vz:
-            lo, hi = -vz[0] * 1000.0, vz[1] * 1000.0
+            lo, hi = -vz[0] * vs, vz[1] * vs
             for x0, x1, shade in ((lo, 0.0, "rgba(0,0,0,0.06)"), (0.0, hi, "rgba(0,0,0,0.11)")):
                 shapes.append(dict(type="rect", xref=xa, yref=ya + " domain", x0=x0, x1=x1,
                                    y0=0, y1=1, fillcolor=shade, line=dict(width=0),
@@ -531,11 +610,11 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                            width=width * 0.95, marker=dict(color=colour, line=dict(width=0)),
                            name=corner, legendgroup=corner, xaxis=xa, yaxis=ya,
                            showlegend=False,
-                           hovertemplate="%{x:.0f} mm/s: %{y:.2f} % of time<extra>" + corner +
+                           hovertemplate=f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} % of time<extra>" + corner +
                                          "</extra>"))
         if len(pct) > 2:
             # the end bins gather everything beyond the range: drawn hatched, and labelled
-            labels = h.get("labels") or [f"{x[0]:g}"] * len(pct)
+            labels = _labels(h, units) or [f"{x[0]:g}"] * len(pct)
             traces.append(dict(type="bar", x=[x[0], x[-1]], y=[pct[0], pct[-1]],
                                width=width * 0.95, xaxis=xa, yaxis=ya, showlegend=n == 0,
                                name="overflow bins (everything beyond)", legendgroup="overflow",
@@ -543,7 +622,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                                            line=dict(color=colour, width=1),
                                            pattern=dict(shape="/", fgcolor=colour, size=5)),
                                customdata=[labels[0], labels[-1]],
-                               hovertemplate="overflow bin %{customdata} mm/s: %{y:.2f} % of "
+                               hovertemplate=f"overflow bin %{{customdata}} {vu}: %{{y:.2f}} % of "
                                              "time<extra>" + corner + "</extra>"))
             for xv, yv, lab in ((x[0], pct[0], labels[0]), (x[-1], pct[-1], labels[-1])):
                 if yv > 0.05:
@@ -553,23 +632,23 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                                             font=dict(size=9, color=colour)))
         if base and base.get(corner):
             b = base[corner]
-            traces.append(dict(type="scatter", x=np.asarray(b["centres_m_s"]) * 1000.0,
+            traces.append(dict(type="scatter", x=np.asarray(b["centres_m_s"]) * vs,
                                y=b["percent"], mode="lines", xaxis=xa, yaxis=ya,
                                line=dict(color=BASE_DARK[corner[0]], dash=BASE_DASH, width=1.4,
                                          shape="hvh"),
                                name=("front" if corner[0] == "F" else "rear") + " baseline",
                                legendgroup="base" + corner[0], showlegend=corner in ("FL", "RL"),
-                               hovertemplate="baseline %{x:.0f} mm/s: %{y:.2f} %"
+                               hovertemplate=f"baseline %{{x:.{xd}f}} {vu}: %{{y:.2f}} %"
                                              "<extra></extra>"))
         if fit and h.get("fit_percent"):
             ft = h.get("fit") or {}
             traces.append(dict(type="scatter", x=x, y=h["fit_percent"], mode="lines",
                                name="normal fit", legendgroup="fit", showlegend=n == 0,
                                xaxis=xa, yaxis=ya, line=dict(color="#111", width=1.2),
-                               hovertemplate="normal fit (mean %.1f, sd %.1f mm/s) "
-                                             % (round(ft.get("mean_m_s", 0) * 1000, 1) + 0.0,
-                                                ft.get("std_m_s", 0) * 1000)
-                                             + "%{x:.0f} mm/s: %{y:.2f} %<extra></extra>"))
+                               hovertemplate="normal fit (mean %.*f, sd %.*f %s) "
+                                             % (xd + 1, round(ft.get("mean_m_s", 0) * vs, xd + 1)
+                                                + 0.0, xd + 1, ft.get("std_m_s", 0) * vs, vu)
+                                             + f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} %<extra></extra>"))
     fig.add_traces(traces)
     # the title and its subtitle lines (a long title wraps) above the top row's subplot titles
     title_lines = 1 + wrap(title, TITLE_CHARS["wide"][0]).count("<br>") if title else 0
@@ -577,6 +656,22 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True):
                  annotations=annotations, margin=dict(l=56, t=36 + 18 * title_lines, b=48),
                  **axes)
     return fig
+
+
+def _labels(h, units="si"):
+    """The bins' labels (centres, "< x" / ">= x" for the overflow bins) in mm/s or in/s."""
+    labels = h.get("labels")
+    if not labels or units == "si":
+        return labels
+    vs = display("velocity", units)[0] / 1000.0          # per mm/s
+
+    def one(lab):
+        head, _, num = lab.rpartition(" ")
+        try:
+            return f"{head} {float(num) * vs:.3g}".strip()
+        except ValueError:
+            return lab
+    return [one(lab) for lab in labels]
 
 
 def _hist_title(corner, h):

@@ -1,0 +1,114 @@
+"""The units switch (issue 14 item 6) in the dashboard's builders: figures, tables, fields and
+exports in SI or imperial, values scaled by the exact factors (no app, no browser)."""
+
+import numpy as np
+import plotly.graph_objects as go
+import pytest
+from dash import no_update
+
+import dampviz as dv
+from dampviz.units import MM_PER_IN, N_PER_LBF
+from dampviz.dashboard import controls, ids, logdata, persistence
+from dampviz.dashboard import session as sess
+from dampviz.dashboard.views import curves, histograms
+
+COMPACT = 6e-4
+
+
+def _hist():
+    centres = np.arange(-0.290, 0.2901, 0.004)
+    pct = np.exp(-0.5 * (centres / 0.03) ** 2)
+    pct = 100.0 * pct / pct.sum()
+    h = {"centres_m_s": centres.tolist(), "percent": pct.tolist(), "fit_percent": pct.tolist(),
+         "fit": {"mean_m_s": 0.0, "std_m_s": 0.03}, "labels": ["< -0.288"] + ["x"] * 144
+         + [">= 0.288"],
+         "shares": {"ls_bump": 20.0, "ls_rebound": 20.0, "hs_bump": 30.0, "hs_rebound": 30.0}}
+    return {k: h for k in dv.CORNERS}, centres
+
+
+def test_histogram_figure_in_imperial_is_the_si_one_over_25_4():
+    hist, centres = _hist()
+    zones = {k: (0.0152, 0.0152) if k[0] == "F" else (0.0241, 0.0241) for k in dv.CORNERS}
+    si = go.Figure(histograms.histogram_figure(hist, hist, zones, "t"))
+    imp = go.Figure(histograms.histogram_figure(hist, hist, zones, "t", units="imperial"))
+    assert "[mm/s]" in si.layout.xaxis3.title.text
+    assert "[in/s]" in imp.layout.xaxis3.title.text and "mm/s" not in imp.layout.xaxis3.title.text
+    for a, b in zip(si.data, imp.data):
+        np.testing.assert_allclose(np.asarray(b.x, float), np.asarray(a.x, float) / MM_PER_IN)
+        assert "mm/s" not in (b.hovertemplate or "")
+    assert "in/s" in imp.data[0].hovertemplate
+    rects = [s for s in imp.layout.shapes if s.type == "rect" and s.xref == "x4"]
+    assert sorted(r.x1 for r in rects) == pytest.approx([0.0, 24.1 / MM_PER_IN])
+    over = [t for t in imp.data if t.name.startswith("overflow")][0]
+    assert list(over.customdata) == ["< -0.0113", ">= 0.0113"]
+
+
+def test_histogram_table_info_and_zone_text_in_imperial():
+    cur = {"table": [{"corner": "FL", "ls_bump_pct": 20, "hs_bump_pct": 30, "ls_rebound_pct": 20,
+                      "hs_rebound_pct": 30, "bump_rebound_ratio": 1.0, "rms_mm_s": 50.8,
+                      "skewness": 0.1, "included_s": 60.0}]}
+    texts = str(histograms.table_children(cur, "imperial"))
+    assert "RMS [in/s]" in texts and "'2.000'" in texts and "mm/s" not in texts
+    assert "RMS [mm/s]" in str(histograms.table_children(cur))
+    zones = {k: [0.0254, 0.0254] for k in dv.CORNERS}
+    assert histograms.zone_text(zones, "imperial") == "front 1.000, rear 1.000 in/s"
+    assert "1.000, rear 1.000 in/s" in histograms.hist_info_text({"source": "lap",
+                                                                  "zones": zones}, "imperial")
+
+
+def test_hist_view_reads_the_fields_in_the_units_they_show():
+    si = histograms.hist_view("lap", None, "all", "value", 25.4, 50.8, "forward", None, None,
+                              4.0, 4.0, 290.0, 290.0, None, "si")
+    shown = [histograms.field_shown(v, "imperial") for v in (25.4, 50.8, 4.0, 4.0, 290.0, 290.0)]
+    assert shown[:2] == [1.0, 2.0]
+    imp = histograms.hist_view("lap", None, "all", "value", shown[0], shown[1], "forward", None,
+                               None, *shown[2:], None, "imperial")
+    assert imp["zone"]["front"] == pytest.approx(0.0254, rel=1e-12)
+    assert imp["zone"]["rear"] == pytest.approx(si["zone"]["rear"], rel=1e-9)
+    for axle in ("front", "rear"):
+        assert imp["bins"][axle] == pytest.approx(si["bins"][axle], rel=1e-9)
+        assert imp["range"][axle] == pytest.approx(si["range"][axle], rel=1e-9)
+    assert histograms.field_mm_s("fast", "imperial") == "fast"       # named by the checks
+    with pytest.raises(dv.DampvizError, match="units"):
+        histograms.field_mm_s(1.0, "furlongs")
+
+
+def test_zone_fields_follow_the_vehicle_in_imperial():
+    from dampviz.dashboard import services
+    car = services.setup_of(sess.default_session()).vehicle
+    moved = car.replace(mr_front=0.8, mr_rear=0.9)
+    was, new = services.default_zone_mm_s(car), services.default_zone_mm_s(moved)
+    f, r = controls.zone_fields(car, moved, histograms.field_shown(was["front"], "imperial"),
+                                1.3, "imperial")
+    assert f == pytest.approx(new["front"] / MM_PER_IN, rel=1e-9) and r is no_update
+
+
+def test_restored_zone_values_come_in_the_units_the_fields_show():
+    view = {ids.HIST_ZONE_FRONT: 1.0, ids.HIST_ZONE_REAR: 2.0, ids.RADIO_UNITS: "imperial"}
+    out = persistence.zone_view_values(view, "si")
+    assert out[ids.HIST_ZONE_FRONT] == pytest.approx(25.4) and out[ids.RADIO_UNITS] == "imperial"
+    assert persistence.zone_view_values(view, "imperial") == view
+    old = {ids.HIST_ZONE_FRONT: 25.4, ids.HIST_ZONE_REAR: None}          # saved before units
+    assert persistence.zone_view_values(old, "imperial")[ids.HIST_ZONE_FRONT] == 1.0
+    assert persistence.zone_view_values(old, "si") == old
+
+
+def test_histogram_csv_in_imperial_has_rms_in_in_s():
+    s, o = sess.default_session(), dict(sess.DEFAULT_OPTIONS)
+    view = histograms.hist_view("lap", None, "all", "roll", None, None)
+    si = logdata.csv_text(s, o, view).splitlines()
+    imp = logdata.csv_text(s, o, view, units="imperial").splitlines()
+    assert "rms_mm_s" in si[0] and "rms_in_s" in imp[0] and "mm_s" not in imp[0]
+    k = si[0].split(",").index("rms_mm_s")
+    for a, b in zip(si[1:], imp[1:]):
+        assert float(b.split(",")[k]) == pytest.approx(float(a.split(",")[k]) / MM_PER_IN,
+                                                       abs=1e-3)
+
+
+def test_curve_knees_and_hover_in_imperial():
+    v = np.linspace(-0.3, 0.3, 7)
+    c = {"front": {"v": v, "f": 2000.0 * v, "knees": [(0.1, 200.0)], "colour": "#000"}}
+    fig = go.Figure(curves.damper_curves_figure(c, units="imperial"))
+    np.testing.assert_allclose(fig.data[1].x, [0.1 / 0.0254])
+    np.testing.assert_allclose(fig.data[1].y, [200.0 / N_PER_LBF])
+    assert "lbf" in fig.data[0].hovertemplate and "in/s" in fig.data[0].hovertemplate
