@@ -1,0 +1,91 @@
+"""Browser test of the units switch (issue 14 item 6) in headless Debian Chromium: one switch
+(``radio-units``) rules the curves and the histograms (axis titles, the histogram's velocity
+fields), a flip sends no request for a hidden view, and the units and the theme are remembered
+over a reload."""
+
+import json
+
+import pytest
+from dash.testing.wait import until
+
+from test_dashboard_browser import (SLOW, _requests_of, idle, no_console_errors, open_tab,
+                                    slider_value, start,
+                                    warm_numba_kernels)  # noqa: F401 (module fixture)
+
+pytestmark = pytest.mark.browser
+
+
+def _layout(duo, graph_id):
+    return duo.driver.execute_script(
+        "var g = document.getElementById(arguments[0]);"
+        "var p = g && g.querySelector('.js-plotly-plot');"
+        "return p && p.layout ? JSON.stringify(p.layout) : null;", graph_id)
+
+
+def _axis_titles(duo, graph_id):
+    lay = json.loads(_layout(duo, graph_id) or "{}")
+    return {k: ((v or {}).get("title") or {}).get("text") for k, v in lay.items()
+            if k.startswith(("xaxis", "yaxis")) and isinstance(v, dict)}
+
+
+def _field(duo, cid):
+    return duo.driver.execute_script("return document.getElementById(arguments[0]).value;", cid)
+
+
+def _checked(duo, cid):
+    return duo.driver.execute_script(
+        "var i = document.querySelector('#' + arguments[0] + ' input:checked');"
+        "return i ? i.value : null;", cid)
+
+
+def test_units_switch(dash_duo):
+    start(dash_duo)
+    drv = dash_duo.driver
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    bin_si = float(_field(dash_duo, "input-hist-bin-front"))
+    zone_si = float(_field(dash_duo, "input-hist-zone-front"))
+    open_tab(dash_duo, "tab-curves", "graph-damper-curves")
+    until(lambda: "[mm/s]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
+    assert not drv.find_elements("css selector", "#radio-curves-units")     # one switch
+
+    sent = _requests_of(dash_duo, lambda: drv.find_element(
+        "css selector", "#radio-units input[value='imperial']").click())
+    # the open view and the summary strip (always shown) only: no hidden view wakes
+    assert any("graph-damper-curves." in o for o in sent), sent
+    assert not [o for o in sent if "graph-histogram." in o or "graph-frf." in o], sent
+    assert len(sent) <= 2, sent
+    until(lambda: "[in/s]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
+    titles = _axis_titles(dash_duo, "graph-damper-curves")
+    assert "[in/s]" in titles["xaxis"] and "[lbf]" in titles["yaxis"], titles
+
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    until(lambda: "[in/s]" in str(_axis_titles(dash_duo, "graph-histogram")), timeout=SLOW)
+    assert float(_field(dash_duo, "input-hist-bin-front")) == pytest.approx(bin_si / 25.4,
+                                                                            rel=1e-9)
+    assert float(_field(dash_duo, "input-hist-zone-front")) == pytest.approx(zone_si / 25.4,
+                                                                             rel=1e-9)
+    assert "in/s" in dash_duo.find_element("#hist-bins-unit").text
+    assert "RMS [in/s]" in dash_duo.find_element("#table-hist-corners").text
+    dash_duo.find_element("#toggle-theme").click()
+    until(lambda: idle(drv), timeout=SLOW)
+    until(lambda: ((json.loads(drv.execute_script(
+        "return window.sessionStorage.getItem('store-persist');") or "{}").get("view") or {})
+        .get("radio-units")) == "imperial", timeout=10)
+
+    drv.refresh()
+    dash_duo.wait_for_contains_text("#summary-strip", "R front", timeout=SLOW)
+    until(lambda: slider_value(dash_duo, "front", "ls_bump") is not None, timeout=SLOW)
+    until(lambda: _checked(dash_duo, "radio-units") == "imperial", timeout=SLOW)
+    until(lambda: drv.execute_script(
+        "return document.documentElement.getAttribute('data-theme');") == "dark", timeout=10)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    until(lambda: "[in/s]" in str(_axis_titles(dash_duo, "graph-histogram")), timeout=SLOW)
+    # the fields show in/s once, not converted twice (the bins from the page, the zone saved)
+    until(lambda: float(_field(dash_duo, "input-hist-bin-front")) == pytest.approx(
+        bin_si / 25.4, rel=1e-9), timeout=10)
+    assert float(_field(dash_duo, "input-hist-zone-front")) == pytest.approx(zone_si / 25.4,
+                                                                             rel=1e-9)
+    open_tab(dash_duo, "tab-curves", "graph-damper-curves")
+    until(lambda: "[lbf]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
+    dash_duo.find_element("#toggle-theme").click()
+    no_console_errors(dash_duo)
