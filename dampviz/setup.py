@@ -30,6 +30,13 @@ dimensionless. Numbers are rounded (:data:`SHEET_PRECISION`): damping to 0.1 N·
 significant digits for small values); results to 6 and vehicle parameters to 12 significant
 digits. Clicks are integers.
 
+An imperial sheet (``units="imperial"``, the dashboard's units switch) has the same blocks with
+the corner tables in lbf·s/in (``_lbf_s_in``), in/s (``_in_s``) and lbf/in
+(``k_wheel_lbf_in``): each cell is the SI cell's rounded value converted with the exact factors
+and written with more places (:data:`SHEET_IMPERIAL`), so reading it (the unit is taken from
+each column's name) gives back the SI cells and the very setup its SI sheet gives. Vehicle
+parameters stay SI.
+
 The sheet holds those rounded values and reading it gives the setup they mean: in clicks mode
 the clicks and the damper model rule (coefficients and knees come from the model, exactly); in
 direct mode the damper-side columns are the coefficients [N·s/m] and knees [mm/s] at the damper,
@@ -67,6 +74,7 @@ from .clicks import (DamperModel, _decode, _number, check_click, normalise_text,
                      read_csv_blocks)
 from .conversions import critical_damping_wheel
 from .damper import ADJUSTER_LABELS, ADJUSTERS, AXLE_OF, CORNERS, Damper
+from . import units as _units
 from .errors import DampvizError
 from .limits import WHEEL_LIMITS, short_repr
 from .vehicle import Vehicle, SCHEMA_VERSION as VEHICLE_SCHEMA_VERSION
@@ -112,6 +120,18 @@ SHEET_PRECISION = {
     _K_COL: ("N/mm", 3, 4),
     **{col: ("-", 3, 3) for col in _ZETA_COLS},
 }
+#: imperial sheets (``units="imperial"``): SI column -> (imperial column, SI column units per
+#: imperial unit, extra decimal places). The imperial cell is the SI cell's rounded value
+#: converted, with enough places that reading it and rounding to the SI column gives the SI cell
+#: back, so an imperial sheet reads as exactly the setup its SI sheet gives.
+SHEET_IMPERIAL = {
+    **{col: (col[:-len("ns_m")] + "lbf_s_in", _units.NS_M_PER_LBF_S_IN, 3)
+       for col in _C_DAMPER_COLS + _C_WHEEL_COLS},
+    **{col: (col[:-len("mm_s")] + "in_s", _units.MM_PER_IN, 3)
+       for col in _KNEE_DAMPER_COLS + _KNEE_WHEEL_COLS},
+    _K_COL: ("k_wheel_lbf_in", _units.N_M_PER_LBF_IN / 1000.0, 0),
+}
+_FROM_IMPERIAL = {imp: si for si, (imp, _f, _x) in SHEET_IMPERIAL.items()}
 #: Significant digits of numeric analysis results (``result_*``) on a sheet.
 RESULT_SIGNIFICANT_DIGITS = 6
 #: Significant digits of the vehicle parameters (``vehicle.<field>``, SI) on a sheet.
@@ -613,12 +633,14 @@ class Setup:
         return cls.from_dict(data, models=models, allow_model_mismatch=allow_model_mismatch)
 
     # --- setup sheet CSV and xlsx ------------------------------------------------------------
-    def sheet_tables(self, results=None, notes="", created_utc=None, baselines=None):
+    def sheet_tables(self, results=None, notes="", created_utc=None, baselines=None,
+                     units="si"):
         """The blocks of this setup's sheet (:func:`sheet_tables`), before CSV or .xlsx."""
         return sheet_tables(self, results=results, notes=notes, created_utc=created_utc,
-                            baselines=baselines)
+                            baselines=baselines, units=units)
 
-    def to_csv(self, path=None, results=None, notes="", created_utc=None, baselines=None):
+    def to_csv(self, path=None, results=None, notes="", created_utc=None, baselines=None,
+               units="si"):
         """Write the setup sheet (format 2, see the module docstring) and return its text.
 
         Parameters
@@ -642,6 +664,10 @@ class Setup:
             (keys among "A", "B", "C"; a None value, an empty pin, is left out); each gets its
             own corner table and a column in the info block, and :func:`read_setup_sheet`
             returns them in ``SetupSheet.baselines``.
+        units : {"si", "imperial"}
+            The corner tables' units: SI (N·s/m, mm/s, N/mm) or imperial (lbf·s/in, in/s,
+            lbf/in; :data:`SHEET_IMPERIAL`), named in every column. Reading either gives the
+            same setup. Vehicle parameters stay SI; results are written as given.
 
         Returns
         -------
@@ -650,7 +676,7 @@ class Setup:
             anywhere (a download) gives the file Excel reads right.
         """
         tables = sheet_tables(self, results=results, notes=notes, created_utc=created_utc,
-                              baselines=baselines)
+                              baselines=baselines, units=units)
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\r\n")
         w.writerows(tables.csv_rows())
@@ -664,7 +690,7 @@ class Setup:
         return text
 
     def to_xlsx(self, path_or_buffer=None, results=None, notes="", created_utc=None,
-                baselines=None):
+                baselines=None, units="si"):
         """Write the setup sheet as a formatted Excel workbook; see
         :func:`dampviz.setup_xlsx.write_setup_xlsx` (same parameters as :meth:`to_csv`).
 
@@ -672,7 +698,7 @@ class Setup:
         """
         from .setup_xlsx import write_setup_xlsx
         return write_setup_xlsx(self, path_or_buffer, results=results, notes=notes,
-                                created_utc=created_utc, baselines=baselines)
+                                created_utc=created_utc, baselines=baselines, units=units)
 
     @classmethod
     def from_csv(cls, path, models=None, allow_model_mismatch=False):
@@ -800,6 +826,48 @@ def _scaled(text, exponent):
     return float(Decimal(text.strip()).scaleb(exponent))
 
 
+def _imperial_header(cols):
+    """A corner-table header with the imperial columns (:data:`SHEET_IMPERIAL`)."""
+    return tuple(SHEET_IMPERIAL[c][0] if c in SHEET_IMPERIAL else c for c in cols)
+
+
+def _imperial_cells(cols, cells):
+    """A corner-table row (SI cells under the SI header ``cols``) in imperial units."""
+    out = []
+    for col, text in zip(cols, cells):
+        if col in SHEET_IMPERIAL and text != "":
+            _, decimals, sig = SHEET_PRECISION[col]
+            v = float(text)
+            places = _places(v, decimals, sig) + SHEET_IMPERIAL[col][2]
+            text = f"{v / SHEET_IMPERIAL[col][1]:.{places}f}"
+            text = text[1:] if text.startswith("-") and float(text) == 0 else text
+        out.append(text)
+    return tuple(out)
+
+
+def _si_table(cols, rows):
+    """An imperial corner table (header ``cols``, rows of (line, cells)) as the SI one it was
+    written from: imperial cells converted and rounded to the SI column (a cell that is no
+    number is left for the checks to name). SI tables pass through."""
+    if not any(c in _FROM_IMPERIAL for c in cols):
+        return cols, rows
+    si_cols = [_FROM_IMPERIAL.get(c, c) for c in cols]
+    out = []
+    for line, cells in rows:
+        new = list(cells)
+        for j, col in enumerate(cols[:len(cells)]):
+            if col in _FROM_IMPERIAL and new[j].strip():
+                si = _FROM_IMPERIAL[col]
+                try:
+                    v = float(new[j]) * SHEET_IMPERIAL[si][1]
+                except ValueError:
+                    continue
+                if math.isfinite(v):
+                    new[j] = _column_text(si, v)
+        out.append((line, new))
+    return si_cols, out
+
+
 def _corner_cells(c):
     """The corner-table cells of one :class:`CornerSetup` (format 2: display units, rounded)."""
     d, wh, z = c.damper_at_damper, c.damper_at_wheel, c.damping_ratios
@@ -862,7 +930,11 @@ class SheetTables:
 
     @staticmethod
     def decimals(col):
-        """Decimal places of a corner-table column (:data:`SHEET_PRECISION`), or None."""
+        """Decimal places of a corner-table column (:data:`SHEET_PRECISION`, and of an
+        imperial column :data:`SHEET_IMPERIAL`'s extra places), or None."""
+        if col in _FROM_IMPERIAL:
+            si = _FROM_IMPERIAL[col]
+            return SHEET_PRECISION[si][1] + SHEET_IMPERIAL[si][2]
         return SHEET_PRECISION[col][1] if col in SHEET_PRECISION else None
 
     def csv_rows(self):
@@ -891,13 +963,29 @@ def _info_column(s):
     return out, models, vehicle
 
 
-def sheet_tables(setup, results=None, notes="", created_utc=None, baselines=None):
+def sheet_tables(setup, results=None, notes="", created_utc=None, baselines=None,
+                 units="si"):
     """The blocks of ``setup``'s sheet (format 2) as text cells; see :meth:`Setup.to_csv`.
+    ``units="imperial"``: the corner tables' damping in lbf·s/in, knees in in/s and the wheel
+    rate in lbf/in (:data:`SHEET_IMPERIAL`; the unit in every column name).
 
     Returns
     -------
     SheetTables
     """
+    tables = _sheet_tables_si(setup, results, notes, created_utc, baselines)
+    if _units.check_system(units) == "si":
+        return tables
+    return dataclasses.replace(
+        tables, corner_header=_imperial_header(tables.corner_header),
+        corner_rows=tuple(_imperial_cells(tables.corner_header, r) for r in tables.corner_rows),
+        baselines={k: (_imperial_header(rows[0]),) + tuple(_imperial_cells(rows[0], r)
+                                                           for r in rows[1:])
+                   for k, rows in tables.baselines.items()})
+
+
+def _sheet_tables_si(setup, results=None, notes="", created_utc=None, baselines=None):
+    """:func:`sheet_tables` in SI."""
     if not isinstance(setup, Setup):
         raise DampvizError(f"setup must be a Setup, got {type(setup).__name__}")
     if created_utc is None:
@@ -1555,6 +1643,7 @@ def _read_v2(rows, source, models, allow_model_mismatch):
     # this setup
     meta, vfields = _info_fields(source, entries["setup"], vnames)
     car = _vehicle_from_sheet(source, meta["vehicle"][1], vfields)
+    cols, corner_rows = _si_table(cols, corner_rows)        # an imperial sheet reads as SI
     table, res_labels = _corner_table(source, hline, cols, corner_rows, _LAYOUT_V2)
     setup, warnings = _setup_from_sheet(source, meta, car, table, _LAYOUT_V2, models,
                                         allow_model_mismatch)
@@ -1589,6 +1678,7 @@ def _read_v2(rows, source, models, allow_model_mismatch):
         bmeta, bvf = _info_fields(source, entries[label], vnames, where=f"baseline {label}: ")
         bcar = _vehicle_from_sheet(source, bmeta["vehicle"][1], bvf)
         bh, bcols, brows = bases[label]
+        bcols, brows = _si_table(bcols, brows)
         btable, _ = _corner_table(source, bh, bcols, brows, _LAYOUT_V2, allow_results=False)
         baselines[label], bw = _setup_from_sheet(source, bmeta, bcar, btable, _LAYOUT_V2,
                                                  models, allow_model_mismatch,

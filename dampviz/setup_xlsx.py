@@ -39,7 +39,7 @@ def column_label(col):
     if col.startswith("result_"):
         return _text_out(col[len("result_"):])       # a label is never a formula
     fixed = {"corner": "Corner", "axle": "Axle", "mr": "Motion ratio [-]",
-             "k_wheel_n_mm": "Wheel rate [N/mm]"}
+             "k_wheel_n_mm": "Wheel rate [N/mm]", "k_wheel_lbf_in": "Wheel rate [lbf/in]"}
     if col in fixed:
         return fixed[col]
     for a, name in _ZONE_LABEL.items():
@@ -48,12 +48,16 @@ def column_label(col):
         for where in ("damper", "wheel"):
             if col == f"c_{a}_{where}_ns_m":
                 return f"{name} at {where} [N·s/m]"
+            if col == f"c_{a}_{where}_lbf_s_in":
+                return f"{name} at {where} [lbf·s/in]"
         if col == f"zeta_{a}":
             return f"ζ {name} [-]"
     for way in ("bump", "rebound"):
         for where in ("damper", "wheel"):
             if col == f"v_knee_{way}_{where}_mm_s":
                 return f"Knee {way} at {where} [mm/s]"
+            if col == f"v_knee_{way}_{where}_in_s":
+                return f"Knee {way} at {where} [in/s]"
     return col
 
 
@@ -86,7 +90,7 @@ def _clean(text):
 
 
 def write_setup_xlsx(setup, path_or_buffer=None, results=None, notes="", created_utc=None,
-                     baselines=None):
+                     baselines=None, units="si"):
     """Write ``setup``'s sheet as a formatted .xlsx workbook.
 
     Parameters
@@ -94,8 +98,8 @@ def write_setup_xlsx(setup, path_or_buffer=None, results=None, notes="", created
     setup : Setup
     path_or_buffer : str, Path, binary file object or None
         Where to write; None returns the workbook's bytes (for a download).
-    results, notes, created_utc, baselines
-        As for :meth:`dampviz.Setup.to_csv`.
+    results, notes, created_utc, baselines, units
+        As for :meth:`dampviz.Setup.to_csv` (``units="imperial"``: lbf·s/in, in/s, lbf/in).
 
     Returns
     -------
@@ -112,7 +116,7 @@ def write_setup_xlsx(setup, path_or_buffer=None, results=None, notes="", created
     # the setup writes its own tables (dampviz.setup.sheet_tables): this module only lays
     # them out, so it does not import dampviz.setup
     tables = setup.sheet_tables(results=results, notes=notes, created_utc=created_utc,
-                                baselines=baselines)
+                                baselines=baselines, units=units)
     # the title rows start with a word, so their text needs no formula guard
     info = {row[0]: _text_in(row[1]) for row in tables.info_rows}
     wb = Workbook()

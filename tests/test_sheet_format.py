@@ -495,3 +495,63 @@ def test_xlsx_text_is_never_a_formula_and_control_characters_are_replaced(setup)
     assert "Notes: =HYPERLINK(\"http://x\")\ufffd" in texts
     assert "'=cmd" in texts and "'@SUM(A1)" in texts
     assert all(not t.startswith(("=", "+", "@")) for t in texts)
+
+
+# --- imperial sheets (the units switch, issue 14 item 6) ------------------------------------------
+def _direct_odd():
+    car = CAR.replace(mr_front=0.6312345678901234)
+    return dv.Setup.direct(car, dv.Damper(1234.5678901234567, 3004, 11410.000000000002, 2667,
+                                          0.1 + 0.2, 0.05), dv.Damper(*T65_REAR, 0.05, 0.013))
+
+
+def test_imperial_sheet_names_its_units_and_reimports_as_the_si_one(setup, baselines):
+    from dampviz.units import MM_PER_IN, NS_M_PER_LBF_S_IN, N_M_PER_LBF_IN
+    for s in (setup, _direct_odd()):
+        si = s.to_csv(results=RESULTS, baselines=baselines, created_utc=STAMP)
+        imp = s.to_csv(results=RESULTS, baselines=baselines, created_utc=STAMP,
+                       units="imperial")
+        head = imp.splitlines()[1].split(",")
+        assert "c_ls_bump_damper_lbf_s_in" in head and "v_knee_bump_wheel_in_s" in head
+        assert "k_wheel_lbf_in" in head and not any(h.endswith(("_ns_m", "_mm_s", "_n_mm"))
+                                                     for h in head)
+        a, b = read_setup_sheet_text(si), read_setup_sheet_text(imp)
+        assert b.setup == a.setup and b.baselines == a.baselines
+        assert b.results_by_scope == a.results_by_scope and b.notes == a.notes
+        # written again, it is the same sheet
+        assert b.setup.to_csv(results=RESULTS, baselines=b.baselines, created_utc=STAMP,
+                              units="imperial") == imp
+        # the cells are the SI cells over the exact factors
+        rs = dict(zip(si.splitlines()[1].split(","), si.splitlines()[2].split(",")))
+        ri = dict(zip(head, imp.splitlines()[2].split(",")))
+        assert float(ri["c_ls_bump_damper_lbf_s_in"]) == pytest.approx(
+            float(rs["c_ls_bump_damper_ns_m"]) / NS_M_PER_LBF_S_IN, abs=1e-4)
+        assert float(ri["v_knee_bump_damper_in_s"]) == pytest.approx(
+            float(rs["v_knee_bump_damper_mm_s"]) / MM_PER_IN, abs=1e-5)
+        assert float(ri["k_wheel_lbf_in"]) == pytest.approx(
+            float(rs["k_wheel_n_mm"]) * 1000 / N_M_PER_LBF_IN, abs=1e-3)
+
+
+def test_imperial_sheet_survives_an_excel_resave_and_checks_its_cells(setup):
+    imp = setup.to_csv(units="imperial")
+    assert read_setup_sheet_text(excel_resave(imp)).setup == setup
+    rows = imp.split("\r\n")
+    cells = rows[2].split(",")
+    k = rows[1].split(",").index("c_ls_bump_wheel_lbf_s_in")
+    cells[k] = f"{float(cells[k]) * 1.05:.4f}"                 # a derived column edited
+    rows[2] = ",".join(cells)
+    with pytest.raises(dv.DampvizError, match="c_ls_bump_wheel_ns_m"):
+        read_setup_sheet_text("\r\n".join(rows))
+
+
+def test_imperial_xlsx_labels_and_places(tmp_path, setup):
+    import openpyxl
+    p = tmp_path / "s.xlsx"
+    setup.to_xlsx(p, units="imperial")
+    ws = openpyxl.load_workbook(p)["Setup"]
+    labels = [c.value for c in ws[XLSX_HEADER_ROW]]
+    assert "LS bump at damper [lbf·s/in]" in labels and "Wheel rate [lbf/in]" in labels
+    assert "Knee bump at wheel [in/s]" in labels and not any("N·s/m" in str(v) for v in labels)
+    j = labels.index("LS bump at damper [lbf·s/in]") + 1
+    assert ws.cell(XLSX_HEADER_ROW + 1, j).number_format == "0.0000"
+    with pytest.raises(dv.DampvizError, match="units must be"):
+        setup.to_csv(units="furlongs")
