@@ -112,3 +112,30 @@ def test_curve_knees_and_hover_in_imperial():
     np.testing.assert_allclose(fig.data[1].x, [0.1 / 0.0254])
     np.testing.assert_allclose(fig.data[1].y, [200.0 / N_PER_LBF])
     assert "lbf" in fig.data[0].hovertemplate and "in/s" in fig.data[0].hovertemplate
+
+
+def test_sheet_export_in_imperial_reimports_as_the_si_one():
+    from dampviz.dashboard.views import sheet
+    s, o = sess.default_session(), dict(sess.DEFAULT_OPTIONS)
+    args = (s, o, None, "lap", None, "all", "value", 1.0, 1.0, "n1")
+    setup, kw_si = sheet.sheet_contents(*args[:7], 25.4, 25.4, "n1")
+    _, kw_imp = sheet.sheet_contents(*args, field_units="imperial", units="imperial")
+    si, imp = setup.to_csv(None, **kw_si), setup.to_csv(None, **kw_imp)
+    assert "result_CPL_linear_heave_n" in si and "result_CPL_linear_heave_lbf" in imp
+    assert "c_ls_bump_damper_lbf_s_in" in imp.splitlines()[1]
+    assert "1.000 in/s at the damper" in imp and "25.4 mm/s at the damper" in si
+    a, b = dv.read_setup_sheet_text(si), dv.read_setup_sheet_text(imp)
+    assert a.setup == b.setup == setup
+    cpl_n = a.results_by_scope["axle"]["CPL_linear_heave_n"]["front"]
+    cpl_lbf = b.results_by_scope["axle"]["CPL_linear_heave_lbf"]["front"]
+    assert cpl_lbf == pytest.approx(cpl_n / N_PER_LBF, rel=1e-5)
+    assert setup.to_xlsx(None, **kw_imp)[:2] == b"PK"
+
+
+def test_setup_table_in_imperial():
+    from dampviz.dashboard import services
+    from dampviz.dashboard.views import sheet
+    setup = services.setup_of(sess.default_session())
+    text = str(sheet.setup_table(setup, "imperial"))
+    assert "[lbf·s/in]" in text and "[in/s]" in text and "[lbf/in]" in text
+    assert "N·s/m" not in text and "mm/s" not in text

@@ -11,11 +11,12 @@ import re
 from dash import Input, Output, State, dcc, html
 
 import dampviz as dv
+from dampviz.units import display
 
 from .. import htmltext, ids, logdata, services
 from ..session import DAMPER_PARAMS
 from ..uploads import upload_box
-from . import gate_input, read_gate, register_gate, session_state
+from . import gate_input, gate_units, read_gate, register_gate, session_state
 from .histograms import hist_view, zone_text
 
 NAME = "sheet"
@@ -47,24 +48,27 @@ def register(app):
                   prevent_initial_call=True)
     def update_table(g):
         s, _b, _o = read_gate(g)
-        return htmltext.page(setup_table(services.setup_of(s)))
+        return htmltext.page(setup_table(services.setup_of(s), gate_units(g)))
 
     export_state = (*session_state(), State(ids.STORE_BASELINE, "data"),
                     State(ids.HIST_SOURCE, "value"), State(ids.STORE_LOG_KEY, "data"),
                     State(ids.HIST_PICK, "value"), State(ids.HIST_ZONE, "value"),
                     State(ids.HIST_ZONE_FRONT, "value"), State(ids.HIST_ZONE_REAR, "value"),
-                    State(ids.SHEET_NOTES, "value"))
+                    State(ids.SHEET_NOTES, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+                    State(ids.RADIO_UNITS, "value"))
 
     @app.callback(Output(ids.DOWNLOAD_SETUP, "data"), Input(ids.BUTTON_EXPORT_CSV, "n_clicks"),
                   *export_state, prevent_initial_call=True)
     def export_csv(_n, s, o, baseline, *rest):
-        setup, kw = sheet_contents(s, o, baseline, *rest)
+        *rest, fu, units = rest
+        setup, kw = sheet_contents(s, o, baseline, *rest, field_units=fu, units=units or "si")
         return dcc.send_string(setup.to_csv(None, **kw), sheet_filename(setup))
 
     @app.callback(Output(ids.DOWNLOAD_XLSX, "data"), Input(ids.BUTTON_EXPORT_XLSX, "n_clicks"),
                   *export_state, prevent_initial_call=True)
     def export_xlsx(_n, s, o, baseline, *rest):
-        setup, kw = sheet_contents(s, o, baseline, *rest)
+        *rest, fu, units = rest
+        setup, kw = sheet_contents(s, o, baseline, *rest, field_units=fu, units=units or "si")
         data = setup.to_xlsx(None, **kw)
         return dcc.send_bytes(data, sheet_filename(setup, "xlsx"))
 
@@ -74,26 +78,32 @@ def register(app):
                             prevent_initial_call=True)
 
 
-def sheet_contents(s, o, baseline, *rest):
+def sheet_contents(s, o, baseline, *rest, field_units=None, units="si"):
     """(Setup, keyword arguments of Setup.to_csv / to_xlsx) of an export: the views' results,
-    the notes and the pinned baseline (as baseline "A")."""
+    the notes and the pinned baseline (as baseline "A"), in SI or imperial ``units`` (the typed
+    v_zone fields show ``field_units``)."""
     *choices, notes = rest
     setup = services.setup_of(s)
     m = services.metrics(s, o)
-    hist = logdata.histograms(s, o, hist_view(*choices))
+    hist = logdata.histograms(s, o, hist_view(*choices, field_units=field_units))
     baselines = None if baseline is None else {"A": services.setup_of(baseline)}
-    return setup, dict(results=sheet_results(m, o, hist), notes=notes or "", baselines=baselines)
+    return setup, dict(results=sheet_results(m, o, hist, units), notes=notes or "",
+                       baselines=baselines, units=units)
 
 
-def setup_table(setup):
+def setup_table(setup, units="si"):
     """The per-corner table: clicks, coefficients at the damper and the wheel, knees, MR,
-    wheel rate and damping ratios (the core's CornerSetup numbers)."""
-    head = ["corner", "clicks LSB/HSB/LSR/HSR", "c LSB/HSB/LSR/HSR at damper [N·s/m]",
-            "c LSB/HSB/LSR/HSR at wheel [N·s/m]", "knees bump/reb at damper [mm/s]", "MR [-]",
-            "wheel rate [N/mm]", "ζ LSB/HSB/LSR/HSR [-]"]
+    wheel rate and damping ratios (the core's CornerSetup numbers), in SI or imperial."""
+    cs, cu = display("damping", units)
+    vs, vu = display("velocity", units)
+    ks, ku = display("spring_rate", units)
+    imp = units == "imperial"
+    head = ["corner", "clicks LSB/HSB/LSR/HSR", f"c LSB/HSB/LSR/HSR at damper [{cu}]",
+            f"c LSB/HSB/LSR/HSR at wheel [{cu}]", f"knees bump/reb at damper [{vu}]", "MR [-]",
+            f"wheel rate [{ku}]", "ζ LSB/HSB/LSR/HSR [-]"]
 
     def coef(d):
-        return " / ".join(f"{getattr(d, p):.0f}" for p in DAMPER_PARAMS[:4])
+        return " / ".join(f"{getattr(d, p) * cs:.{1 if imp else 0}f}" for p in DAMPER_PARAMS[:4])
     rows = []
     for k in dv.CORNERS:
         c = setup.corner(k)
@@ -102,8 +112,9 @@ def setup_table(setup):
         zr = c.damping_ratios or {}
         zeta = " / ".join(f"{float(zr[a]):.2f}" for a in dv.ADJUSTERS if a in zr) or "—"
         rows.append(html.Tr([html.Td(k), html.Td(clicks), html.Td(coef(d)), html.Td(coef(w)),
-                             html.Td(f"{d.v_knee_bump * 1000:.0f} / {d.v_knee_rebound * 1000:.0f}"),
-                             html.Td(f"{c.mr:.3f}"), html.Td(f"{c.k_wheel_n_m / 1000:.1f}"),
+                             html.Td(f"{d.v_knee_bump * vs:.{2 if imp else 0}f} / "
+                                     f"{d.v_knee_rebound * vs:.{2 if imp else 0}f}"),
+                             html.Td(f"{c.mr:.3f}"), html.Td(f"{c.k_wheel_n_m * ks:.1f}"),
                              html.Td(zeta)]))
 
     def model_name(axle):
@@ -128,13 +139,16 @@ def setup_csv_text(setup, m, options, hist, notes, baselines=None):
                         baselines=baselines)
 
 
-def sheet_results(m, options, hist):
-    """Result columns of the sheet: R and linear CPL (a :class:`services.Metrics`), the
-    histogram shares (a histogram summary or None)."""
+def sheet_results(m, options, hist, units="si"):
+    """Result columns of the sheet: R and linear CPL (a :class:`services.Metrics`; CPL in N or
+    lbf after ``units``, named in the label), the histogram shares (a histogram summary or
+    None)."""
     o = options
+    fs, fu = display("force", units)
     results = {f"R_{o['r_method']}_g{o['g']:g}": {"front": m.r["front"], "rear": m.r["rear"]},
                "R_road": m.road_label,
-               "CPL_linear_heave_n": {"front": m.cpl["front"], "rear": m.cpl["rear"]},
+               f"CPL_linear_heave_{fu.lower()}": {"front": m.cpl["front"] * fs,
+                                                  "rear": m.cpl["rear"] * fs},
                "CPL_linear_heave_pct": {"front": m.cpl["front_pct"], "rear": m.cpl["rear_pct"]}}
     if hist and "corners" in hist:
         for zone in dv.ADJUSTERS:
@@ -142,6 +156,6 @@ def sheet_results(m, options, hist):
         results["hist_source"] = hist["source"]
         results["hist_selection"] = hist.get("selection") or "whole log"
         if hist.get("zones"):
-            results["hist_v_zone"] = f"{zone_text(hist['zones'])} at the damper " \
+            results["hist_v_zone"] = f"{zone_text(hist['zones'], units)} at the damper " \
                                      f"({hist.get('zone_source', '')})"
     return results
