@@ -164,12 +164,15 @@ class AdjusterReadout:
     c_wheel_ns_m: float
     zeta: float
 
-    def text(self):
+    def text(self, units="si"):
         """A one-line readout, e.g. ``12 clicks → 9674 N·s/m at the damper · 3840 at the wheel
-        · ζ 0.44`` (no click part in direct mode)."""
+        · ζ 0.44`` (no click part in direct mode); ``units="imperial"``: in lbf·s/in, e.g.
+        ``12 clicks → 55.2 lbf·s/in at the damper · 21.9 at the wheel · ζ 0.44``."""
         head = "" if self.click is None else f"{self.click} clicks → "
-        return (f"{head}{self.c_damper_ns_m:.0f} N·s/m at the damper · "
-                f"{self.c_wheel_ns_m:.0f} at the wheel · ζ {self.zeta:.2f}")
+        f, u = _units.display("damping", units)
+        d = 0 if units == "si" else 1
+        return (f"{head}{self.c_damper_ns_m * f:.{d}f} {u} at the damper · "
+                f"{self.c_wheel_ns_m * f:.{d}f} at the wheel · ζ {self.zeta:.2f}")
 
 
 @dataclass(frozen=True)

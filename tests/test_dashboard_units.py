@@ -139,3 +139,29 @@ def test_setup_table_in_imperial():
     text = str(sheet.setup_table(setup, "imperial"))
     assert "[lbf·s/in]" in text and "[in/s]" in text and "[lbf/in]" in text
     assert "N·s/m" not in text and "mm/s" not in text
+
+
+def _texts(node):
+    if isinstance(node, str):
+        yield node
+    elif isinstance(node, (list, tuple)):
+        for n in node:
+            yield from _texts(n)
+    elif hasattr(node, "children"):
+        yield from _texts(node.children)
+
+
+def test_summary_strip_and_readouts_in_imperial():
+    from dampviz.dashboard import services, summary
+    from dampviz.units import NS_M_PER_LBF_S_IN
+    s, o = sess.default_session(), dict(sess.DEFAULT_OPTIONS)
+    m = services.metrics(s, o)
+    text = " ".join(_texts(summary.summary_children(m, m, None, None, "imperial")))
+    assert f"{m.cpl['front'] / N_PER_LBF:.1f} lbf" in text and " N" not in text.replace(
+        "N·", "")
+    assert f"F {m.c_eq['front'] / NS_M_PER_LBF_S_IN:.1f} · " in text and "lbf·s/in" in text
+    setup = services.setup_of(s)
+    r = setup.readout("FL")["ls_bump"]
+    got = summary.readouts(setup, [{"axle": "front", "adjuster": "ls_bump"}], "imperial")
+    assert got == [r.text("imperial")]
+    assert f"→ {r.c_damper_ns_m / NS_M_PER_LBF_S_IN:.1f} lbf·s/in at the damper · " in got[0]

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dash import ALL, Output, html
 
 import dampviz as dv
+from dampviz.units import check_system, display
 
 from . import htmltext, ids, logdata, services
 from .views.histograms import hist_view, view_inputs
@@ -39,9 +40,11 @@ def register(app):
     @app.callback(Output(ids.SUMMARY_STRIP, "children"), Output(AXLE_READOUTS, "children"),
                   Output(CORNER_READOUTS, "children"), Input(ids.STORE_SETUP, "data"),
                   Input(ids.STORE_BASELINE, "data"), Input(ids.STORE_OPTIONS, "data"),
-                  *view_inputs(), State(ids.STORE_LAST_MOVE, "data"))
+                  *view_inputs(), Input(ids.RADIO_UNITS, "value"),
+                  State(ids.STORE_LAST_MOVE, "data"))
     def update_summary(s, b, o, *choices):
-        *choices, last_move = choices
+        *choices, units, last_move = choices
+        units = check_system(units or "si")
         view = hist_view(*choices)
         m = services.metrics(s, o)
         bm = services.metrics(b, o) if b else None
@@ -52,19 +55,19 @@ def register(app):
         corner_ids = [x["id"] for x in callback_context.outputs_list[2]]
         # the engineer often clicks on the same way: simulate that next lap while they look
         services.prefetch_next(s, o, last_move, then=lambda s2: logdata.histograms(s2, o, view))
-        return (htmltext.page(summary_children(m, bm, cur, base)), readouts(setup, axle_ids),
-                readouts(setup, corner_ids))
+        return (htmltext.page(summary_children(m, bm, cur, base, units)),
+                readouts(setup, axle_ids, units), readouts(setup, corner_ids, units))
 
 
-def readouts(setup, slider_ids):
-    """The readout line under each click slider (the core's AdjusterReadout text); "" in direct
-    mode, where the sliders are hidden."""
+def readouts(setup, slider_ids, units="si"):
+    """The readout line under each click slider (the core's AdjusterReadout text, in N·s/m or
+    lbf·s/in after ``units``); "" in direct mode, where the sliders are hidden."""
     if setup.mode != "clicks":
         return [""] * len(slider_ids)
     out = []
     for i in slider_ids:
         corner = i["corner"] if "corner" in i else dv.AXLE_CORNERS[i["axle"]][0]
-        out.append(setup.readout(corner)[i["adjuster"]].text())
+        out.append(setup.readout(corner)[i["adjuster"]].text(units))
     return out
 
 
@@ -87,10 +90,13 @@ def _delta(cur, base, fmt, unit="", better_low=True, target=None, delta_unit=Non
 
 
 
-def summary_children(m, bm, lap, blap):
+def summary_children(m, bm, lap, blap, units="si"):
     """Children of the always-visible summary strip: R and linear CPL of the current setup
     (:class:`services.Metrics` ``m``) and the front LS shares of its histograms (``lap``), with
-    their change from the pinned baseline (``bm``, ``blap``) where one is pinned."""
+    their change from the pinned baseline (``bm``, ``blap``) where one is pinned; CPL in N or
+    lbf, c_eq in N·s/m or lbf·s/in (``units``)."""
+    fs, fu = display("force", units)
+    cs, cu = display("damping", units)
     items = []
 
     def item(label, cur, base, fmt, unit="", colour="", target=None, delta_unit=None):
@@ -103,8 +109,8 @@ def summary_children(m, bm, lap, blap):
     for axle in dv.AXLES:
         item(f"R {axle}", m.r[axle], bm.r[axle] if bm else None, ".4f", "", axle)
     for axle in dv.AXLES:
-        item(f"CPL {axle} (linear, heave)", m.cpl[axle], bm.cpl[axle] if bm else None, ".0f",
-             " N", axle)
+        item(f"CPL {axle} (linear, heave)", m.cpl[axle] * fs,
+             bm.cpl[axle] * fs if bm else None, ".0f" if units == "si" else ".1f", f" {fu}", axle)
     if lap and "corners" in lap:
         # an uploaded log does not move with the sliders: say that its shares are the log's
         src = " (log)" if str(lap.get("source", "")).startswith("uploaded log") else ""
@@ -121,5 +127,7 @@ def summary_children(m, bm, lap, blap):
             html.Span((lap or {}).get("message", "computing…"), className="val small")]))
     items.append(html.Div(className="sum-item", children=[
         html.Span("c_eq at wheel", className="lab"),
-        html.Span(f"F {m.c_eq['front']:.0f} · R {m.c_eq['rear']:.0f} N·s/m", className="val")]))
+        html.Span(f"F {m.c_eq['front'] * cs:.{0 if units == 'si' else 1}f} · "
+                  f"R {m.c_eq['rear'] * cs:.{0 if units == 'si' else 1}f} {cu}",
+                  className="val")]))
     return items
