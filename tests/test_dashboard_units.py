@@ -165,3 +165,66 @@ def test_summary_strip_and_readouts_in_imperial():
     got = summary.readouts(setup, [{"axle": "front", "adjuster": "ls_bump"}], "imperial")
     assert got == [r.text("imperial")]
     assert f"→ {r.c_damper_ns_m / NS_M_PER_LBF_S_IN:.1f} lbf·s/in at the damper · " in got[0]
+
+
+# ---- figures converted after they are built (figunits) -------------------------------------------
+def test_figunits_relabels_whole_words_and_scales_exactly():
+    from dampviz.dashboard import figunits
+    from dampviz.units import NS_M_PER_LBF_S_IN
+    assert figunits.relabel("c = %{x:.0f} N·s/m, F %{y:.0f} N, Nowlan", {"damping", "force"},
+                            "imperial") == "c = %{x:.0f} lbf·s/in, F %{y:.0f} lbf, Nowlan"
+    assert figunits.num(3000.0, "damping", "imperial") == f"{3000 / NS_M_PER_LBF_S_IN:.1f}"
+    assert figunits.num(3000.0, "damping", "si") == "3000"
+    fig = {"data": [{"x": [1000.0, 2000.0], "y": [10.0], "hovertemplate": "%{x:.0f} N·s/m"},
+                    {"x": [1.0], "xaxis": "x2", "y": [1.0]}],
+           "layout": {"xaxis": {"title": {"text": "damping [N·s/m]"}, "range": [0, 1000]},
+                      "shapes": [{"xref": "x", "x0": 1000.0, "x1": 2000.0}]}}
+    assert figunits.in_units(fig, "si") is fig and fig["data"][0]["x"] == [1000.0, 2000.0]
+    figunits.in_units(fig, "imperial", x="damping")
+    np.testing.assert_allclose(fig["data"][0]["x"], np.array([1000.0, 2000.0]) / NS_M_PER_LBF_S_IN)
+    assert fig["data"][1]["x"] == [1.0] and fig["data"][0]["y"] == [10.0]
+    assert fig["data"][0]["hovertemplate"] == "%{x:.1f} lbf·s/in"
+    assert fig["layout"]["xaxis"]["title"]["text"] == "damping [lbf·s/in]"
+    assert fig["layout"]["shapes"][0]["x1"] == pytest.approx(2000.0 / NS_M_PER_LBF_S_IN)
+
+
+def test_rig_criterion_and_frf_in_imperial():
+    from dampviz.dashboard.figunits import in_units
+    from dampviz.dashboard.views import criterion, frf, rig
+    from dampviz.units import NS_M_PER_LBF_S_IN
+    car = dv.Vehicle.v8_supercar()
+    res = dv.seven_post_cpl(car, c_front_wheel=4250.0, c_rear_wheel=3000.0, mode="heave",
+                            method="linear")
+    fig = go.Figure(in_units(rig.rig_figure(res, None, "heave"), "imperial", y="force"))
+    amp = np.asarray(res.amplitude_front_n)
+    np.testing.assert_allclose(fig.data[0].y, (amp[0] if amp.ndim == 2 else amp) / N_PER_LBF,
+                               rtol=COMPACT)
+    assert fig.layout.yaxis.title.text == "CPL amplitude [lbf]"
+    grid = np.arange(500.0, 8001.0, 100.0)
+    y = 1000.0 + (grid - 3000.0) ** 2 / 1e4
+    sw = go.Figure(in_units(rig.rig_sweep_figure(grid, y, y + 5.0, {"front": 3050.0,
+                                                                    "rear": 2000.0}),
+                            "imperial", x="damping", y="force"))
+    mins = {t.name: (t.x[0], t.y[0]) for t in sw.data if t.name.endswith("minimum")}
+    assert mins["front minimum"] == pytest.approx((3000.0 / NS_M_PER_LBF_S_IN, 1000.0 / N_PER_LBF))
+    assert "[lbf·s/in]" in sw.layout.xaxis.title.text and "[lbf]" in sw.layout.yaxis.title.text
+    assert "lbf·s/in" in sw.data[0].hovertemplate and " N" not in sw.data[0].hovertemplate
+    fs = dv.criterion_sweep(car, grid, swept="front", held_c_wheel=3000.0)
+    rs = dv.criterion_sweep(car, grid, swept="rear", held_c_wheel=4000.0)
+    cf = go.Figure(in_units(criterion.criterion_figure(fs, rs, {"front": 4000.0, "rear": 3000.0}),
+                            "imperial", x="damping"))
+    opt = [t for t in cf.data if t.name == "front optimum"][0]
+    assert opt.x[0] == pytest.approx(fs.c_opt_front / NS_M_PER_LBF_S_IN)
+    assert opt.y[0] == pytest.approx(fs.r_min_front, rel=1e-12)        # R is dimensionless
+    assert "[lbf·s/in]" in cf.layout.xaxis.title.text and "[-]" in cf.layout.yaxis.title.text
+    f = np.geomspace(0.3, 30, 50)
+    half = dv.half_car_frf(car, 4250.0, 3000.0, f)
+    cur = {"pitch": half.pitch, "front_unsprung": half.front_unsprung}
+    si = go.Figure(frf.frf_figure(f, cur, None, ["pitch", "front_unsprung"]))
+    imp = go.Figure(frf.frf_in_units(frf.frf_figure(f, cur, None, ["pitch", "front_unsprung"]),
+                                     "imperial"))
+    for a, b in zip(si.data, imp.data):
+        want = np.asarray(a.y, float) * (0.0254 if a.name.startswith("pitch") and a.yaxis == "y"
+                                         else 1.0)
+        np.testing.assert_allclose(np.asarray(b.y, float), want)
+    assert "rad/in" in imp.layout.yaxis.title.text and "dimensionless" in imp.layout.yaxis.title.text

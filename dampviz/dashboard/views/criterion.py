@@ -15,9 +15,10 @@ import dampviz as dv
 
 from .. import ids, services
 from .. import session as sess
+from ..figunits import in_units, num, relabel
 from ..style import (BASE_DASH, FRONT, LEGEND_INSIDE, REAR, axis, base_layout, compact, graph,
                      new_figure)
-from . import gate_input, read_gate, register_gate, session_state
+from . import gate_input, gate_units, read_gate, register_gate, session_state
 from . import optimise
 
 NAME = "criterion"
@@ -70,12 +71,15 @@ def register(app):
             base = (*services.r_sweeps(bm, o), bm.c_eq)
         road = opts.road_psd().label if not opts.road.startswith("iso8608-") else \
             f"{opts.road_title()} ({opts.road_speed_kmh / 3.6:.1f} m/s)"
+        units = gate_units(g)
         info = (f"R method: {m.r_method_label}. Road: {road}. Current points use the equivalent "
-                f"linear coefficients at the wheel (front {m.c_eq['front']:.0f}, rear "
-                f"{m.c_eq['rear']:.0f} N·s/m; source: {m.eq_label}); stars are the optima of "
-                f"each sweep.")
-        fig = criterion_figure(fs, rs, m.c_eq, base,
-                               f"{opts.method_title()} · {services.eq_short(m)}")
+                f"linear coefficients at the wheel (front {num(m.c_eq['front'], 'damping', units)}"
+                f", rear {num(m.c_eq['rear'], 'damping', units)} "
+                f"{relabel('N·s/m', {'damping'}, units)}; source: {m.eq_label}); stars are the "
+                f"optima of each sweep. R is dimensionless.")
+        fig = in_units(criterion_figure(fs, rs, m.c_eq, base,
+                                        f"{opts.method_title()} · {services.eq_short(m)}"),
+                       units, x="damping")
         return fig, info, rmap_patch(rmap_for, s, o) if rmap_for else no_update
 
     @app.callback(Output(ids.STORE_RMAP, "data"),

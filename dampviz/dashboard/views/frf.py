@@ -12,10 +12,13 @@ from __future__ import annotations
 import numpy as np
 from dash import Input, Output, dcc, html
 
+from dampviz.units import M_PER_IN
+
 from .. import ids, services
+from ..figunits import num, relabel
 from ..style import (BASE_DASH, FRONT, GREY, HEAVE, HZ_HOVER_TITLE, PITCH, REAR, axis,
                      base_layout, compact, graph, new_figure)
-from . import gate_input, read_gate, register_gate
+from . import gate_input, gate_units, read_gate, register_gate
 
 NAME = "frf"
 TAB = ids.TAB_FRF
@@ -56,23 +59,42 @@ def register(app):
         f, cur, modes = services.frf(m, xscale)
         base = services.frf(services.metrics(b, o), xscale)[1] if b else None
         dofs = [d for d in (dofs or []) if d in DOF_LABELS]
+        units = gate_units(g)
         fig = frf_figure(f, cur, base, dofs, xscale, modes,
-                         subtitle=f"c_eq front {m.c_eq['front']:.0f} · rear "
-                                  f"{m.c_eq['rear']:.0f} N·s/m at the wheel — "
+                         subtitle=f"c_eq front {num(m.c_eq['front'], 'damping', units)} · rear "
+                                  f"{num(m.c_eq['rear'], 'damping', units)} "
+                                  f"{relabel('N·s/m', {'damping'}, units)} at the wheel — "
                                   f"{services.eq_short(m)}")
-        return fig, eq_info_text(m)
+        return frf_in_units(fig, units), eq_info_text(m, units)
 
 
-def eq_info_text(m):
+def eq_info_text(m, units="si"):
     """Where the linear models' damping comes from (a :class:`services.Metrics`): the source
-    named in full (its ``eq_label``) and the coefficients at the wheel."""
-    cf, cr = m.c_eq["front"], m.c_eq["rear"]
+    named in full (its ``eq_label``) and the coefficients at the wheel (N·s/m or lbf·s/in)."""
+    cf, cr = num(m.c_eq["front"], "damping", units), num(m.c_eq["rear"], "damping", units)
+    cu = relabel("N·s/m", {"damping"}, units)
     if m.mode == "clicks":
         return (f"Linear models use the equivalent linear coefficient of the clicked dampers, "
-                f"source: {m.eq_label}: front {cf:.0f} N·s/m, rear {cr:.0f} N·s/m at the wheel "
+                f"source: {m.eq_label}: front {cf} {cu}, rear {cr} {cu} at the wheel "
                 f"(mean of left and right).")
-    return (f"Direct mode: front {cf:.0f} N·s/m, rear {cr:.0f} N·s/m at the wheel (equivalent "
+    return (f"Direct mode: front {cf} {cu}, rear {cr} {cu} at the wheel (equivalent "
             f"linear, source: {m.eq_label}).")
+
+
+def frf_in_units(fig, units="si"):
+    """The FRF figure in ``units``: |H| [m/m] is dimensionless and stays; the pitch gain
+    [rad/m] becomes rad/in (× 0.0254) in imperial, on its trace, its hover and the axis title."""
+    if units != "imperial":
+        return fig
+    for tr in fig["data"]:
+        if "rad/m" in str(tr.get("hovertemplate", "")) and tr.get("yaxis", "y") == "y":
+            tr["y"] = [v * M_PER_IN if v is not None else v for v in tr["y"]]
+            tr["hovertemplate"] = tr["hovertemplate"].replace("rad/m", "rad/in")
+    ax = fig["layout"].get("yaxis") or {}
+    if isinstance(ax.get("title"), dict):
+        ax["title"] = dict(ax["title"], text=ax["title"]["text"].replace(
+            "|H| [m/m]; pitch [rad/m]", "|H| [m/m, dimensionless]; pitch [rad/in]"))
+    return fig
 
 
 #: estimated label width: characters of 10 px text [px] and plot width [px] (a 1920 px screen

@@ -16,11 +16,13 @@ from dash import Input, Output, State, dcc, html
 
 import dampviz as dv
 from dampviz.errors import DampvizError
+from dampviz.units import display
 
 from .. import htmltext, ids, reactions, services
+from ..figunits import factor, in_units, num, relabel
 from ..style import (BASE_DASH, FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, axis, base_layout,
                      compact, graph, new_figure)
-from . import gate_input, read_gate, register_gate
+from . import gate_input, gate_units, read_gate, register_gate
 from . import optimise
 
 NAME = "rig"
@@ -128,13 +130,15 @@ def register(app):
         rig = services.rig_linear(m, mode)
         brig = services.rig_linear(bm, mode) if bm else None
         grid, front, rear = services.cpl_sweeps(m, mode)
-        source = (f"front {m.c_eq['front']:.0f} · rear {m.c_eq['rear']:.0f} N·s/m at the wheel — "
-                  f"{services.eq_short(m)}")
+        units = gate_units(g)
+        source = (f"front {num(m.c_eq['front'], 'damping', units)} · rear "
+                  f"{num(m.c_eq['rear'], 'damping', units)} {relabel('N·s/m', {'damping'}, units)}"
+                  f" at the wheel — {services.eq_short(m)}")
         timed, ms = services.rig_time(services.setup_of(s), mode)
-        return (rig_figure(rig, brig, mode, source),
-                rig_sweep_figure(grid, front, rear, m.c_eq, bm.c_eq if bm else None, mode,
-                                 source),
-                htmltext.page(rig_time_table(timed, mode, ms)))
+        return (in_units(rig_figure(rig, brig, mode, source), units, y="force"),
+                in_units(rig_sweep_figure(grid, front, rear, m.c_eq, bm.c_eq if bm else None,
+                                          mode, source), units, x="damping", y="force"),
+                htmltext.page(rig_time_table(timed, mode, ms, units)))
 
     reactions.react(
         app, _STALE_JS, [Output(ids.RIG_CLICKSTEPS_STATUS, "children"),
@@ -334,10 +338,18 @@ _RIG_COLUMNS = {"static_load_n": ("static load [N]", 1.0, ".0f"),
                 "jacking_m": ("jacking, mean damper shift [mm]", 1000.0, ".2f")}
 
 
-def rig_time_table(rig, mode, ms):
+def rig_time_table(rig, mode, ms, units="si"):
     pt = rig.per_tyre
     cols = list(pt.columns)
     spec = {c: _RIG_COLUMNS.get(c, (c, 1.0, ".3g")) for c in cols}
+    if units == "imperial":            # loads in lbf, the jacking in in
+        fs, ls = factor("force", units)[0], display("length", units)[0]
+        spec = {c: (relabel(h.replace("[mm]", "[in]"), {"force"}, units),
+                    s * (fs if c.endswith("_n") else ls if c.endswith("_m") else 1.0),
+                    ".3f" if c.endswith("_m") else f)
+                for c, (h, s, f) in spec.items()}
+    cf, cr = num(rig.cpl_front_n, "force", units), num(rig.cpl_rear_n, "force", units)
+    fu = relabel("N", {"force"}, units)
     head = html.Tr([html.Th("tyre")] + [html.Th(spec[c][0]) for c in cols])
     rows = []
     for idx, r in pt.iterrows():
@@ -353,7 +365,7 @@ def rig_time_table(rig, mode, ms):
     return html.Div([
         html.Div(className="table-title", children=(
             f"Time-domain CPL of the clicked non-linear dampers, {mode} sweep — CPL_rms front "
-            f"{rig.cpl_front_n:.0f} N ({rig.cpl_front_pct:.1f} %), rear {rig.cpl_rear_n:.0f} N "
+            f"{cf} {fu} ({rig.cpl_front_pct:.1f} %), rear {cr} {fu} "
             f"({rig.cpl_rear_pct:.1f} %) · {ms:.0f} ms. dampviz's rig is not the thesis' "
             f"commercial one: its optima need not equal Table 5-1.")),
         html.Table(className="data-table", children=[html.Thead(head), html.Tbody(rows)])])
