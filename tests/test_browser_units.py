@@ -32,6 +32,15 @@ def _field(duo, cid):
     return duo.driver.execute_script("return document.getElementById(arguments[0]).value;", cid)
 
 
+MASS = '{"field":"m_total_kg","type":"vehicle-field"}'
+MASS_LABEL = '{"field":"m_total_kg","type":"vehicle-label"}'
+
+
+def _text(duo, cid):
+    return duo.driver.execute_script(
+        "var e = document.getElementById(arguments[0]); return e ? e.textContent : null;", cid)
+
+
 def _checked(duo, cid):
     return duo.driver.execute_script(
         "var i = document.querySelector('#' + arguments[0] + ' input:checked');"
@@ -44,19 +53,25 @@ def test_units_switch(dash_duo):
     open_tab(dash_duo, "tab-hist", "graph-histogram")
     bin_si = float(_field(dash_duo, "input-hist-bin-front"))
     zone_si = float(_field(dash_duo, "input-hist-zone-front"))
+    mass_kg = float(_field(dash_duo, MASS))
+    assert _text(dash_duo, MASS_LABEL) == "total mass [kg]"
     open_tab(dash_duo, "tab-curves", "graph-damper-curves")
     until(lambda: "[mm/s]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
     assert not drv.find_elements("css selector", "#radio-curves-units")     # one switch
 
     sent = _requests_of(dash_duo, lambda: drv.find_element(
         "css selector", "#radio-units input[value='imperial']").click())
-    # the open view and the summary strip (always shown) only: no hidden view wakes
+    # the open view, the summary strip and the left column's fields: no hidden view wakes
     assert any("graph-damper-curves." in o for o in sent), sent
     assert not [o for o in sent if "graph-histogram." in o or "graph-frf." in o], sent
-    assert len(sent) <= 2, sent
+    assert len(sent) <= 3, sent
     until(lambda: "[in/s]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
     titles = _axis_titles(dash_duo, "graph-damper-curves")
     assert "[in/s]" in titles["xaxis"] and "[lbf]" in titles["yaxis"], titles
+    # the left column's fields too: the vehicle mass in lb, its label with it
+    until(lambda: _text(dash_duo, MASS_LABEL) == "total mass [lb]", timeout=10)
+    assert float(_field(dash_duo, MASS)) == pytest.approx(mass_kg / 0.45359237, rel=1e-9)
+    assert "lbf·s/in" in dash_duo.find_element("#summary-strip").text
 
     open_tab(dash_duo, "tab-hist", "graph-histogram")
     until(lambda: "[in/s]" in str(_axis_titles(dash_duo, "graph-histogram")), timeout=SLOW)
@@ -85,6 +100,9 @@ def test_units_switch(dash_duo):
         bin_si / 25.4, rel=1e-9), timeout=10)
     assert float(_field(dash_duo, "input-hist-zone-front")) == pytest.approx(zone_si / 25.4,
                                                                              rel=1e-9)
+    until(lambda: float(_field(dash_duo, MASS)) == pytest.approx(mass_kg / 0.45359237,
+                                                                 rel=1e-9), timeout=SLOW)
+    assert _text(dash_duo, MASS_LABEL) == "total mass [lb]"
     open_tab(dash_duo, "tab-curves", "graph-damper-curves")
     until(lambda: "[lbf]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
     dash_duo.find_element("#toggle-theme").click()

@@ -228,3 +228,93 @@ def test_rig_criterion_and_frf_in_imperial():
                                          else 1.0)
         np.testing.assert_allclose(np.asarray(b.y, float), want)
     assert "rad/in" in imp.layout.yaxis.title.text and "dimensionless" in imp.layout.yaxis.title.text
+
+
+# ---- the left column's fields (panelunits) through the controls' callback ------------------------
+def _post(app, client, output, values, changed):
+    import json as _json
+    from conftest import callback_request
+    body = callback_request(app, output, values=values, changed=changed)
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200, r.get_data(as_text=True)[:300]
+    return r.get_json()
+
+
+def _pid(**kw):
+    import json as _json
+    return _json.dumps(kw, sort_keys=True, separators=(",", ":"))
+
+
+def test_typed_imperial_fields_reach_the_session_in_si(app, client):
+    from dampviz.units import NS_M_PER_LBF_S_IN, N_M_PER_LBF_IN
+    s = sess.default_session()
+    field = _pid(field="k_wheel_front_n_m", type="vehicle-field")
+    ans = _post(app, client, "store-setup.data",
+                {("store-setup", "data"): s, (field, "value"): 600.0,
+                 ("radio-units", "value"): "imperial",
+                 ("store-panel-field-units", "data"): "imperial"}, [field + ".value"])
+    car = sess.setup_of(ans["response"]["store-setup"]["data"]).vehicle
+    assert car.k_wheel_front_n_m == pytest.approx(600.0 * N_M_PER_LBF_IN, rel=1e-12)
+    d = sess.set_mode(s, "direct")
+    field = _pid(axle="front", param="c_ls_bump", type="direct-coef")
+    ans = _post(app, client, "store-setup.data",
+                {("store-setup", "data"): d, (field, "value"): 20.0,
+                 ("radio-units", "value"): "imperial",
+                 ("store-panel-field-units", "data"): "imperial"}, [field + ".value"])
+    new = ans["response"]["store-setup"]["data"]
+    c = sess.setups_of(new)["direct"].corner("FL")
+    got = (c.damper_at_wheel if d["direct_at"] == "wheel" else c.damper_at_damper).c_ls_bump
+    assert got == pytest.approx(20.0 * NS_M_PER_LBF_S_IN, rel=1e-9)
+
+
+def test_a_restore_writes_the_fields_in_the_switchs_units(app, client):
+    import time as _time
+    from dampviz.units import N_M_PER_LBF_IN
+    s = sess.set_mode(sess.default_session(), "direct")
+    ans = _post(app, client, "store-setup.data",
+                {("store-setup", "data"): sess.default_session(),
+                 ("store-pending", "data"): {"session": s, "nonce": _time.time()},
+                 ("radio-units", "value"): "imperial",
+                 ("store-panel-field-units", "data"): "si"}, ["store-pending.data"])
+    resp = ans["response"]
+    assert resp["store-panel-field-units"]["data"] == "imperial"
+    shown = sess.direct_display(s)
+    direct = resp[_pid(axle="front", param="v_knee_bump", type="direct-coef")]["value"]
+    assert direct == pytest.approx(shown["front"]["v_knee_bump"] / MM_PER_IN, rel=1e-9)
+    k = resp[_pid(field="k_wheel_front_n_m", type="vehicle-field")]["value"]
+    car = sess.setup_of(s).vehicle
+    assert k == pytest.approx(car.k_wheel_front_n_m / N_M_PER_LBF_IN, rel=1e-9)
+
+
+def test_panel_labels_and_factors():
+    from dampviz.dashboard import panelunits
+    assert panelunits.direct_label("c_ls_bump", "imperial") == "LS bump [lbf·s/in]"
+    assert panelunits.direct_label("v_knee_bump") == "bump knee [mm/s]"
+    assert panelunits.vehicle_label("m_total_kg", "imperial") == "total mass [lb]"
+    assert panelunits.vehicle_label("h_cog_m", "imperial") == "CoG height [in]"
+    assert panelunits.vehicle_label("mr_front", "imperial") == "motion ratio front [-]"
+    i = {"type": ids.VEH, "field": "m_total_kg"}
+    assert panelunits.from_field(i, 100.0, "imperial") == pytest.approx(45.359237)
+    assert panelunits.to_fields([i], [45.359237], "imperial") == [100.0]
+
+
+def test_a_flip_rewrites_the_fields_and_keeps_the_session(app, client):
+    from dampviz.units import KG_PER_LB
+    s = sess.default_session()
+    ans = _post(app, client, "store-setup.data",
+                {("store-setup", "data"): s, ("radio-units", "value"): "imperial",
+                 ("store-panel-field-units", "data"): "si"}, ["radio-units.value"])
+    resp = ans["response"]
+    assert "store-setup" not in resp                      # nothing downstream wakes
+    assert resp["store-panel-field-units"]["data"] == "imperial"
+    m = resp[_pid(field="m_total_kg", type="vehicle-field")]["value"]
+    assert m == pytest.approx(sess.setup_of(s).vehicle.m_total_kg / KG_PER_LB, rel=1e-9)
+    # a restore sets the switch and the pending session at once: the session is applied
+    import time as _time
+    d = sess.set_mode(s, "direct")
+    ans = _post(app, client, "store-setup.data",
+                {("store-setup", "data"): s, ("radio-units", "value"): "imperial",
+                 ("store-pending", "data"): {"session": d, "nonce": _time.time()},
+                 ("store-panel-field-units", "data"): "si"},
+                ["radio-units.value", "store-pending.data"])
+    assert ans["response"]["store-setup"]["data"]["mode"] == "direct"

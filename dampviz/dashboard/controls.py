@@ -17,7 +17,7 @@ from dash.exceptions import PreventUpdate
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from . import files, ids, messages, persistence, reactions, services
+from . import files, ids, messages, panelunits, persistence, reactions, services
 from . import session as sess
 from .session import SLOTS
 from .style import SLOT_DASH_NAMES
@@ -192,12 +192,10 @@ def _corner_panel(clicks, ranges, per_corner):
 def _direct_panel(s):
     rows = [html.Div(className="direct-head", children=[
         html.Span(""), html.Span("front"), html.Span("rear")])]
-    labels = {"c_ls_bump": "LS bump [N·s/m]", "c_hs_bump": "HS bump [N·s/m]",
-              "c_ls_rebound": "LS rebound [N·s/m]", "c_hs_rebound": "HS rebound [N·s/m]",
-              "v_knee_bump": "bump knee [mm/s]", "v_knee_rebound": "rebound knee [mm/s]"}
     shown = sess.direct_display(s)
     for p in sess.DAMPER_PARAMS:
-        cells = [html.Span(labels[p], className="direct-label")]
+        cells = [html.Span(panelunits.direct_label(p), className="direct-label",
+                           id={"type": panelunits.DIRECT_LABEL, "param": p})]
         for axle in dv.AXLES:
             cells.append(dcc.Input(id=ids.direct_input(axle, p), type="number",
                                    value=shown[axle][p], debounce=True, min=0,
@@ -218,7 +216,8 @@ def _vehicle_panel(vehicle):
     rows = []
     for name, label, unit, scale in VEHICLE_PANEL_FIELDS:
         rows.append(html.Div(className="veh-row", children=[
-            html.Span(f"{label} [{unit}]", className="veh-label"),
+            html.Span(f"{label} [{unit}]", className="veh-label",
+                      id={"type": panelunits.VEH_LABEL, "field": name}),
             dcc.Input(id=ids.vehicle_input(name), type="number", debounce=True,
                       value=vehicle_display_value(vehicle, name),
                       className="num-input")]))
@@ -319,6 +318,7 @@ def layout(s, opts):
         _pin_row(),
         html.Div(id=ids.BASELINE_LABEL, className="baseline-label", children="no baseline pinned"),
         _vehicle_panel(s["clicks"]["vehicle"]),
+        dcc.Store(id=ids.STORE_PANEL_FIELD_UNITS, data="si"),
     ])
 
 
@@ -445,6 +445,7 @@ function (pins, ref) {
 
 
 def register(app):
+    panelunits.register(app)
     # first of the browser's reactions (reactions.py): the new session reaches the view gates,
     # persistence and the stale notes in the same clientside call
     reactions.react(
@@ -509,7 +510,8 @@ CONTROL_INPUTS = dict(
     model_rear=Input(ids.SELECT_MODEL_REAR, "value"), vehicle=Input(ids.SELECT_VEHICLE, "value"),
     pending=Input(ids.STORE_PENDING, "data"), s=State(ids.STORE_SETUP, "data"),
     zone_front=State(ids.HIST_ZONE_FRONT, "value"), zone_rear=State(ids.HIST_ZONE_REAR, "value"),
-    field_units=State(ids.STORE_HIST_FIELD_UNITS, "data"))
+    field_units=State(ids.STORE_HIST_FIELD_UNITS, "data"),
+    units=Input(ids.RADIO_UNITS, "value"), panel_units=State(ids.STORE_PANEL_FIELD_UNITS, "data"))
 CONTROL_OUTPUTS = dict(
     session=Output(ids.STORE_SETUP, "data", allow_duplicate=True),
     axle_value=Output(AXLE_SLIDERS, "value", allow_duplicate=True),
@@ -529,7 +531,8 @@ CONTROL_OUTPUTS = dict(
     vehicle_note=Output(ids.VEHICLE_NOTE, "children"),
     atypical_flag=Output(ids.VEHICLE_ATYPICAL_FLAG, "children"),
     atypical=Output(ids.VEHICLE_ATYPICAL, "children"),
-    zone_front=Output(ids.HIST_ZONE_FRONT, "value"), zone_rear=Output(ids.HIST_ZONE_REAR, "value"))
+    zone_front=Output(ids.HIST_ZONE_FRONT, "value"), zone_rear=Output(ids.HIST_ZONE_REAR, "value"),
+    panel_units=Output(ids.STORE_PANEL_FIELD_UNITS, "data", allow_duplicate=True))
 EVERYTHING = frozenset(("sliders", "direct", "vehicle", "selectors"))
 
 
@@ -570,22 +573,45 @@ HANDLERS = {
     ids.SELECT_VEHICLE: lambda s, t, v: (
         sess.set_vehicle(s, files.load_vehicle(_same(v, s["vehicle_key"])), v), {"vehicle"}),
     ids.STORE_PENDING: lambda s, t, v: (_pending(s, v), EVERYTHING),
+    # the units switch: the session is unchanged, its fields are written in the new units
+    ids.RADIO_UNITS: lambda s, t, v: (s, {"direct", "vehicle"}),
 }
+
+
+def _trigger():
+    """(id, value) of what triggered: the units switch only when nothing else did (a restore
+    sets it together with the pending session)."""
+    trig, value = ctx.triggered_id, ctx.triggered[0]["value"]
+    if trig == ids.RADIO_UNITS and len(ctx.triggered) > 1:
+        for t, (prop, cid) in zip(ctx.triggered, ctx.triggered_prop_ids.items()):
+            if cid != ids.RADIO_UNITS:
+                return cid, t["value"]
+    return trig, value
 
 
 def change_session(kw):
     """The one server callback of the left column (``kw``: :data:`CONTROL_INPUTS` by name)."""
-    trig = ctx.triggered_id
+    trig, value = _trigger()
     handler = HANDLERS.get(trig.get("type") if isinstance(trig, dict) else trig)
     if handler is None:
         raise PreventUpdate
     s = kw["s"]
     sess.setups_of(s)
-    new, sync = handler(s, trig, ctx.triggered[0]["value"])
+    # a typed direct / vehicle value comes in the units the fields show (panelunits)
+    new, sync = handler(s, trig, panelunits.from_field(trig, value, kw.get("panel_units")))
     out = {k: [no_update] * len(g) if isinstance(g, list) else no_update
            for k, g in ctx.outputs_grouping.items()}
-    out["session"] = new
+    out["session"] = new if new is not s else no_update      # a units flip keeps the session
     _sync_controls(out, new, s, sync)
+    if "direct" in sync or "vehicle" in sync:        # written in the switch's units
+        units = kw.get("units") or "si"
+        if units != (kw.get("panel_units") or "si"):  # every field moves to the new units
+            out["vehicle_fields"] = [vehicle_display_value(new["clicks"]["vehicle"], i["field"])
+                                     for i in _ids("vehicle_fields")]
+        for name in ("direct", "vehicle_fields"):
+            if isinstance(out[name], list):
+                out[name] = panelunits.to_fields(_ids(name), out[name], units)
+        out["panel_units"] = units
     out["panel_direct"], out["panel_clicks"], out["panel_corners"] = panel_styles(
         new["mode"], new["per_corner"])
     if new["per_corner"] != s["per_corner"] or sync == EVERYTHING:

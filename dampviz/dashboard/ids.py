@@ -216,6 +216,8 @@ INPUT_HIST_RANGE_REAR = "input-hist-range-rear"
 # the units the six velocity fields above (v_zone, bins, ranges) show: "si" (mm/s) | "imperial"
 # (in/s); written in the browser when radio-units flips and the fields are converted
 STORE_HIST_FIELD_UNITS = "store-hist-field-units"
+# the units the left column's direct-mode and vehicle fields show: "si" | "imperial"
+STORE_PANEL_FIELD_UNITS = "store-panel-field-units"
 HIST_ZONE_UNIT = "hist-zone-unit"               # the v_zone fields' unit label
 HIST_BINS_UNIT = "hist-bins-unit"               # the bin fields' unit label
 TABLE_HIST_CORNERS = "table-hist-corners"

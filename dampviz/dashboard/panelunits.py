@@ -1,0 +1,139 @@
+"""The left column's number fields (direct-mode coefficients and knees, the vehicle panel) in
+the units of the units switch (``radio-units``).
+
+The session stays SI; the fields show N·s/m, mm/s, N/mm, kg, mm (SI) or lbf·s/in, in/s, lbf/in,
+lb, in (imperial). ``store-panel-field-units`` says which units the fields show now:
+
+* the controls' server callback reads a typed value in the store's units (:func:`from_field`)
+  and writes the fields in the switch's units, setting the store with them (:func:`to_fields`):
+  on a flip of the switch too (one request; a conversion in the browser would change the
+  fields' values, which are that callback's inputs, and send it anyway);
+* the labels follow the store, in the browser (no request);
+
+so fields, labels and store always agree.
+"""
+
+from __future__ import annotations
+
+import json
+
+from dash import ALL, Input, Output
+
+from dampviz.units import check_system, display
+
+from . import ids
+
+#: direct-mode parameter -> quantity (SI display: N·s/m, mm/s)
+DIRECT_QUANTITY = {"c_ls_bump": "damping", "c_hs_bump": "damping", "c_ls_rebound": "damping",
+                   "c_hs_rebound": "damping", "v_knee_bump": "velocity",
+                   "v_knee_rebound": "velocity"}
+#: the vehicle panel's SI display unit -> quantity (others, "-" and kg·m², stay as they are)
+VEHICLE_QUANTITY = {"N/mm": "spring_rate", "kg": "mass", "mm": "length"}
+#: SI display value per SI value of each quantity (the fields' SI units)
+_SI_SHOWN = {"damping": 1.0, "velocity": 1000.0, "spring_rate": 1e-3, "mass": 1.0,
+             "length": 1000.0}
+DIRECT_LABELS = {"c_ls_bump": "LS bump", "c_hs_bump": "HS bump", "c_ls_rebound": "LS rebound",
+                 "c_hs_rebound": "HS rebound", "v_knee_bump": "bump knee",
+                 "v_knee_rebound": "rebound knee"}
+DIRECT_LABEL = "direct-label"          # pattern type of the direct rows' labels
+VEH_LABEL = "vehicle-label"            # pattern type of the vehicle rows' labels
+DIRECT_FIELDS = {"type": ids.DIRECT, "axle": ALL, "param": ALL}
+VEHICLE_FIELDS = {"type": ids.VEH, "field": ALL}
+DIRECT_LABELS_ALL = {"type": DIRECT_LABEL, "param": ALL}
+VEHICLE_LABELS_ALL = {"type": VEH_LABEL, "field": ALL}
+
+
+def vehicle_units():
+    """field -> SI display unit of the vehicle panel (:data:`controls.VEHICLE_PANEL_FIELDS`)."""
+    from .controls import VEHICLE_PANEL_FIELDS
+    return {f: u for f, _l, u, _s in VEHICLE_PANEL_FIELDS}
+
+
+def vehicle_label(field, units="si"):
+    """The vehicle panel row's label with its unit, e.g. "wheel rate front [lbf/in]"."""
+    from .controls import VEHICLE_PANEL_FIELDS
+    lab, u = next((lab, u) for f, lab, u, _s in VEHICLE_PANEL_FIELDS if f == field)
+    return f"{lab} [{label(VEHICLE_QUANTITY.get(u), units, u)}]"
+
+
+def direct_label(param, units="si"):
+    """The direct row's label with its unit, e.g. "LS bump [lbf·s/in]"."""
+    return f"{DIRECT_LABELS[param]} [{label(DIRECT_QUANTITY[param], units, '')}]"
+
+
+def quantity_of(field_id):
+    """The quantity a left-column field shows (None: dimensionless or kept as it is)."""
+    if not isinstance(field_id, dict):
+        return None
+    if field_id.get("type") == ids.DIRECT:
+        return DIRECT_QUANTITY.get(field_id.get("param"))
+    if field_id.get("type") == ids.VEH:
+        return VEHICLE_QUANTITY.get(vehicle_units().get(field_id.get("field")))
+    return None
+
+
+def shown_per_si_display(quantity, units):
+    """Shown value per SI display value (e.g. in/s per mm/s) of a quantity in ``units``."""
+    return display(quantity, units)[0] / _SI_SHOWN[quantity]
+
+
+def label(quantity, units, si_label):
+    """The field's unit label in ``units`` (``si_label`` when the quantity is None)."""
+    return si_label if quantity is None else display(quantity, units)[1]
+
+
+def from_field(field_id, value, field_units):
+    """A typed value of field ``field_id`` [its shown unit, ``field_units``] in its SI display
+    unit (N·s/m, mm/s, N/mm, kg, mm); anything not a number passes for the checks to name."""
+    units = check_system(field_units or "si")
+    q = quantity_of(field_id)
+    if q is None or units == "si" or isinstance(value, bool) or not isinstance(value,
+                                                                              (int, float)):
+        return value
+    return value / shown_per_si_display(q, units)
+
+
+def to_fields(field_ids, values, units):
+    """Values [SI display units] of the fields ``field_ids`` as shown in ``units`` (10
+    significant digits, as the browser converts them); no_update entries pass."""
+    units = check_system(units or "si")
+    out = []
+    for i, v in zip(field_ids, values):
+        q = quantity_of(i)
+        if units == "si" or q is None or isinstance(v, bool) or not isinstance(v, (int, float)):
+            out.append(v)
+        else:
+            out.append(float(f"{v * shown_per_si_display(q, units):.10g}"))
+    return out
+
+
+def _factors():
+    """{"direct": {param: f}, "vehicle": {field: f}, "labels": ...} of imperial per SI display
+    value, and the labels per units, for the browser."""
+    vu = vehicle_units()
+    fac = {"direct": {p: shown_per_si_display(q, "imperial") for p, q in DIRECT_QUANTITY.items()},
+           "vehicle": {f: shown_per_si_display(VEHICLE_QUANTITY[u], "imperial")
+                       for f, u in vu.items() if u in VEHICLE_QUANTITY}}
+    labels = {units: {"direct": {p: direct_label(p, units) for p in DIRECT_QUANTITY},
+                      "vehicle": {f: vehicle_label(f, units) for f in vu}}
+              for units in ("si", "imperial")}
+    return fac, labels
+
+
+_LABELS_JS = """
+function (shown) {
+    var L = %(labels)s, c = window.dash_clientside.callback_context;
+    var l = L[shown === 'imperial' ? 'imperial' : 'si'], o = c.outputs_list;
+    return [o[0].map(function (x) { return l.direct[x.id.param]; }),
+            o[1].map(function (x) { return l.vehicle[x.id.field]; })];
+}
+"""
+
+
+def register(app):
+    """The browser reaction: the labels follow the store."""
+    _fac, labels = _factors()
+    app.clientside_callback(
+        _LABELS_JS % {"labels": json.dumps(labels, ensure_ascii=False)},
+        Output(DIRECT_LABELS_ALL, "children"), Output(VEHICLE_LABELS_ALL, "children"),
+        Input(ids.STORE_PANEL_FIELD_UNITS, "data"), prevent_initial_call=True)
