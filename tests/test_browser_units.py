@@ -54,6 +54,7 @@ def test_units_switch(dash_duo):
     bin_si = float(_field(dash_duo, "input-hist-bin-front"))
     zone_si = float(_field(dash_duo, "input-hist-zone-front"))
     mass_kg = float(_field(dash_duo, MASS))
+    rms_si = float(_field(dash_duo, "input-v-rms"))
     assert _text(dash_duo, MASS_LABEL) == "total mass [kg]"
     open_tab(dash_duo, "tab-curves", "graph-damper-curves")
     until(lambda: "[mm/s]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
@@ -72,6 +73,8 @@ def test_units_switch(dash_duo):
     until(lambda: _text(dash_duo, MASS_LABEL) == "total mass [lb]", timeout=10)
     assert float(_field(dash_duo, MASS)) == pytest.approx(mass_kg / 0.45359237, rel=1e-9)
     assert "lbf·s/in" in dash_duo.find_element("#summary-strip").text
+    assert float(_field(dash_duo, "input-v-rms")) == pytest.approx(rms_si / 25.4, rel=1e-9)
+    assert _text(dash_duo, "v-rms-unit") == "in/s RMS, F / R"
 
     open_tab(dash_duo, "tab-hist", "graph-histogram")
     until(lambda: "[in/s]" in str(_axis_titles(dash_duo, "graph-histogram")), timeout=SLOW)
@@ -86,6 +89,8 @@ def test_units_switch(dash_duo):
     until(lambda: ((json.loads(drv.execute_script(
         "return window.sessionStorage.getItem('store-persist');") or "{}").get("view") or {})
         .get("radio-units")) == "imperial", timeout=10)
+    saved = json.loads(drv.execute_script("return window.sessionStorage.getItem('store-persist');"))
+    assert saved["options"]["v_rms_front_mm_s"] == rms_si          # the session stays SI
 
     drv.refresh()
     dash_duo.wait_for_contains_text("#summary-strip", "R front", timeout=SLOW)
@@ -103,6 +108,7 @@ def test_units_switch(dash_duo):
     until(lambda: float(_field(dash_duo, MASS)) == pytest.approx(mass_kg / 0.45359237,
                                                                  rel=1e-9), timeout=SLOW)
     assert _text(dash_duo, MASS_LABEL) == "total mass [lb]"
+    assert float(_field(dash_duo, "input-v-rms")) == pytest.approx(rms_si / 25.4, rel=1e-9)
     open_tab(dash_duo, "tab-curves", "graph-damper-curves")
     until(lambda: "[lbf]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
     dash_duo.find_element("#toggle-theme").click()

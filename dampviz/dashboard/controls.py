@@ -16,6 +16,7 @@ from dash.exceptions import PreventUpdate
 
 import dampviz as dv
 from dampviz.errors import DampvizError
+from dampviz.units import MM_PER_IN
 
 from . import files, ids, messages, panelunits, persistence, reactions, services
 from . import session as sess
@@ -291,7 +292,7 @@ def layout(s, opts):
             dcc.Input(id=ids.INPUT_V_RMS_REAR, type="number", value=opts["v_rms_rear_mm_s"],
                       min=1, max=1000, debounce=True, className="num-input small rear rms",
                       disabled=opts["eq_source"] != "gaussian"),
-            html.Span("mm/s RMS, F / R", className="unit",
+            html.Span("mm/s RMS, F / R", className="unit", id=ids.V_RMS_UNIT,
                       title="RMS damper velocity at the damper, front / rear, of the Gaussian "
                             "source (used only when “Gaussian, RMS per axle” is chosen)")]),
         html.Hr(),
@@ -387,8 +388,15 @@ function (axleVals, cornerVals, s) {
 
 # the option controls, gathered into the options store (validated on the server when read)
 _OPTIONS_JS = """
-function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, bump, reb, o) {
+function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, bump, reb, o,
+          fieldUnits) {
     var targets = null;
+    // the RMS fields show mm/s or in/s (store-hist-field-units): the options hold mm/s
+    function mm(v) {
+        return fieldUnits === 'imperial' && typeof v === 'number' && isFinite(v)
+            ? Number((v * %r).toPrecision(9)) : v;
+    }
+    vrms = mm(vrms); vrmsRear = mm(vrmsRear);
     if (bump !== null && bump !== undefined && reb !== null && reb !== undefined) {
         targets = [bump, reb];
     } else if (!((bump === null || bump === undefined) && (reb === null || reb === undefined))) {
@@ -398,7 +406,7 @@ function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, 
             v_rms_rear_mm_s: vrmsRear, eq_source: eq, rear_targets: targets,
             eq_log: {source: histSource || 'lap', log_key: logKey || null, pick: pick || 'all'}};
 }
-"""
+""" % MM_PER_IN
 
 # the baseline slots (reactions: the pins, the reference and the label reach the view gates in
 # the same clientside call). "Pin as baseline" fills the reference slot; "pin B" fills B.
@@ -463,7 +471,8 @@ def register(app):
         Input(ids.RADIO_EQ_SOURCE, "value"), Input(ids.HIST_SOURCE, "value"),
         Input(ids.STORE_LOG_KEY, "data"), Input(ids.HIST_PICK, "value"),
         Input(ids.INPUT_REAR_TARGET_BUMP, "value"), Input(ids.INPUT_REAR_TARGET_REBOUND, "value"),
-        State(ids.STORE_OPTIONS, "data"), prevent_initial_call=True)
+        State(ids.STORE_OPTIONS, "data"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+        prevent_initial_call=True)
     # the thesis preset: three controls in one click (the options store then follows once)
     app.clientside_callback(
         "function (n) { return %s; }" % json.dumps(

@@ -220,6 +220,7 @@ STORE_HIST_FIELD_UNITS = "store-hist-field-units"
 STORE_PANEL_FIELD_UNITS = "store-panel-field-units"
 HIST_ZONE_UNIT = "hist-zone-unit"               # the v_zone fields' unit label
 HIST_BINS_UNIT = "hist-bins-unit"               # the bin fields' unit label
+V_RMS_UNIT = "v-rms-unit"                       # the typed RMS velocity fields' unit label
 TABLE_HIST_CORNERS = "table-hist-corners"
 BUTTON_EXPORT_HIST_CSV = "button-export-hist-csv"
 DOWNLOAD_HIST = "download-hist"

@@ -117,9 +117,11 @@ def apply_plan(plan, source, field_units="si"):
     set_props(ids.STORE_PENDING, {"data": {"session": plan["session"], "nonce": time.time()}})
     set_props(ids.STORE_BASELINES, {"data": plan["baselines"]})
     o = plan["options"]
+    from .views.histograms import field_shown
     for key, cid in OPTION_CONTROLS.items():
-        if cid is not None and key in o:
-            set_props(cid, {"value": o[key]})
+        if cid is not None and key in o:            # the RMS fields show the fields' units
+            set_props(cid, {"value": field_shown(o[key], field_units)
+                            if key.startswith("v_rms") else o[key]})
     rt = o["rear_targets"] or (None, None)
     set_props(ids.INPUT_REAR_TARGET_BUMP, {"value": rt[0]})
     set_props(ids.INPUT_REAR_TARGET_REBOUND, {"value": rt[1]})

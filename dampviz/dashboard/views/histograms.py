@@ -5,6 +5,7 @@ suggestion.
 
 from __future__ import annotations
 
+import json
 import time
 
 import numpy as np
@@ -209,26 +210,32 @@ function (relayout, nAccept, nClear, key, proposal, trim) {
 #: values they show (to 10 significant digits) and their labels; the store says which units they
 #: show, so a second call with the same units changes nothing
 FIELDS = (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.INPUT_HIST_BIN_FRONT,
-          ids.INPUT_HIST_BIN_REAR, ids.INPUT_HIST_RANGE_FRONT, ids.INPUT_HIST_RANGE_REAR)
-FIELD_STEPS_SI = (0.1, 0.1, 0.1, 0.1, 1, 1)
+          ids.INPUT_HIST_BIN_REAR, ids.INPUT_HIST_RANGE_FRONT, ids.INPUT_HIST_RANGE_REAR,
+          ids.INPUT_V_RMS, ids.INPUT_V_RMS_REAR)
+FIELD_STEPS_SI = (0.1, 0.1, 0.1, 0.1, 1, 1, "any", "any")
+#: the unit labels the flip rewrites: (id, text with {u} for the unit)
+FIELD_LABELS = ((ids.HIST_ZONE_UNIT, "{u} at the damper (used with \u201cvalue\u201d)"),
+                (ids.HIST_BINS_UNIT, "bins [{u} at the damper]: front width"),
+                (ids.V_RMS_UNIT, "{u} RMS, F / R"))
 _FIELD_UNITS_JS = """
 function (units, shown) {
-    var nu = window.dash_clientside.no_update, a = arguments;
+    var nu = window.dash_clientside.no_update, a = arguments, n = %(n)d;
     units = units === 'imperial' ? 'imperial' : 'si';
     shown = shown === 'imperial' ? 'imperial' : 'si';
     var u = units === 'imperial' ? 'in/s' : 'mm/s';
-    var labels = [u + ' at the damper (used with \u201cvalue\u201d)',
-                  'bins [' + u + ' at the damper]: front width'];
-    var steps = units === 'imperial' ? %(any)s : %(steps)s;
-    if (units === shown) { return [nu, nu, nu, nu, nu, nu, nu].concat(labels, steps); }
-    var f = units === 'imperial' ? 1 / %(mm_in)r : %(mm_in)r, out = [];
-    for (var i = 2; i < 8; i++) {
+    var labels = %(labels)s.map(function (l) { return l.replace('{u}', u); });
+    var steps = units === 'imperial' ? %(any)s : %(steps)s, out = [];
+    var f = units === 'imperial' ? 1 / %(mm_in)r : %(mm_in)r;
+    for (var i = 2; i < 2 + n; i++) {
         var v = a[i];
-        out.push(typeof v === 'number' && isFinite(v) ? Number((v * f).toPrecision(10)) : v);
+        out.push(units === shown ? nu : (typeof v === 'number' && isFinite(v)
+                                         ? Number((v * f).toPrecision(10)) : v));
     }
-    return out.concat([units], labels, steps);
+    return out.concat([units === shown ? nu : units], labels, steps);
 }
-""" % {"mm_in": MM_PER_IN, "steps": list(FIELD_STEPS_SI), "any": ["any"] * len(FIELDS)}
+""" % {"mm_in": MM_PER_IN, "steps": json.dumps(list(FIELD_STEPS_SI)), "n": len(FIELDS),
+       "any": json.dumps(["any"] * len(FIELDS)),
+       "labels": json.dumps([text for _i, text in FIELD_LABELS])}
 
 _STALE_JS = ("function () { return 'the histogram choices changed (source, trim, zone, bins or "
              "velocity): press the button to re-simulate the click sensitivities'; }")
@@ -342,8 +349,9 @@ def register(app):
     # the units switch converts the velocity fields (no request)
     app.clientside_callback(
         _FIELD_UNITS_JS, *[Output(f, "value", allow_duplicate=True) for f in FIELDS],
-        Output(ids.STORE_HIST_FIELD_UNITS, "data"), Output(ids.HIST_ZONE_UNIT, "children"),
-        Output(ids.HIST_BINS_UNIT, "children"), *[Output(f, "step") for f in FIELDS],
+        Output(ids.STORE_HIST_FIELD_UNITS, "data"),
+        *[Output(i, "children") for i, _text in FIELD_LABELS],
+        *[Output(f, "step") for f in FIELDS],
         Input(ids.RADIO_UNITS, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
         *[State(f, "value") for f in FIELDS], prevent_initial_call=True)
 
