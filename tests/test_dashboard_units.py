@@ -318,3 +318,26 @@ def test_a_flip_rewrites_the_fields_and_keeps_the_session(app, client):
                  ("store-panel-field-units", "data"): "si"},
                 ["radio-units.value", "store-pending.data"])
     assert ans["response"]["store-setup"]["data"]["mode"] == "direct"
+
+
+def test_r_map_in_imperial_and_its_patch_in_the_maps_units():
+    from dampviz.dashboard.figunits import in_units
+    from dampviz.dashboard.views import criterion
+    from dampviz.units import NS_M_PER_LBF_S_IN
+    c = np.linspace(1000.0, 8000.0, 5)
+    cmap = dv.CriterionMap(c_front_grid=c, c_rear_grid=c, front=np.ones((5, 5)),
+                           rear=np.ones((5, 5)), method="thesis", method_label="thesis")
+    fig = go.Figure(in_units(criterion.rmap_figure(cmap, {"front": 4000.0, "rear": 3000.0}),
+                             "imperial", x="damping", y="damping"))
+    np.testing.assert_allclose(fig.data[0].x, c / NS_M_PER_LBF_S_IN)
+    np.testing.assert_allclose(fig.data[0].y, c / NS_M_PER_LBF_S_IN)
+    np.testing.assert_allclose(fig.data[0].z, 2.0 * np.ones((5, 5)))   # R (total) is dimensionless
+    assert "[lbf·s/in]" in fig.layout.xaxis.title.text and "[lbf·s/in]" in fig.layout.yaxis.title.text
+    assert fig.layout.yaxis.scaleanchor == "x"
+    s, o = sess.default_session(), dict(sess.DEFAULT_OPTIONS)
+    p = criterion.rmap_patch({"setup": s, "options": o, "units": "imperial"}, s, o)
+    from dampviz.dashboard import services
+    m = services.metrics(s, o)
+    got = p.to_plotly_json()["operations"]
+    xs = [op["params"]["value"] for op in got if op["location"][-1] == "x"]
+    assert xs == [[pytest.approx(m.c_eq["front"] / NS_M_PER_LBF_S_IN)]]

@@ -15,7 +15,7 @@ import dampviz as dv
 
 from .. import ids, services
 from .. import session as sess
-from ..figunits import in_units, num, relabel
+from ..figunits import factor, in_units, num, relabel
 from ..style import (BASE_DASH, FRONT, LEGEND_INSIDE, REAR, axis, base_layout, compact, graph,
                      new_figure)
 from . import gate_input, gate_units, read_gate, register_gate, session_state
@@ -85,15 +85,18 @@ def register(app):
     @app.callback(Output(ids.STORE_RMAP, "data"),
                   Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
                   Input(ids.CRIT_MAP_BUTTON, "n_clicks"), *session_state(),
-                  prevent_initial_call=True)
-    def compute_rmap(_n, s, o):
+                  State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def compute_rmap(_n, s, o, units="si"):
+        # the map is drawn in the units of the switch when it is computed (its titles say so)
         # the figure sits in a dcc.Loading, which shows progress while this runs
         m = services.metrics(s, o)
         opts = sess.options_of(o)
         cmap = dv.criterion_map(m.vehicle, c_front_grid=rmap_grid(m.c_eq["front"]),
                                 c_rear_grid=rmap_grid(m.c_eq["rear"]), road=opts.road_psd(),
                                 method=opts.r_method, g=opts.g)
-        return {"setup": s, "options": o}, rmap_figure(cmap, m.c_eq)
+        units = units or "si"
+        return ({"setup": s, "options": o, "units": units},
+                in_units(rmap_figure(cmap, m.c_eq), units, x="damping", y="damping"))
 
     @app.callback(Output(ids.STORE_PENDING, "data", allow_duplicate=True),
                   Output(ids.CRIT_NEAREST_NOTE, "children"),
@@ -133,8 +136,9 @@ def rmap_patch(rmap_for, s, o):
     if not (gf[0] <= m.c_eq["front"] <= gf[-1] and gr[0] <= m.c_eq["rear"] <= gr[-1]):
         notes.append("current point outside the map: recompute to include it")
     p = Patch()
-    p["data"][RMAP_CURRENT_TRACE]["x"] = [m.c_eq["front"]]
-    p["data"][RMAP_CURRENT_TRACE]["y"] = [m.c_eq["rear"]]
+    f = factor("damping", rmap_for.get("units") or "si")[0]    # the map's own units
+    p["data"][RMAP_CURRENT_TRACE]["x"] = [m.c_eq["front"] * f]
+    p["data"][RMAP_CURRENT_TRACE]["y"] = [m.c_eq["rear"] * f]
     p["layout"]["annotations"] = [rmap_note("; ".join(notes))] if notes else []
     return p
 
