@@ -337,23 +337,7 @@ def register(app):
         Output(ids.GRAPH_LOG_TIME, "figure", allow_duplicate=True),
         Input(ids.STORE_TRIM, "data"), State(ids.GRAPH_LOG_TIME, "figure"),
         prevent_initial_call=True)
-    # MoTeC's 25 mm/s as a typed value, one click (in the units the fields show)
-    app.clientside_callback(
-        "function (n, fu) { var v = fu === 'imperial' ? %r : %r; return ['value', v, v]; }"
-        % (field_shown(logdata.MOTEC_ZONE_MM_S, "imperial"), float(logdata.MOTEC_ZONE_MM_S)),
-        Output(ids.HIST_ZONE, "value", allow_duplicate=True),
-        Output(ids.HIST_ZONE_FRONT, "value", allow_duplicate=True),
-        Output(ids.HIST_ZONE_REAR, "value", allow_duplicate=True),
-        Input(ids.BUTTON_ZONE_MOTEC, "n_clicks"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
-        prevent_initial_call=True)
-    # the units switch converts the velocity fields (no request)
-    app.clientside_callback(
-        _FIELD_UNITS_JS, *[Output(f, "value", allow_duplicate=True) for f in FIELDS],
-        Output(ids.STORE_HIST_FIELD_UNITS, "data"),
-        *[Output(i, "children") for i, _text in FIELD_LABELS],
-        *[Output(f, "step") for f in FIELDS],
-        Input(ids.RADIO_UNITS, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
-        *[State(f, "value") for f in FIELDS], prevent_initial_call=True)
+    _register_field_units(app)
 
     @app.callback(Output(ids.DOWNLOAD_HIST, "data"), Input(ids.BUTTON_EXPORT_HIST_CSV, "n_clicks"),
                   *session_state(), *view_states(), State(ids.RADIO_UNITS, "value"),
@@ -393,6 +377,28 @@ def register(app):
             raise dv.DampvizError("click sensitivities re-simulate the lap: switch the source to "
                                   "the simulated lap (a log does not change with the clicks)")
         return resim_children(setup, pick, services.zone_arg(zone_kind, zone_front, zone_rear))
+
+
+def _register_field_units(app):
+    """The velocity fields' browser reactions: the MoTeC preset and the units switch's
+    conversion (no request)."""
+    # MoTeC's 25 mm/s as a typed value, one click (in the units the fields show)
+    app.clientside_callback(
+        "function (n, fu) { var v = fu === 'imperial' ? %r : %r; return ['value', v, v]; }"
+        % (field_shown(logdata.MOTEC_ZONE_MM_S, "imperial"), float(logdata.MOTEC_ZONE_MM_S)),
+        Output(ids.HIST_ZONE, "value", allow_duplicate=True),
+        Output(ids.HIST_ZONE_FRONT, "value", allow_duplicate=True),
+        Output(ids.HIST_ZONE_REAR, "value", allow_duplicate=True),
+        Input(ids.BUTTON_ZONE_MOTEC, "n_clicks"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+        prevent_initial_call=True)
+    # the units switch converts the velocity fields (no request)
+    app.clientside_callback(
+        _FIELD_UNITS_JS, *[Output(f, "value", allow_duplicate=True) for f in FIELDS],
+        Output(ids.STORE_HIST_FIELD_UNITS, "data"),
+        *[Output(i, "children") for i, _text in FIELD_LABELS],
+        *[Output(f, "step") for f in FIELDS],
+        Input(ids.RADIO_UNITS, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+        *[State(f, "value") for f in FIELDS], prevent_initial_call=True)
 
 
 TABLE_HEAD = ("corner", "LS bump [%]", "HS bump [%]", "LS rebound [%]", "HS rebound [%]",
