@@ -341,3 +341,15 @@ def test_r_map_in_imperial_and_its_patch_in_the_maps_units():
     got = p.to_plotly_json()["operations"]
     xs = [op["params"]["value"] for op in got if op["location"][-1] == "x"]
     assert xs == [[pytest.approx(m.c_eq["front"] / NS_M_PER_LBF_S_IN)]]
+
+
+def test_vehicle_note_in_imperial():
+    from dampviz.units import KG_PER_LB
+    s = sess.default_session()
+    car = sess.setup_of(s).vehicle
+    edited = sess.set_vehicle_field(s, "m_total_kg", car.m_total_kg + 10.0)
+    note = controls.vehicle_note(edited, "imperial")
+    a, b = car.m_total_kg / KG_PER_LB, (car.m_total_kg + 10.0) / KG_PER_LB
+    assert note == f"edited in the vehicle panel: total mass {float(f'{a:.10g}'):g} → " \
+                   f"{float(f'{b:.10g}'):g} lb"
+    assert controls.vehicle_note(edited).endswith(" kg")

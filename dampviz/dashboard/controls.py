@@ -84,12 +84,19 @@ def marks(lo, hi):
     return marks
 
 
-def vehicle_note(s):
+def vehicle_note(s, units="si"):
     """Line under the vehicle selector naming what the vehicle panel changed from the file
-    ("" when nothing), so the selector's file name is never taken for the vehicle in use."""
+    ("" when nothing), so the selector's file name is never taken for the vehicle in use; in
+    the fields' units (``units``)."""
     edits = vehicle_edits(s)
     if not edits:
         return ""
+    if units == "imperial":
+        field = {lab: f for f, lab, _u, _s in VEHICLE_PANEL_FIELDS}
+        edits = [(lab, *panelunits.to_fields([{"type": ids.VEH, "field": field[lab]}] * 2,
+                                             [a, b], units),
+                  panelunits.vehicle_label(field[lab], units).rsplit("[", 1)[1].rstrip("]"))
+                 for lab, a, b, _u in edits]
     return "edited in the vehicle panel: " + "; ".join(
         f"{label} {a:g} → {b:g}{'' if unit == '-' else ' ' + unit}"
         if a is not None and b is not None else
@@ -626,7 +633,7 @@ def change_session(kw):
     if new["per_corner"] != s["per_corner"] or sync == EVERYTHING:
         out["corner_cards"] = (corner_cards(sess.clicks_of(new), sess.ranges_of(new))
                                if new["per_corner"] else [])
-    out["vehicle_note"] = vehicle_note(new)
+    out["vehicle_note"] = vehicle_note(new, kw.get("units") or "si")
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
         out["atypical_flag"], out["atypical"] = atypical_children(services.setup_of(new).vehicle)
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
