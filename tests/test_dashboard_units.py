@@ -353,3 +353,15 @@ def test_vehicle_note_in_imperial():
     assert note == f"edited in the vehicle panel: total mass {float(f'{a:.10g}'):g} → " \
                    f"{float(f'{b:.10g}'):g} lb"
     assert controls.vehicle_note(edited).endswith(" kg")
+
+
+def test_log_time_strip_in_imperial_says_its_units():
+    st = {"corners": {c: {"t": [0.0, 1.0], "y": [25.4, -50.8]} for c in dv.CORNERS},
+          "speed": {"t": [0.0, 1.0], "y": [100.0, 120.0]}, "span_s": [0.0, 1.0]}
+    si = go.Figure(histograms.time_strip_figure(st))
+    imp = go.Figure(histograms.time_strip_figure(st, units="imperial"))
+    assert si.layout.meta["units"] == "si" and imp.layout.meta["units"] == "imperial"
+    np.testing.assert_allclose(imp.data[0].y, [1.0, -2.0], rtol=1e-12)
+    assert list(si.data[0].y) == [25.4, -50.8]
+    assert list(imp.data[-1].y) == [100.0, 120.0]                     # km/h stays
+    assert "[in]" in imp.layout.yaxis.title.text and "in<extra>" in imp.data[0].hovertemplate

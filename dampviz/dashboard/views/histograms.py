@@ -237,6 +237,33 @@ function (units, shown) {
        "any": json.dumps(["any"] * len(FIELDS)),
        "labels": json.dumps([text for _i, text in FIELD_LABELS])}
 
+#: the log's time strip in the switch's units: damper positions in mm or in (the speed stays)
+_STRIP_UNITS_JS = r"""
+function (units, fig) {
+    var nu = window.dash_clientside.no_update;
+    units = units === 'imperial' ? 'imperial' : 'si';
+    if (!fig || !fig.layout || !fig.layout.meta) { return nu; }
+    var was = fig.layout.meta.units === 'imperial' ? 'imperial' : 'si';
+    if (was === units) { return nu; }
+    var f = units === 'imperial' ? 1 / %(mm_in)r : %(mm_in)r;
+    var lu = units === 'imperial' ? 'in' : 'mm', ld = units === 'imperial' ? 3 : 1;
+    var out = Object.assign({}, fig, {layout: Object.assign({}, fig.layout)});
+    out.data = fig.data.map(function (t) {
+        if (t.yaxis === 'y2' || !t.y) { return t; }
+        var c = Object.assign({}, t);
+        c.y = Array.prototype.map.call(t.y, function (v) { return v === null ? v : v * f; });
+        c.hovertemplate = (t.hovertemplate || '').replace(/%%\{y:\.\d+f\} (mm|in)/,
+                                                         '%%{y:.' + ld + 'f} ' + lu);
+        return c;
+    });
+    out.layout.meta = {units: units};
+    out.layout.yaxis = Object.assign({}, fig.layout.yaxis,
+        {title: Object.assign({}, (fig.layout.yaxis || {}).title,
+                              {text: 'position [' + lu + ']<br>bump +'})});
+    return out;
+}
+""" % {"mm_in": MM_PER_IN}
+
 _STALE_JS = ("function () { return 'the histogram choices changed (source, trim, zone, bins or "
              "velocity): press the button to re-simulate the click sensitivities'; }")
 
@@ -295,12 +322,14 @@ def register(app):
                   Output(ids.GRAPH_LOG_TIME + "-box", "style"),
                   Output(ids.INPUT_TRIM_MIN_SPEED, "disabled"),
                   Input(ids.STORE_LOG_KEY, "data"), Input(ids.HIST_SOURCE, "value"),
-                  Input(ids.BUTTON_TRIM_CLEAR, "n_clicks"), prevent_initial_call=True)
-    def update_strip(key, source, n_clear):
+                  Input(ids.BUTTON_TRIM_CLEAR, "n_clicks"), State(ids.RADIO_UNITS, "value"),
+                  prevent_initial_call=True)
+    def update_strip(key, source, n_clear, units="si"):
         if source != "log" or not key:
             return no_update, HIDDEN, True
         st = logdata.strip(key)
-        return (time_strip_figure(st, revision=f"{key[-16:]}-{n_clear or 0}"),
+        return (time_strip_figure(st, revision=f"{key[-16:]}-{n_clear or 0}",
+                                  units=units or "si"),
                 {"display": "block"}, not st["has_speed"])
 
     # the stationary-car proposal, after the strip and the histograms (never applied unasked)
@@ -391,6 +420,11 @@ def _register_field_units(app):
         Output(ids.HIST_ZONE_REAR, "value", allow_duplicate=True),
         Input(ids.BUTTON_ZONE_MOTEC, "n_clicks"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
         prevent_initial_call=True)
+    # the units switch rescales the log's time strip (no request)
+    app.clientside_callback(
+        _STRIP_UNITS_JS, Output(ids.GRAPH_LOG_TIME, "figure", allow_duplicate=True),
+        Input(ids.RADIO_UNITS, "value"), State(ids.GRAPH_LOG_TIME, "figure"),
+        prevent_initial_call=True)
     # the units switch converts the velocity fields (no request)
     app.clientside_callback(
         _FIELD_UNITS_JS, *[Output(f, "value", allow_duplicate=True) for f in FIELDS],
@@ -422,17 +456,23 @@ def table_children(cur, units="si"):
     return [html.Thead(html.Tr([html.Th(h) for h in head])), html.Tbody(rows)]
 
 
-def time_strip_figure(st, revision="log"):
-    """The log's time strip: damper positions [mm at the damper, bump +] per corner and the
-    vehicle speed [km/h] on a second axis; zooming in x selects the time the histograms use."""
+def time_strip_figure(st, revision="log", units="si"):
+    """The log's time strip: damper positions [mm or in at the damper, bump +] per corner and
+    the vehicle speed [km/h] on a second axis; zooming in x selects the time the histograms use.
+    The units it shows are in ``layout.meta.units`` (a flip of the switch rescales it in the
+    browser, :data:`_STRIP_UNITS_JS`)."""
     from ..style import CORNER_COLOURS
+    ls = 1.0 if units == "si" else 1.0 / MM_PER_IN          # shown per mm
+    lu, ld = ("mm", 1) if units == "si" else ("in", 3)
     fig = new_figure()
     traces = []
     for c in dv.CORNERS:
         d = st["corners"][c]
-        traces.append(dict(type="scattergl", x=d["t"], y=d["y"], mode="lines", name=c,
+        y = d["y"] if units == "si" else [v * ls if v is not None else v for v in d["y"]]
+        traces.append(dict(type="scattergl", x=d["t"], y=y, mode="lines", name=c,
                            line=dict(color=CORNER_COLOURS[c], width=1),
-                           hovertemplate="%{x:.2f} s: %{y:.1f} mm<extra>" + c + "</extra>"))
+                           hovertemplate=f"%{{x:.2f}} s: %{{y:.{ld}f}} {lu}<extra>" + c +
+                                         "</extra>"))
     if st.get("speed"):
         traces.append(dict(type="scattergl", x=st["speed"]["t"], y=st["speed"]["y"],
                            mode="lines", name="speed", yaxis="y2",
@@ -445,7 +485,8 @@ def time_strip_figure(st, revision="log"):
                 margin=dict(l=64, r=96 if st.get("speed") else 40, t=8, b=32),
                 legend=dict(orientation="h", x=0, y=1.0, yanchor="bottom", font=dict(size=10)),
                 xaxis=axis(title=dict(text="time [s]"), range=st["span_s"]),
-                yaxis=axis(title=dict(text="position [mm]<br>bump +"), fixedrange=True), **extra)
+                yaxis=axis(title=dict(text=f"position [{lu}]<br>bump +"), fixedrange=True),
+                meta={"units": units}, **extra)
     return fig
 
 
