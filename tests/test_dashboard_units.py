@@ -365,3 +365,15 @@ def test_log_time_strip_in_imperial_says_its_units():
     assert list(si.data[0].y) == [25.4, -50.8]
     assert list(imp.data[-1].y) == [100.0, 120.0]                     # km/h stays
     assert "[in]" in imp.layout.yaxis.title.text and "in<extra>" in imp.data[0].hovertemplate
+
+
+def test_nearest_click_notes_in_imperial():
+    from dampviz.dashboard.views import optimise as op
+    from dampviz.units import NS_M_PER_LBF_S_IN
+    s = sess.default_session()
+    _, note, warning = op.nearest_clicks_session(s, {"front": 50000.0, "rear": 3000.0}, "t",
+                                                 "imperial")
+    assert f"front {50000.0 / NS_M_PER_LBF_S_IN:.1f} lbf·s/in → clicks" in note
+    assert "N·s/m" not in note + warning and "lbf·s/in at the wheel" in warning
+    assert "front 50000 N·s/m → clicks" in op.nearest_clicks_session(
+        s, {"front": 50000.0, "rear": 3000.0}, "t")[1]

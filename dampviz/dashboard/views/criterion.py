@@ -101,9 +101,10 @@ def register(app):
     @app.callback(Output(ids.STORE_PENDING, "data", allow_duplicate=True),
                   Output(ids.CRIT_NEAREST_NOTE, "children"),
                   Input(ids.CRIT_NEAREST_BUTTON, "n_clicks"), *session_state(),
-                  prevent_initial_call=True)
-    def set_nearest_clicks(_n, s, o):
-        return optimise.nearest_outputs(s, r_optimum(s, o), "nearest clicks to the R optimum")
+                  State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def set_nearest_clicks(_n, s, o, units="si"):
+        return optimise.nearest_outputs(s, r_optimum(s, o), "nearest clicks to the R optimum",
+                                        units)
 
     @app.callback(Output(ids.TABLE_ITERATION, "children"), Input(ids.CRIT_ITER_BUTTON, "n_clicks"),
                   *session_state(), prevent_initial_call=True)

@@ -39,6 +39,7 @@ from dampviz.errors import DampvizError
 
 from .. import ids, jobs, messages, reactions, services
 from .. import session as sess
+from ..figunits import num, relabel
 from . import gate_input, register_gate
 
 NAME = "optimise"
@@ -416,11 +417,16 @@ def nearest_click(model, adjuster, mr, c_wheel_ns_m):
     return int(clicks[i]), float(c[i]), inside
 
 
-def nearest_clicks_session(s, c_wheel_ns_m, what):
+def nearest_clicks_session(s, c_wheel_ns_m, what, units="si"):
     """The session with every adjuster of each axle at the click nearest the linear optimum
     ``c_wheel_ns_m`` = {axle: c [N·s/m at the wheel]} (a linear damper has one coefficient for
     LS and HS, bump and rebound); both corners of an axle alike. Returns (session, note,
-    warning or ""), the warning naming the adjusters whose range does not reach the optimum."""
+    warning or ""), the warning naming the adjusters whose range does not reach the optimum
+    (the coefficients in N·s/m or lbf·s/in, ``units``)."""
+    cu = relabel("N·s/m", {"damping"}, units or "si")
+
+    def c(v):
+        return num(v, "damping", units or "si")
     if s.get("mode") != "clicks":
         raise DampvizError(f"{what}: the damper mode is direct (no clicks); switch the left "
                            f"column to clicks to set the nearest clicks")
@@ -437,10 +443,10 @@ def nearest_clicks_session(s, c_wheel_ns_m, what):
             if not inside:
                 lo, hi = model.ranges[a]
                 c_rng = [model.coefficient(a, int(x)) * mr ** 2 for x in (lo, hi)]
-                outside.append(f"{axle} {dv.ADJUSTER_LABELS[a]} ({min(c_rng):.0f}–"
-                               f"{max(c_rng):.0f} N·s/m at the wheel: set to click {k}, "
-                               f"{c_k:.0f} N·s/m)")
-        notes.append(f"{axle} {c_opt:.0f} N·s/m → clicks {'/'.join(got)}")
+                outside.append(f"{axle} {dv.ADJUSTER_LABELS[a]} ({c(min(c_rng))}–"
+                               f"{c(max(c_rng))} {cu} at the wheel: set to click {k}, "
+                               f"{c(c_k)} {cu})")
+        notes.append(f"{axle} {c(c_opt)} {cu} → clicks {'/'.join(got)}")
     note = (f"{what}: " + "; ".join(notes) + " (LS bump/HS bump/LS rebound/HS rebound at the "
             "wheel; nothing pinned)")
     warning = ""
@@ -450,10 +456,10 @@ def nearest_clicks_session(s, c_wheel_ns_m, what):
     return new, note, warning
 
 
-def nearest_outputs(s, c_wheel_ns_m, what):
+def nearest_outputs(s, c_wheel_ns_m, what, units="si"):
     """(store-pending data, note) of a "Set nearest clicks" button; the out-of-range warning
     (or nothing) in the banner."""
-    new, note, warning = nearest_clicks_session(s, c_wheel_ns_m, what)
+    new, note, warning = nearest_clicks_session(s, c_wheel_ns_m, what, units)
     set_props(ids.ALERT_ERROR, {"children": warning})
     return pending(new), note
 

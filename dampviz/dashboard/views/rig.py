@@ -162,10 +162,10 @@ def register(app):
                   Output(ids.RIG_NEAREST_NOTE, "children"),
                   Input(ids.RIG_NEAREST_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),
                   State(ids.STORE_OPTIONS, "data"), State(ids.RIG_MODE, "value"),
-                  prevent_initial_call=True)
-    def set_nearest_clicks(_n, s, o, mode):
+                  State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def set_nearest_clicks(_n, s, o, mode, units="si"):
         return optimise.nearest_outputs(s, cpl_optimum(s, o, check_mode(mode)),
-                                        f"nearest clicks to the {mode} CPL optimum")
+                                        f"nearest clicks to the {mode} CPL optimum", units)
 
     @app.callback(Output(ids.STORE_RIG_ITERATION, "data"), Output(ids.RIG_ITER_TABLE, "children"),
                   Input(ids.RIG_ITER_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),
