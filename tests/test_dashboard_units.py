@@ -377,3 +377,25 @@ def test_nearest_click_notes_in_imperial():
     assert "N·s/m" not in note + warning and "lbf·s/in at the wheel" in warning
     assert "front 50000 N·s/m → clicks" in op.nearest_clicks_session(
         s, {"front": 50000.0, "rear": 3000.0}, "t")[1]
+
+
+def test_iteration_and_click_step_tables_in_imperial():
+    from dampviz.dashboard.views import criterion, rig
+    from dampviz.units import NS_M_PER_LBF_S_IN
+    car = dv.Vehicle.v8_supercar()
+    it = dv.cpl_iteration(car, mode="heave")
+    text = str(rig.iteration_table(it, "heave", 12.0, "imperial"))
+    r = it.table.iloc[0]
+    assert f"'{r['c_front_opt_wheel_ns_m'] / NS_M_PER_LBF_S_IN:.1f}'" in text
+    assert f"'{r['cpl_front_n'] / N_PER_LBF:.1f}'" in text and "[lbf·s/in]" in text
+    assert "'129.6'" in text                  # Table 5-1's CPL, unit not stated: as printed
+    data = {"mode": "heave", "ms": 1.0, "rows": [
+        {"target": "front", "adjuster": "ls_bump", "current": 5, "harder": [44.482216152605, 0.0],
+         "softer": None}]}
+    steps = str(rig.click_steps_table(data, "imperial"))
+    assert "ΔCPL front [lbf] harder" in steps and "'+10.0'" in steps
+    import pandas as pd
+    t = pd.DataFrame([{"analysis": "a", "c_front_opt_ns_m": 1751.2683524647638,
+                       "c_rear_opt_ns_m": float("nan"), "r_front_min": 1.0, "r_rear_min": 2.0}])
+    ct = str(criterion.iteration_table(t, "m", "imperial"))
+    assert "'10.0'" in ct and "[lbf·s/in]" in ct and "'—'" in ct

@@ -107,13 +107,13 @@ def register(app):
                                         units)
 
     @app.callback(Output(ids.TABLE_ITERATION, "children"), Input(ids.CRIT_ITER_BUTTON, "n_clicks"),
-                  *session_state(), prevent_initial_call=True)
-    def run_iteration(_n, s, o):
+                  *session_state(), State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def run_iteration(_n, s, o, units="si"):
         m = services.metrics(s, o)
         opts = sess.options_of(o)
         table = dv.optimise_linear_damping(m.vehicle, road=opts.road_psd(), method=opts.r_method,
                                            g=opts.g)
-        return iteration_table(table, opts.method_title())
+        return iteration_table(table, opts.method_title(), units or "si")
 
 
 def r_optimum(s, o):
@@ -149,9 +149,13 @@ def rmap_note(text):
                 bgcolor="#fff3cd", font=dict(color="#7a4d00"))
 
 
-def iteration_table(table, method_title):
-    cols = [("analysis", "analysis", None), ("c_front_opt_ns_m", "c front opt [N·s/m]", ".0f"),
-            ("c_rear_opt_ns_m", "c rear opt [N·s/m]", ".0f"), ("r_front_min", "R front min", ".4f"),
+def iteration_table(table, method_title, units="si"):
+    """The section 4.3 iteration table; damping in N·s/m or lbf·s/in (``units``), R [-]."""
+    cs, cu = factor("damping", units)[0], relabel("N·s/m", {"damping"}, units)
+    cf = ".0f" if units == "si" else ".1f"
+    cols = [("analysis", "analysis", None), ("c_front_opt_ns_m", f"c front opt [{cu}]", cf),
+            ("c_rear_opt_ns_m", f"c rear opt [{cu}]", cf), ("r_front_min", "R front min",
+                                                            ".4f"),
             ("r_rear_min", "R rear min", ".4f")]
     head = html.Tr([html.Th(t) for _, t, _ in cols])
     rows = []
@@ -159,6 +163,8 @@ def iteration_table(table, method_title):
         cells = []
         for c, _, fmt in cols:
             v = r[c]
+            if c.endswith("_ns_m") and isinstance(v, (int, float, np.floating)):
+                v = v * cs
             cells.append(html.Td("—" if fmt and (v is None or (isinstance(v, float) and
                                                                 np.isnan(v)))
                                  else (f"{v:{fmt}}" if fmt else str(v))))

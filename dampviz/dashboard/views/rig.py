@@ -152,11 +152,12 @@ def register(app):
 
     @app.callback(Output(ids.STORE_CLICKSTEPS, "data"), Output(ids.RIG_CLICKSTEPS_TABLE, "children"),
                   Input(ids.RIG_CLICKSTEPS_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),
-                  State(ids.RIG_MODE, "value"), prevent_initial_call=True)
-    def run_click_steps(_n, s, mode):
+                  State(ids.RIG_MODE, "value"), State(ids.RADIO_UNITS, "value"),
+                  prevent_initial_call=True)
+    def run_click_steps(_n, s, mode, units="si"):
         setup = services.setup_of(s)
         data = compute_click_steps(setup, check_mode(mode))
-        return {"clicks": s["clicks"], "rig_mode": mode}, click_steps_table(data)
+        return {"clicks": s["clicks"], "rig_mode": mode}, click_steps_table(data, units or "si")
 
     @app.callback(Output(ids.STORE_PENDING, "data", allow_duplicate=True),
                   Output(ids.RIG_NEAREST_NOTE, "children"),
@@ -169,14 +170,15 @@ def register(app):
 
     @app.callback(Output(ids.STORE_RIG_ITERATION, "data"), Output(ids.RIG_ITER_TABLE, "children"),
                   Input(ids.RIG_ITER_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),
-                  State(ids.RIG_MODE, "value"), prevent_initial_call=True)
-    def run_rig_iteration(_n, s, mode):
+                  State(ids.RIG_MODE, "value"), State(ids.RADIO_UNITS, "value"),
+                  prevent_initial_call=True)
+    def run_rig_iteration(_n, s, mode, units="si"):
         car = services.setup_of(s).vehicle
         t0 = time.perf_counter()
         it = dv.cpl_iteration(car, mode=check_mode(mode))
         ms = 1000.0 * (time.perf_counter() - t0)
         return ({"vehicle": s["clicks"]["vehicle"], "rig_mode": mode},
-                iteration_table(it, mode, ms))
+                iteration_table(it, mode, ms, units or "si"))
 
 
 def cpl_optimum(s, o, mode):
@@ -254,11 +256,12 @@ def _signed0(v):
 
 
 
-def click_steps_table(data):
-    """The CPL-per-click table of a :func:`compute_click_steps` result."""
+def click_steps_table(data, units="si"):
+    """The CPL-per-click table of a :func:`compute_click_steps` result (ΔCPL in N or lbf)."""
+    fs, fu = factor("force", units)[0], relabel("N", {"force"}, units)
     head = html.Tr([html.Th("adjuster"), html.Th("click now"),
-                    html.Th("ΔCPL front [N] harder"), html.Th("ΔCPL rear [N] harder"),
-                    html.Th("ΔCPL front [N] softer"), html.Th("ΔCPL rear [N] softer"),
+                    html.Th(f"ΔCPL front [{fu}] harder"), html.Th(f"ΔCPL rear [{fu}] harder"),
+                    html.Th(f"ΔCPL front [{fu}] softer"), html.Th(f"ΔCPL rear [{fu}] softer"),
                     html.Th("better")])
     body = []
     for row in data["rows"]:
@@ -277,7 +280,7 @@ def click_steps_table(data):
                 cls = "good" if d[i] < 0 else ("bad" if d[i] > 0 else "")
                 if direction == best and i == _own(row):
                     cls += " best"
-                cells.append(html.Td(_signed0(d[i]), className=cls.strip()))
+                cells.append(html.Td(_signed0(d[i] * fs), className=cls.strip()))
         cells.append(html.Td(f"1 click {best}" if best else "keep", className="best-dir"))
         body.append(html.Tr(cells))
     title = (f"CPL per click (time domain, {data['mode']} sweep): change of the axle CPL_rms "
@@ -291,29 +294,36 @@ def click_steps_table(data):
 # ------------------------------------------------------------------------------------------------
 # section 5.2 iteration next to Table 5-1
 # ------------------------------------------------------------------------------------------------
-def iteration_table(it, mode, ms):
+def iteration_table(it, mode, ms, units="si"):
     """dampviz's section 5.2 table (a ``dv.CplIteration``) next to the thesis' Table 5-1 (one
-    table, the two column groups side by side, row by row), with the note."""
+    table, the two column groups side by side, row by row), with the note; damping in N·s/m or
+    lbf·s/in, CPL in N or lbf (``units``; the thesis' damping converted too, its CPL, whose unit
+    Table 5-1 does not state, as printed)."""
+    cs, fs = factor("damping", units)[0], factor("force", units)[0]
+    cu, fu = relabel("N·s/m", {"damping"}, units), relabel("N", {"force"}, units)
+    cd = 0 if units == "si" else 1
     rows = it.table.to_dict("records")
     thesis = dv.thesis_table_5_1().to_dict("records")
     group = html.Tr([html.Th(""), html.Th(f"dampviz, {mode} sweep (linear)", colSpan=4,
                                           className="grp"),
                      html.Th("thesis Table 5-1 (commercial rig)", colSpan=4, className="grp")])
     head = html.Tr([html.Th("analysis")] + [html.Th(h) for h in (
-        "c front opt [N·s/m]", "c rear opt [N·s/m]", "CPL front [N]", "CPL rear [N]",
-        "c front opt [N·s/m]", "c rear opt [N·s/m]", "CPL front", "CPL rear")])
+        f"c front opt [{cu}]", f"c rear opt [{cu}]", f"CPL front [{fu}]", f"CPL rear [{fu}]",
+        f"c front opt [{cu}]", f"c rear opt [{cu}]", "CPL front", "CPL rear")])
     body = []
     for k, r in enumerate(rows):
         t = thesis[k] if k < len(thesis) else None
-        cells = [html.Td(r["analysis"]), html.Td(f"{r['c_front_opt_wheel_ns_m']:.0f}"),
-                 html.Td(f"{r['c_rear_opt_wheel_ns_m']:.0f}"),
-                 html.Td(f"{r['cpl_front_n']:.1f}", title=f"{r['cpl_front_pct']:.1f} % of static"),
-                 html.Td(f"{r['cpl_rear_n']:.1f}", title=f"{r['cpl_rear_pct']:.1f} % of static")]
+        cells = [html.Td(r["analysis"]), html.Td(f"{r['c_front_opt_wheel_ns_m'] * cs:.{cd}f}"),
+                 html.Td(f"{r['c_rear_opt_wheel_ns_m'] * cs:.{cd}f}"),
+                 html.Td(f"{r['cpl_front_n'] * fs:.1f}",
+                         title=f"{r['cpl_front_pct']:.1f} % of static"),
+                 html.Td(f"{r['cpl_rear_n'] * fs:.1f}",
+                         title=f"{r['cpl_rear_pct']:.1f} % of static")]
         if t is not None and t["analysis"] == r["analysis"]:
-            cells += [html.Td(f"{t['c_front_opt_wheel_ns_m']:.0f}", className="thesis"),
-                      html.Td(f"{t['c_rear_opt_wheel_ns_m']:.0f}", className="thesis"),
-                      html.Td(f"{t['cpl_front']:.1f}", className="thesis"),
-                      html.Td(f"{t['cpl_rear']:.1f}", className="thesis")]
+            cells += [html.Td(f"{t['c_front_opt_wheel_ns_m'] * cs:.{cd}f}", className="thesis"),
+                      html.Td(f"{t['c_rear_opt_wheel_ns_m'] * cs:.{cd}f}", className="thesis"),
+                      html.Td(f"{t['cpl_front']:.1f}", className="thesis"),     # unit not
+                      html.Td(f"{t['cpl_rear']:.1f}", className="thesis")]      # stated: as printed
         else:
             cells += [html.Td("—", className="thesis muted") for _ in range(4)]
         body.append(html.Tr(cells))
