@@ -157,3 +157,15 @@ def test_sheet_exports_carry_every_pinned_baseline(tmp_path):
                                 "roll", None, None, "")[1]["baselines"] is None
     with pytest.raises(ValueError, match="baseline B"):
         sheet.pinned_setups(dict(pins, B={"label": "no session"}))
+
+
+def test_session_js_saves_every_view_control_in_order():
+    """assets/session.js takes the view controls' ids from the persist callback's own inputs
+    (after its nine fixed ones), so its list cannot drift from VIEW_CONTROLS (a hand-kept list
+    once missed the units switch and the baseline reference, so they were never saved)."""
+    import re
+    from pathlib import Path
+    js = (Path(__file__).resolve().parents[1] / "assets" / "session.js").read_text()
+    assert "(ctx.inputs_list || []).slice(9)" in js
+    assert not re.search(r"var VIEW_IDS = \[", js)
+    assert not [c for c in VIEW if f'"{c}"' in js or f"'{c}'" in js]

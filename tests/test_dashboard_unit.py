@@ -55,7 +55,8 @@ HIST_CHOICES = ("radio-hist-source", "store-log-key", "select-hist-segment", "ra
                 "input-hist-zone-front", "input-hist-zone-rear", "radio-velocity-method",
                 "store-trim", "input-trim-min-speed", "input-hist-bin-front",
                 "input-hist-bin-rear", "input-hist-range-front", "input-hist-range-rear",
-                "store-log-name", "radio-hist-compare", "store-log-compare")
+                "store-log-name", "store-hist-field-units", "radio-hist-compare",
+                "store-log-compare")
 
 
 def hist_gate(s, o, b=None, **choices):
@@ -66,7 +67,8 @@ def hist_gate(s, o, b=None, **choices):
             "input-hist-zone-rear": 24.1, "radio-velocity-method": "forward", "store-trim": None,
             "input-trim-min-speed": None, "input-hist-bin-front": 4, "input-hist-bin-rear": 4,
             "input-hist-range-front": 290, "input-hist-range-rear": 290, "store-log-name": None,
-            "radio-hist-compare": "none", "store-log-compare": None}
+            "radio-hist-compare": "none", "store-log-compare": None,
+            "store-hist-field-units": "si"}
     view.update({k.replace("_", "-"): v for k, v in choices.items()})
     return dict(gate(s, o, b), view=[view[k] for k in HIST_CHOICES])
 
@@ -368,7 +370,7 @@ def test_summary_strip_shows_deltas(s, o):
     text = " ".join(_texts(summary.summary_children(m, b, None, None)))
     assert f"Δ {m.r['front'] - b.r['front']:+.4f}" in text
     assert "Δ against baseline A" in text
-    text = " ".join(_texts(summary.summary_children(m, b, None, None, "C")))
+    text = " ".join(_texts(summary.summary_children(m, b, None, None, ref="C")))
     assert "Δ against baseline C" in text
     assert "Δ against" not in " ".join(_texts(summary.summary_children(m, None, None, None)))
 
@@ -544,8 +546,7 @@ def test_malformed_callback_requests_never_500(client, payload):
 @pytest.mark.parametrize("output,values,message", [
     ("summary-strip.children", {("store-setup", "data"): {"mode": "clicks"}}, "session: "),
     ("graph-frf.figure", {("radio-frf-xscale", "value"): "sideways"}, "frequency scale must be"),
-    ("graph-damper-curves.figure", {("radio-curves-units", "value"): "furlongs"},
-     "units si|imperial"),
+    ("graph-damper-curves.figure", {"units": "furlongs"}, "units must be 'si' or 'imperial'"),
     ("graph-histogram.figure", {"radio_hist_source": "tea"}, "histogram source must be"),
     ("graph-histogram.figure", {"radio_hist_zone": "banana"}, "v_zone must be one of"),
     ("graph-histogram.figure", {"radio_hist_zone": "value", "input_hist_zone_rear": "fast"},
@@ -557,6 +558,8 @@ def test_malformed_callback_requests_never_500(client, payload):
 def test_bad_values_answer_with_alert_error(app, client, s, o, output, values, message):
     if output.startswith("graph-histogram"):
         values = {("gate-hist", "data"): hist_gate(s, o, **values)}
+    if output.startswith("graph-damper-curves"):     # the units switch travels in the gate
+        values = {("gate-curves", "data"): dict(gate(s, o), **values)}
     changed = [f"{k[0]}.{k[1]}" for k in values]
     gates = {(f"gate-{v}", "data"): gate(s, o) for v in ("frf", "curves", "rig")}
     body = callback_request(app, output, values={**gates, ("store-options", "data"): o, **values},

@@ -16,8 +16,9 @@ from dash.exceptions import PreventUpdate
 
 import dampviz as dv
 from dampviz.errors import DampvizError
+from dampviz.units import MM_PER_IN
 
-from . import files, ids, messages, persistence, reactions, services
+from . import files, ids, messages, panelunits, persistence, reactions, services
 from . import session as sess
 from .session import SLOTS
 from .style import SLOT_DASH_NAMES
@@ -83,12 +84,19 @@ def marks(lo, hi):
     return marks
 
 
-def vehicle_note(s):
+def vehicle_note(s, units="si"):
     """Line under the vehicle selector naming what the vehicle panel changed from the file
-    ("" when nothing), so the selector's file name is never taken for the vehicle in use."""
+    ("" when nothing), so the selector's file name is never taken for the vehicle in use; in
+    the fields' units (``units``)."""
     edits = vehicle_edits(s)
     if not edits:
         return ""
+    if units == "imperial":
+        field = {lab: f for f, lab, _u, _s in VEHICLE_PANEL_FIELDS}
+        edits = [(lab, *panelunits.to_fields([{"type": ids.VEH, "field": field[lab]}] * 2,
+                                             [a, b], units),
+                  panelunits.vehicle_label(field[lab], units).rsplit("[", 1)[1].rstrip("]"))
+                 for lab, a, b, _u in edits]
     return "edited in the vehicle panel: " + "; ".join(
         f"{label} {a:g} → {b:g}{'' if unit == '-' else ' ' + unit}"
         if a is not None and b is not None else
@@ -192,12 +200,10 @@ def _corner_panel(clicks, ranges, per_corner):
 def _direct_panel(s):
     rows = [html.Div(className="direct-head", children=[
         html.Span(""), html.Span("front"), html.Span("rear")])]
-    labels = {"c_ls_bump": "LS bump [N·s/m]", "c_hs_bump": "HS bump [N·s/m]",
-              "c_ls_rebound": "LS rebound [N·s/m]", "c_hs_rebound": "HS rebound [N·s/m]",
-              "v_knee_bump": "bump knee [mm/s]", "v_knee_rebound": "rebound knee [mm/s]"}
     shown = sess.direct_display(s)
     for p in sess.DAMPER_PARAMS:
-        cells = [html.Span(labels[p], className="direct-label")]
+        cells = [html.Span(panelunits.direct_label(p), className="direct-label",
+                           id={"type": panelunits.DIRECT_LABEL, "param": p})]
         for axle in dv.AXLES:
             cells.append(dcc.Input(id=ids.direct_input(axle, p), type="number",
                                    value=shown[axle][p], debounce=True, min=0,
@@ -218,7 +224,8 @@ def _vehicle_panel(vehicle):
     rows = []
     for name, label, unit, scale in VEHICLE_PANEL_FIELDS:
         rows.append(html.Div(className="veh-row", children=[
-            html.Span(f"{label} [{unit}]", className="veh-label"),
+            html.Span(f"{label} [{unit}]", className="veh-label",
+                      id={"type": panelunits.VEH_LABEL, "field": name}),
             dcc.Input(id=ids.vehicle_input(name), type="number", debounce=True,
                       value=vehicle_display_value(vehicle, name),
                       className="num-input")]))
@@ -292,7 +299,7 @@ def layout(s, opts):
             dcc.Input(id=ids.INPUT_V_RMS_REAR, type="number", value=opts["v_rms_rear_mm_s"],
                       min=1, max=1000, debounce=True, className="num-input small rear rms",
                       disabled=opts["eq_source"] != "gaussian"),
-            html.Span("mm/s RMS, F / R", className="unit",
+            html.Span("mm/s RMS, F / R", className="unit", id=ids.V_RMS_UNIT,
                       title="RMS damper velocity at the damper, front / rear, of the Gaussian "
                             "source (used only when “Gaussian, RMS per axle” is chosen)")]),
         html.Hr(),
@@ -319,6 +326,7 @@ def layout(s, opts):
             _pin_row()]),
         html.Div(id=ids.BASELINE_LABEL, className="baseline-label", children="no baseline pinned"),
         _vehicle_panel(s["clicks"]["vehicle"]),
+        dcc.Store(id=ids.STORE_PANEL_FIELD_UNITS, data="si"),
     ])
 
 
@@ -387,8 +395,15 @@ function (axleVals, cornerVals, s) {
 
 # the option controls, gathered into the options store (validated on the server when read)
 _OPTIONS_JS = """
-function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, bump, reb, o) {
+function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, bump, reb, o,
+          fieldUnits) {
     var targets = null;
+    // the RMS fields show mm/s or in/s (store-hist-field-units): the options hold mm/s
+    function mm(v) {
+        return fieldUnits === 'imperial' && typeof v === 'number' && isFinite(v)
+            ? Number((v * %r).toPrecision(9)) : v;
+    }
+    vrms = mm(vrms); vrmsRear = mm(vrmsRear);
     if (bump !== null && bump !== undefined && reb !== null && reb !== undefined) {
         targets = [bump, reb];
     } else if (!((bump === null || bump === undefined) && (reb === null || reb === undefined))) {
@@ -398,7 +413,7 @@ function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, 
             v_rms_rear_mm_s: vrmsRear, eq_source: eq, rear_targets: targets,
             eq_log: {source: histSource || 'lap', log_key: logKey || null, pick: pick || 'all'}};
 }
-"""
+""" % MM_PER_IN
 
 # the baseline slots (reactions: the pins, the reference and the label reach the view gates in
 # the same clientside call). "Pin as baseline" fills the reference slot; "pin B" fills B.
@@ -445,6 +460,7 @@ function (pins, ref) {
 
 
 def register(app):
+    panelunits.register(app)
     # first of the browser's reactions (reactions.py): the new session reaches the view gates,
     # persistence and the stale notes in the same clientside call
     reactions.react(
@@ -462,7 +478,8 @@ def register(app):
         Input(ids.RADIO_EQ_SOURCE, "value"), Input(ids.HIST_SOURCE, "value"),
         Input(ids.STORE_LOG_KEY, "data"), Input(ids.HIST_PICK, "value"),
         Input(ids.INPUT_REAR_TARGET_BUMP, "value"), Input(ids.INPUT_REAR_TARGET_REBOUND, "value"),
-        State(ids.STORE_OPTIONS, "data"), prevent_initial_call=True)
+        State(ids.STORE_OPTIONS, "data"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+        prevent_initial_call=True)
     # the thesis preset: three controls in one click (the options store then follows once)
     app.clientside_callback(
         "function (n) { return %s; }" % json.dumps(
@@ -508,7 +525,9 @@ CONTROL_INPUTS = dict(
     model_front=Input(ids.SELECT_MODEL_FRONT, "value"),
     model_rear=Input(ids.SELECT_MODEL_REAR, "value"), vehicle=Input(ids.SELECT_VEHICLE, "value"),
     pending=Input(ids.STORE_PENDING, "data"), s=State(ids.STORE_SETUP, "data"),
-    zone_front=State(ids.HIST_ZONE_FRONT, "value"), zone_rear=State(ids.HIST_ZONE_REAR, "value"))
+    zone_front=State(ids.HIST_ZONE_FRONT, "value"), zone_rear=State(ids.HIST_ZONE_REAR, "value"),
+    field_units=State(ids.STORE_HIST_FIELD_UNITS, "data"),
+    units=Input(ids.RADIO_UNITS, "value"), panel_units=State(ids.STORE_PANEL_FIELD_UNITS, "data"))
 CONTROL_OUTPUTS = dict(
     session=Output(ids.STORE_SETUP, "data", allow_duplicate=True),
     axle_value=Output(AXLE_SLIDERS, "value", allow_duplicate=True),
@@ -528,7 +547,8 @@ CONTROL_OUTPUTS = dict(
     vehicle_note=Output(ids.VEHICLE_NOTE, "children"),
     atypical_flag=Output(ids.VEHICLE_ATYPICAL_FLAG, "children"),
     atypical=Output(ids.VEHICLE_ATYPICAL, "children"),
-    zone_front=Output(ids.HIST_ZONE_FRONT, "value"), zone_rear=Output(ids.HIST_ZONE_REAR, "value"))
+    zone_front=Output(ids.HIST_ZONE_FRONT, "value"), zone_rear=Output(ids.HIST_ZONE_REAR, "value"),
+    panel_units=Output(ids.STORE_PANEL_FIELD_UNITS, "data", allow_duplicate=True))
 EVERYTHING = frozenset(("sliders", "direct", "vehicle", "selectors"))
 
 
@@ -569,34 +589,57 @@ HANDLERS = {
     ids.SELECT_VEHICLE: lambda s, t, v: (
         sess.set_vehicle(s, files.load_vehicle(_same(v, s["vehicle_key"])), v), {"vehicle"}),
     ids.STORE_PENDING: lambda s, t, v: (_pending(s, v), EVERYTHING),
+    # the units switch: the session is unchanged, its fields are written in the new units
+    ids.RADIO_UNITS: lambda s, t, v: (s, {"direct", "vehicle"}),
 }
+
+
+def _trigger():
+    """(id, value) of what triggered: the units switch only when nothing else did (a restore
+    sets it together with the pending session)."""
+    trig, value = ctx.triggered_id, ctx.triggered[0]["value"]
+    if trig == ids.RADIO_UNITS and len(ctx.triggered) > 1:
+        for t, (prop, cid) in zip(ctx.triggered, ctx.triggered_prop_ids.items()):
+            if cid != ids.RADIO_UNITS:
+                return cid, t["value"]
+    return trig, value
 
 
 def change_session(kw):
     """The one server callback of the left column (``kw``: :data:`CONTROL_INPUTS` by name)."""
-    trig = ctx.triggered_id
+    trig, value = _trigger()
     handler = HANDLERS.get(trig.get("type") if isinstance(trig, dict) else trig)
     if handler is None:
         raise PreventUpdate
     s = kw["s"]
     sess.setups_of(s)
-    new, sync = handler(s, trig, ctx.triggered[0]["value"])
+    # a typed direct / vehicle value comes in the units the fields show (panelunits)
+    new, sync = handler(s, trig, panelunits.from_field(trig, value, kw.get("panel_units")))
     out = {k: [no_update] * len(g) if isinstance(g, list) else no_update
            for k, g in ctx.outputs_grouping.items()}
-    out["session"] = new
+    out["session"] = new if new is not s else no_update      # a units flip keeps the session
     _sync_controls(out, new, s, sync)
+    if "direct" in sync or "vehicle" in sync:        # written in the switch's units
+        units = kw.get("units") or "si"
+        if units != (kw.get("panel_units") or "si"):  # every field moves to the new units
+            out["vehicle_fields"] = [vehicle_display_value(new["clicks"]["vehicle"], i["field"])
+                                     for i in _ids("vehicle_fields")]
+        for name in ("direct", "vehicle_fields"):
+            if isinstance(out[name], list):
+                out[name] = panelunits.to_fields(_ids(name), out[name], units)
+        out["panel_units"] = units
     out["panel_direct"], out["panel_clicks"], out["panel_corners"] = panel_styles(
         new["mode"], new["per_corner"])
     if new["per_corner"] != s["per_corner"] or sync == EVERYTHING:
         out["corner_cards"] = (corner_cards(sess.clicks_of(new), sess.ranges_of(new))
                                if new["per_corner"] else [])
-    out["vehicle_note"] = vehicle_note(new)
+    out["vehicle_note"] = vehicle_note(new, kw.get("units") or "si")
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
         out["atypical_flag"], out["atypical"] = atypical_children(services.setup_of(new).vehicle)
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
         out["zone_front"], out["zone_rear"] = zone_fields(
             services.setup_of(s).vehicle, services.setup_of(new).vehicle, kw["zone_front"],
-            kw["zone_rear"])
+            kw["zone_rear"], kw.get("field_units"))
     messages.ok()
     return out
 
@@ -637,13 +680,18 @@ def _sync_controls(out, new, old, sync):
         out["per_corner"] = ["on"] if new["per_corner"] else []
 
 
-def zone_fields(old_car, car, front, rear):
-    """New values of the typed v_zone fields [mm/s at the damper] when the vehicle changes.
+def zone_fields(old_car, car, front, rear, field_units=None):
+    """New values of the typed v_zone fields [mm/s at the damper, in/s when ``field_units`` is
+    "imperial"] when the vehicle changes.
 
     A field still showing the old vehicle's section 6.1 roll velocity (or empty) takes the new
     vehicle's; a field the user typed something else into keeps it. Returns (front, rear),
     ``no_update`` where a field keeps its value."""
+    from .views.histograms import field_shown
     was, new = services.default_zone_mm_s(old_car), services.default_zone_mm_s(car)
+    if field_units == "imperial":                # compared and written as the fields show them
+        was = {a: field_shown(v, "imperial") for a, v in was.items()}
+        new = {a: field_shown(v, "imperial") for a, v in new.items()}
 
     def follow(value, axle):
         untouched = value is None or (isinstance(value, (int, float)) and

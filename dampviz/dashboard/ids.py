@@ -151,7 +151,6 @@ RIG_ITER_OUT = "rig-iteration"
 RIG_ITER_STATUS = "rig-iteration-status"
 RIG_ITER_TABLE = "rig-iteration-table"
 CURVES_AT = "radio-curves-at"         # "damper" | "wheel"
-CURVES_UNITS = "radio-curves-units"   # "si" | "imperial"
 HIST_SOURCE = "radio-hist-source"     # "lap" | "log"
 HIST_PICK = "select-hist-segment"
 HIST_ZONE = "radio-hist-zone"         # "roll" | "a_lat" | "knee" | "value"
@@ -214,6 +213,14 @@ INPUT_HIST_BIN_FRONT = "input-hist-bin-front"   # [mm/s at the damper]
 INPUT_HIST_BIN_REAR = "input-hist-bin-rear"
 INPUT_HIST_RANGE_FRONT = "input-hist-range-front"
 INPUT_HIST_RANGE_REAR = "input-hist-range-rear"
+# the units the six velocity fields above (v_zone, bins, ranges) show: "si" (mm/s) | "imperial"
+# (in/s); written in the browser when radio-units flips and the fields are converted
+STORE_HIST_FIELD_UNITS = "store-hist-field-units"
+# the units the left column's direct-mode and vehicle fields show: "si" | "imperial"
+STORE_PANEL_FIELD_UNITS = "store-panel-field-units"
+HIST_ZONE_UNIT = "hist-zone-unit"               # the v_zone fields' unit label
+HIST_BINS_UNIT = "hist-bins-unit"               # the bin fields' unit label
+V_RMS_UNIT = "v-rms-unit"                       # the typed RMS velocity fields' unit label
 TABLE_HIST_CORNERS = "table-hist-corners"
 BUTTON_EXPORT_HIST_CSV = "button-export-hist-csv"
 HIST_COMPARE = "radio-hist-compare"             # "none" | "lap" | "kept": a second source drawn

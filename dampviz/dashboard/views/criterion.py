@@ -15,9 +15,10 @@ import dampviz as dv
 
 from .. import ids, services
 from .. import session as sess
+from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, LEGEND_INSIDE, REAR, axis, base_layout, baseline_series, compact,
                      graph, new_figure, slot_legend, slot_of)
-from . import gate_baselines, gate_input, read_gate, register_gate, session_state
+from . import gate_baselines, gate_input, gate_units, read_gate, register_gate, session_state
 from . import optimise
 
 NAME = "criterion"
@@ -70,42 +71,49 @@ def register(app):
             base[slot] = (*services.r_sweeps(bm, o), bm.c_eq)
         road = opts.road_psd().label if not opts.road.startswith("iso8608-") else \
             f"{opts.road_title()} ({opts.road_speed_kmh / 3.6:.1f} m/s)"
+        units = gate_units(g)
         info = (f"R method: {m.r_method_label}. Road: {road}. Current points use the equivalent "
-                f"linear coefficients at the wheel (front {m.c_eq['front']:.0f}, rear "
-                f"{m.c_eq['rear']:.0f} N·s/m; source: {m.eq_label}); stars are the optima of "
-                f"each sweep.")
-        fig = criterion_figure(fs, rs, m.c_eq, base,
-                               f"{opts.method_title()} · {services.eq_short(m)}")
+                f"linear coefficients at the wheel (front {num(m.c_eq['front'], 'damping', units)}"
+                f", rear {num(m.c_eq['rear'], 'damping', units)} "
+                f"{relabel('N·s/m', {'damping'}, units)}; source: {m.eq_label}); stars are the "
+                f"optima of each sweep. R is dimensionless.")
+        fig = in_units(criterion_figure(fs, rs, m.c_eq, base,
+                                        f"{opts.method_title()} · {services.eq_short(m)}"),
+                       units, x="damping")
         return fig, info, rmap_patch(rmap_for, s, o) if rmap_for else no_update
 
     @app.callback(Output(ids.STORE_RMAP, "data"),
                   Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
                   Input(ids.CRIT_MAP_BUTTON, "n_clicks"), *session_state(),
-                  prevent_initial_call=True)
-    def compute_rmap(_n, s, o):
+                  State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def compute_rmap(_n, s, o, units="si"):
+        # the map is drawn in the units of the switch when it is computed (its titles say so)
         # the figure sits in a dcc.Loading, which shows progress while this runs
         m = services.metrics(s, o)
         opts = sess.options_of(o)
         cmap = dv.criterion_map(m.vehicle, c_front_grid=rmap_grid(m.c_eq["front"]),
                                 c_rear_grid=rmap_grid(m.c_eq["rear"]), road=opts.road_psd(),
                                 method=opts.r_method, g=opts.g)
-        return {"setup": s, "options": o}, rmap_figure(cmap, m.c_eq)
+        units = units or "si"
+        return ({"setup": s, "options": o, "units": units},
+                in_units(rmap_figure(cmap, m.c_eq), units, x="damping", y="damping"))
 
     @app.callback(Output(ids.STORE_PENDING, "data", allow_duplicate=True),
                   Output(ids.CRIT_NEAREST_NOTE, "children"),
                   Input(ids.CRIT_NEAREST_BUTTON, "n_clicks"), *session_state(),
-                  prevent_initial_call=True)
-    def set_nearest_clicks(_n, s, o):
-        return optimise.nearest_outputs(s, r_optimum(s, o), "nearest clicks to the R optimum")
+                  State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def set_nearest_clicks(_n, s, o, units="si"):
+        return optimise.nearest_outputs(s, r_optimum(s, o), "nearest clicks to the R optimum",
+                                        units)
 
     @app.callback(Output(ids.TABLE_ITERATION, "children"), Input(ids.CRIT_ITER_BUTTON, "n_clicks"),
-                  *session_state(), prevent_initial_call=True)
-    def run_iteration(_n, s, o):
+                  *session_state(), State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def run_iteration(_n, s, o, units="si"):
         m = services.metrics(s, o)
         opts = sess.options_of(o)
         table = dv.optimise_linear_damping(m.vehicle, road=opts.road_psd(), method=opts.r_method,
                                            g=opts.g)
-        return iteration_table(table, opts.method_title())
+        return iteration_table(table, opts.method_title(), units or "si")
 
 
 def r_optimum(s, o):
@@ -129,8 +137,9 @@ def rmap_patch(rmap_for, s, o):
     if not (gf[0] <= m.c_eq["front"] <= gf[-1] and gr[0] <= m.c_eq["rear"] <= gr[-1]):
         notes.append("current point outside the map: recompute to include it")
     p = Patch()
-    p["data"][RMAP_CURRENT_TRACE]["x"] = [m.c_eq["front"]]
-    p["data"][RMAP_CURRENT_TRACE]["y"] = [m.c_eq["rear"]]
+    f = factor("damping", rmap_for.get("units") or "si")[0]    # the map's own units
+    p["data"][RMAP_CURRENT_TRACE]["x"] = [m.c_eq["front"] * f]
+    p["data"][RMAP_CURRENT_TRACE]["y"] = [m.c_eq["rear"] * f]
     p["layout"]["annotations"] = [rmap_note("; ".join(notes))] if notes else []
     return p
 
@@ -140,9 +149,13 @@ def rmap_note(text):
                 bgcolor="#fff3cd", font=dict(color="#7a4d00"))
 
 
-def iteration_table(table, method_title):
-    cols = [("analysis", "analysis", None), ("c_front_opt_ns_m", "c front opt [N·s/m]", ".0f"),
-            ("c_rear_opt_ns_m", "c rear opt [N·s/m]", ".0f"), ("r_front_min", "R front min", ".4f"),
+def iteration_table(table, method_title, units="si"):
+    """The section 4.3 iteration table; damping in N·s/m or lbf·s/in (``units``), R [-]."""
+    cs, cu = factor("damping", units)[0], relabel("N·s/m", {"damping"}, units)
+    cf = ".0f" if units == "si" else ".1f"
+    cols = [("analysis", "analysis", None), ("c_front_opt_ns_m", f"c front opt [{cu}]", cf),
+            ("c_rear_opt_ns_m", f"c rear opt [{cu}]", cf), ("r_front_min", "R front min",
+                                                            ".4f"),
             ("r_rear_min", "R rear min", ".4f")]
     head = html.Tr([html.Th(t) for _, t, _ in cols])
     rows = []
@@ -150,6 +163,8 @@ def iteration_table(table, method_title):
         cells = []
         for c, _, fmt in cols:
             v = r[c]
+            if c.endswith("_ns_m") and isinstance(v, (int, float, np.floating)):
+                v = v * cs
             cells.append(html.Td("—" if fmt and (v is None or (isinstance(v, float) and
                                                                 np.isnan(v)))
                                  else (f"{v:{fmt}}" if fmt else str(v))))

@@ -9,12 +9,13 @@ from dash import Input, Output, dcc, html
 
 import dampviz as dv
 from dampviz.errors import DampvizError
+from dampviz.units import display
 
 from .. import ids, services
-from ..style import (AXLE_COLOURS, CORNER_COLOURS, LEGEND_INSIDE, N_PER_LBF, SLOT_DASH, axis,
+from ..style import (AXLE_COLOURS, CORNER_COLOURS, LEGEND_INSIDE, SLOT_DASH, axis,
                      base_layout, baseline_series, compact, graph, new_figure, slot_legend,
                      slot_of)
-from . import gate_baselines, gate_input, read_gate, register_gate
+from . import gate_baselines, gate_input, gate_units, read_gate, register_gate
 
 NAME = "curves"
 TAB = ids.TAB_CURVES
@@ -26,10 +27,7 @@ def layout():
         html.Div(className="view-controls", children=[
             dcc.RadioItems(id=ids.CURVES_AT, value="damper", inline=True, className="radio",
                            options=[{"label": "at the damper", "value": "damper"},
-                                    {"label": "at the wheel", "value": "wheel"}]),
-            dcc.RadioItems(id=ids.CURVES_UNITS, value="si", inline=True, className="radio",
-                           options=[{"label": "N, mm/s", "value": "si"},
-                                    {"label": "lbf, in/s", "value": "imperial"}])]),
+                                    {"label": "at the wheel", "value": "wheel"}])]),
         graph(ids.GRAPH_DAMPER_CURVES, "calc(100vh - 210px)")])
 
 
@@ -37,10 +35,10 @@ def register(app):
     register_gate(app, NAME, TAB)
 
     @app.callback(Output(ids.GRAPH_DAMPER_CURVES, "figure"), gate_input(NAME),
-                  Input(ids.CURVES_AT, "value"), Input(ids.CURVES_UNITS, "value"),
-                  prevent_initial_call=True)
-    def update_curves(g, at, units):
+                  Input(ids.CURVES_AT, "value"), prevent_initial_call=True)
+    def update_curves(g, at):
         s, b, _o = read_gate(g)
+        units = gate_units(g)           # the session bar's units switch (radio-units)
         if at not in ("damper", "wheel") or units not in ("si", "imperial"):
             raise DampvizError(f"curves: place must be damper|wheel and units si|imperial, "
                                f"got {at!r}, {units!r}")
@@ -115,9 +113,8 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
     bands : dict, optional
         {label: nowlan_band(...) output, colour} shaded.
     """
-    vs = 1000.0 if units == "si" else 1.0 / 0.0254
-    fs = 1.0 if units == "si" else 1.0 / N_PER_LBF
-    vu, fu = ("mm/s", "N") if units == "si" else ("in/s", "lbf")
+    vs, vu = display("velocity", units)
+    fs, fu = display("force", units)
     fig = new_figure()
     for label, (band, colour) in (bands or {}).items():
         for side in ("bump", "rebound"):

@@ -16,11 +16,13 @@ from dash import Input, Output, State, dcc, html
 
 import dampviz as dv
 from dampviz.errors import DampvizError
+from dampviz.units import display
 
 from .. import htmltext, ids, reactions, services
+from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, SLOT_MARKER, axis, base_layout,
                      baseline_series, compact, graph, new_figure, slot_legend, slot_of)
-from . import gate_baselines, gate_input, read_gate, register_gate
+from . import gate_baselines, gate_input, gate_units, read_gate, register_gate
 from . import optimise
 
 NAME = "rig"
@@ -128,13 +130,16 @@ def register(app):
         rig = services.rig_linear(m, mode)
         brig = {slot: services.rig_linear(bm, mode) for slot, bm in bms.items()}
         grid, front, rear = services.cpl_sweeps(m, mode)
-        source = (f"front {m.c_eq['front']:.0f} · rear {m.c_eq['rear']:.0f} N·s/m at the wheel — "
-                  f"{services.eq_short(m)}")
+        units = gate_units(g)
+        source = (f"front {num(m.c_eq['front'], 'damping', units)} · rear "
+                  f"{num(m.c_eq['rear'], 'damping', units)} {relabel('N·s/m', {'damping'}, units)}"
+                  f" at the wheel — {services.eq_short(m)}")
         timed, ms = services.rig_time(services.setup_of(s), mode)
-        return (rig_figure(rig, brig, mode, source),
-                rig_sweep_figure(grid, front, rear, m.c_eq,
-                                 {slot: bm.c_eq for slot, bm in bms.items()}, mode, source),
-                htmltext.page(rig_time_table(timed, mode, ms)))
+        return (in_units(rig_figure(rig, brig, mode, source), units, y="force"),
+                in_units(rig_sweep_figure(grid, front, rear, m.c_eq,
+                                          {slot: bm.c_eq for slot, bm in bms.items()}, mode,
+                                          source), units, x="damping", y="force"),
+                htmltext.page(rig_time_table(timed, mode, ms, units)))
 
     reactions.react(
         app, _STALE_JS, [Output(ids.RIG_CLICKSTEPS_STATUS, "children"),
@@ -148,31 +153,33 @@ def register(app):
 
     @app.callback(Output(ids.STORE_CLICKSTEPS, "data"), Output(ids.RIG_CLICKSTEPS_TABLE, "children"),
                   Input(ids.RIG_CLICKSTEPS_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),
-                  State(ids.RIG_MODE, "value"), prevent_initial_call=True)
-    def run_click_steps(_n, s, mode):
+                  State(ids.RIG_MODE, "value"), State(ids.RADIO_UNITS, "value"),
+                  prevent_initial_call=True)
+    def run_click_steps(_n, s, mode, units="si"):
         setup = services.setup_of(s)
         data = compute_click_steps(setup, check_mode(mode))
-        return {"clicks": s["clicks"], "rig_mode": mode}, click_steps_table(data)
+        return {"clicks": s["clicks"], "rig_mode": mode}, click_steps_table(data, units or "si")
 
     @app.callback(Output(ids.STORE_PENDING, "data", allow_duplicate=True),
                   Output(ids.RIG_NEAREST_NOTE, "children"),
                   Input(ids.RIG_NEAREST_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),
                   State(ids.STORE_OPTIONS, "data"), State(ids.RIG_MODE, "value"),
-                  prevent_initial_call=True)
-    def set_nearest_clicks(_n, s, o, mode):
+                  State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
+    def set_nearest_clicks(_n, s, o, mode, units="si"):
         return optimise.nearest_outputs(s, cpl_optimum(s, o, check_mode(mode)),
-                                        f"nearest clicks to the {mode} CPL optimum")
+                                        f"nearest clicks to the {mode} CPL optimum", units)
 
     @app.callback(Output(ids.STORE_RIG_ITERATION, "data"), Output(ids.RIG_ITER_TABLE, "children"),
                   Input(ids.RIG_ITER_BUTTON, "n_clicks"), State(ids.STORE_SETUP, "data"),
-                  State(ids.RIG_MODE, "value"), prevent_initial_call=True)
-    def run_rig_iteration(_n, s, mode):
+                  State(ids.RIG_MODE, "value"), State(ids.RADIO_UNITS, "value"),
+                  prevent_initial_call=True)
+    def run_rig_iteration(_n, s, mode, units="si"):
         car = services.setup_of(s).vehicle
         t0 = time.perf_counter()
         it = dv.cpl_iteration(car, mode=check_mode(mode))
         ms = 1000.0 * (time.perf_counter() - t0)
         return ({"vehicle": s["clicks"]["vehicle"], "rig_mode": mode},
-                iteration_table(it, mode, ms))
+                iteration_table(it, mode, ms, units or "si"))
 
 
 def cpl_optimum(s, o, mode):
@@ -250,11 +257,12 @@ def _signed0(v):
 
 
 
-def click_steps_table(data):
-    """The CPL-per-click table of a :func:`compute_click_steps` result."""
+def click_steps_table(data, units="si"):
+    """The CPL-per-click table of a :func:`compute_click_steps` result (ΔCPL in N or lbf)."""
+    fs, fu = factor("force", units)[0], relabel("N", {"force"}, units)
     head = html.Tr([html.Th("adjuster"), html.Th("click now"),
-                    html.Th("ΔCPL front [N] harder"), html.Th("ΔCPL rear [N] harder"),
-                    html.Th("ΔCPL front [N] softer"), html.Th("ΔCPL rear [N] softer"),
+                    html.Th(f"ΔCPL front [{fu}] harder"), html.Th(f"ΔCPL rear [{fu}] harder"),
+                    html.Th(f"ΔCPL front [{fu}] softer"), html.Th(f"ΔCPL rear [{fu}] softer"),
                     html.Th("better")])
     body = []
     for row in data["rows"]:
@@ -273,7 +281,7 @@ def click_steps_table(data):
                 cls = "good" if d[i] < 0 else ("bad" if d[i] > 0 else "")
                 if direction == best and i == _own(row):
                     cls += " best"
-                cells.append(html.Td(_signed0(d[i]), className=cls.strip()))
+                cells.append(html.Td(_signed0(d[i] * fs), className=cls.strip()))
         cells.append(html.Td(f"1 click {best}" if best else "keep", className="best-dir"))
         body.append(html.Tr(cells))
     title = (f"CPL per click (time domain, {data['mode']} sweep): change of the axle CPL_rms "
@@ -287,29 +295,36 @@ def click_steps_table(data):
 # ------------------------------------------------------------------------------------------------
 # section 5.2 iteration next to Table 5-1
 # ------------------------------------------------------------------------------------------------
-def iteration_table(it, mode, ms):
+def iteration_table(it, mode, ms, units="si"):
     """dampviz's section 5.2 table (a ``dv.CplIteration``) next to the thesis' Table 5-1 (one
-    table, the two column groups side by side, row by row), with the note."""
+    table, the two column groups side by side, row by row), with the note; damping in N·s/m or
+    lbf·s/in, CPL in N or lbf (``units``; the thesis' damping converted too, its CPL, whose unit
+    Table 5-1 does not state, as printed)."""
+    cs, fs = factor("damping", units)[0], factor("force", units)[0]
+    cu, fu = relabel("N·s/m", {"damping"}, units), relabel("N", {"force"}, units)
+    cd = 0 if units == "si" else 1
     rows = it.table.to_dict("records")
     thesis = dv.thesis_table_5_1().to_dict("records")
     group = html.Tr([html.Th(""), html.Th(f"dampviz, {mode} sweep (linear)", colSpan=4,
                                           className="grp"),
                      html.Th("thesis Table 5-1 (commercial rig)", colSpan=4, className="grp")])
     head = html.Tr([html.Th("analysis")] + [html.Th(h) for h in (
-        "c front opt [N·s/m]", "c rear opt [N·s/m]", "CPL front [N]", "CPL rear [N]",
-        "c front opt [N·s/m]", "c rear opt [N·s/m]", "CPL front", "CPL rear")])
+        f"c front opt [{cu}]", f"c rear opt [{cu}]", f"CPL front [{fu}]", f"CPL rear [{fu}]",
+        f"c front opt [{cu}]", f"c rear opt [{cu}]", "CPL front", "CPL rear")])
     body = []
     for k, r in enumerate(rows):
         t = thesis[k] if k < len(thesis) else None
-        cells = [html.Td(r["analysis"]), html.Td(f"{r['c_front_opt_wheel_ns_m']:.0f}"),
-                 html.Td(f"{r['c_rear_opt_wheel_ns_m']:.0f}"),
-                 html.Td(f"{r['cpl_front_n']:.1f}", title=f"{r['cpl_front_pct']:.1f} % of static"),
-                 html.Td(f"{r['cpl_rear_n']:.1f}", title=f"{r['cpl_rear_pct']:.1f} % of static")]
+        cells = [html.Td(r["analysis"]), html.Td(f"{r['c_front_opt_wheel_ns_m'] * cs:.{cd}f}"),
+                 html.Td(f"{r['c_rear_opt_wheel_ns_m'] * cs:.{cd}f}"),
+                 html.Td(f"{r['cpl_front_n'] * fs:.1f}",
+                         title=f"{r['cpl_front_pct']:.1f} % of static"),
+                 html.Td(f"{r['cpl_rear_n'] * fs:.1f}",
+                         title=f"{r['cpl_rear_pct']:.1f} % of static")]
         if t is not None and t["analysis"] == r["analysis"]:
-            cells += [html.Td(f"{t['c_front_opt_wheel_ns_m']:.0f}", className="thesis"),
-                      html.Td(f"{t['c_rear_opt_wheel_ns_m']:.0f}", className="thesis"),
-                      html.Td(f"{t['cpl_front']:.1f}", className="thesis"),
-                      html.Td(f"{t['cpl_rear']:.1f}", className="thesis")]
+            cells += [html.Td(f"{t['c_front_opt_wheel_ns_m'] * cs:.{cd}f}", className="thesis"),
+                      html.Td(f"{t['c_rear_opt_wheel_ns_m'] * cs:.{cd}f}", className="thesis"),
+                      html.Td(f"{t['cpl_front']:.1f}", className="thesis"),     # unit not
+                      html.Td(f"{t['cpl_rear']:.1f}", className="thesis")]      # stated: as printed
         else:
             cells += [html.Td("—", className="thesis muted") for _ in range(4)]
         body.append(html.Tr(cells))
@@ -334,10 +349,18 @@ _RIG_COLUMNS = {"static_load_n": ("static load [N]", 1.0, ".0f"),
                 "jacking_m": ("jacking, mean damper shift [mm]", 1000.0, ".2f")}
 
 
-def rig_time_table(rig, mode, ms):
+def rig_time_table(rig, mode, ms, units="si"):
     pt = rig.per_tyre
     cols = list(pt.columns)
     spec = {c: _RIG_COLUMNS.get(c, (c, 1.0, ".3g")) for c in cols}
+    if units == "imperial":            # loads in lbf, the jacking in in
+        fs, ls = factor("force", units)[0], display("length", units)[0]
+        spec = {c: (relabel(h.replace("[mm]", "[in]"), {"force"}, units),
+                    s * (fs if c.endswith("_n") else ls if c.endswith("_m") else 1.0),
+                    ".3f" if c.endswith("_m") else f)
+                for c, (h, s, f) in spec.items()}
+    cf, cr = num(rig.cpl_front_n, "force", units), num(rig.cpl_rear_n, "force", units)
+    fu = relabel("N", {"force"}, units)
     head = html.Tr([html.Th("tyre")] + [html.Th(spec[c][0]) for c in cols])
     rows = []
     for idx, r in pt.iterrows():
@@ -353,7 +376,7 @@ def rig_time_table(rig, mode, ms):
     return html.Div([
         html.Div(className="table-title", children=(
             f"Time-domain CPL of the clicked non-linear dampers, {mode} sweep — CPL_rms front "
-            f"{rig.cpl_front_n:.0f} N ({rig.cpl_front_pct:.1f} %), rear {rig.cpl_rear_n:.0f} N "
+            f"{cf} {fu} ({rig.cpl_front_pct:.1f} %), rear {cr} {fu} "
             f"({rig.cpl_rear_pct:.1f} %) · {ms:.0f} ms. dampviz's rig is not the thesis' "
             f"commercial one: its optima need not equal Table 5-1.")),
         html.Table(className="data-table", children=[html.Thead(head), html.Tbody(rows)])])
