@@ -232,7 +232,6 @@ def test_rig_criterion_and_frf_in_imperial():
 
 # ---- the left column's fields (panelunits) through the controls' callback ------------------------
 def _post(app, client, output, values, changed):
-    import json as _json
     from conftest import callback_request
     body = callback_request(app, output, values=values, changed=changed)
     r = client.post("/_dash-update-component", json=body)

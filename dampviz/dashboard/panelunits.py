@@ -107,17 +107,12 @@ def to_fields(field_ids, values, units):
     return out
 
 
-def _factors():
-    """{"direct": {param: f}, "vehicle": {field: f}, "labels": ...} of imperial per SI display
-    value, and the labels per units, for the browser."""
-    vu = vehicle_units()
-    fac = {"direct": {p: shown_per_si_display(q, "imperial") for p, q in DIRECT_QUANTITY.items()},
-           "vehicle": {f: shown_per_si_display(VEHICLE_QUANTITY[u], "imperial")
-                       for f, u in vu.items() if u in VEHICLE_QUANTITY}}
-    labels = {units: {"direct": {p: direct_label(p, units) for p in DIRECT_QUANTITY},
-                      "vehicle": {f: vehicle_label(f, units) for f in vu}}
-              for units in ("si", "imperial")}
-    return fac, labels
+def _labels():
+    """The fields' labels per units ({units: {"direct": {param: text}, "vehicle": {field:
+    text}}}), for the browser."""
+    return {units: {"direct": {p: direct_label(p, units) for p in DIRECT_QUANTITY},
+                    "vehicle": {f: vehicle_label(f, units) for f in vehicle_units()}}
+            for units in ("si", "imperial")}
 
 
 _LABELS_JS = """
@@ -132,7 +127,7 @@ function (shown) {
 
 def register(app):
     """The browser reaction: the labels follow the store."""
-    _fac, labels = _factors()
+    labels = _labels()
     app.clientside_callback(
         _LABELS_JS % {"labels": json.dumps(labels, ensure_ascii=False)},
         Output(DIRECT_LABELS_ALL, "children"), Output(VEHICLE_LABELS_ALL, "children"),
