@@ -1,0 +1,191 @@
+"""The histogram tab's figures: the four corners' damper-velocity histograms (with the pinned
+baselines and a compared source drawn over them) and the log's time strip. Pure builders: JSON-ready
+summaries in, plain figure dicts out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import dampviz as dv
+from dampviz.units import MM_PER_IN, display
+
+from ..style import (BASE_DARK, FRONT, GREY, REAR, SLOT_DASH, TITLE_CHARS, axis, base_layout,
+                     new_figure, wrap)
+from .histcompare import COMPARE_COLOUR
+
+def time_strip_figure(st, revision="log", units="si"):
+    """The log's time strip: damper positions [mm or in at the damper, bump +] per corner and
+    the vehicle speed [km/h] on a second axis; zooming in x selects the time the histograms use.
+    The units it shows are in ``layout.meta.units`` (a flip of the switch rescales it in the
+    browser, :data:`_STRIP_UNITS_JS`)."""
+    from ..style import CORNER_COLOURS
+    ls = 1.0 if units == "si" else 1.0 / MM_PER_IN          # shown per mm
+    lu, ld = ("mm", 1) if units == "si" else ("in", 3)
+    fig = new_figure()
+    traces = []
+    for c in dv.CORNERS:
+        d = st["corners"][c]
+        y = d["y"] if units == "si" else [v * ls if v is not None else v for v in d["y"]]
+        traces.append(dict(type="scattergl", x=d["t"], y=y, mode="lines", name=c,
+                           line=dict(color=CORNER_COLOURS[c], width=1),
+                           hovertemplate=f"%{{x:.2f}} s: %{{y:.{ld}f}} {lu}<extra>" + c +
+                                         "</extra>"))
+    if st.get("speed"):
+        traces.append(dict(type="scattergl", x=st["speed"]["t"], y=st["speed"]["y"],
+                           mode="lines", name="speed", yaxis="y2",
+                           line=dict(color=GREY, width=1, dash="dot"),
+                           hovertemplate="%{x:.2f} s: %{y:.0f} km/h<extra>speed</extra>"))
+    fig.add_traces(traces)
+    extra = {"yaxis2": axis(overlaying="y", side="right", title=dict(text="speed [km/h]"),
+                            fixedrange=True, showgrid=False)} if st.get("speed") else {}
+    base_layout(fig, None, dragmode="zoom", uirevision=revision, hovermode="x",
+                margin=dict(l=64, r=96 if st.get("speed") else 40, t=8, b=32),
+                legend=dict(orientation="h", x=0, y=1.0, yanchor="bottom", font=dict(size=10)),
+                xaxis=axis(title=dict(text="time [s]"), range=st["span_s"]),
+                yaxis=axis(title=dict(text=f"position [{lu}]<br>bump +"), fixedrange=True),
+                meta={"units": units}, **extra)
+    return fig
+
+
+def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=None,
+                     units="si"):
+    """Damper-velocity histograms of the four corners, zone shading and shares.
+
+    Parameters
+    ----------
+    hist : dict
+        {corner: {"centres_m_s": [...], "percent": [...], "shares": {ls_bump: %, ...},
+        "fit_percent": [...] or None}} (JSON-ready summaries of the core's CornerHistograms).
+    base : dict, optional
+        {slot "A"|"B"|"C": such a dict} of the pinned baselines, each a step line in its
+        slot's dash style (a bare corner dict is baseline A).
+    zones : dict
+        {corner: (v_zone_rebound, v_zone_bump)} at the damper [m/s].
+    compare : (str, dict), optional
+        (legend name, corner dict) of a second source, drawn as a solid magenta step line.
+    units : {"si", "imperial"}
+        Velocities shown in mm/s or in/s.
+    """
+    vs, vu = display("velocity", units)
+    xd = 0 if units == "si" else 2          # decimals of a hovered velocity
+    if base and not set(base) <= set(SLOT_DASH):
+        base = {"A": base}
+    overlays = [(f"baseline {k}", base[k], SLOT_DASH[k], None) for k in sorted(base or {})]
+    if compare is not None:
+        overlays.append((f"compare: {compare[0]}", compare[1], "solid", COMPARE_COLOUR))
+    fig = new_figure()
+    traces, shapes, annotations, axes = [], [], [], {}
+    dom_x = ([0.0, 0.475], [0.525, 1.0])
+    dom_y = ([0.56, 1.0], [0.0, 0.44])
+    for n, corner in enumerate(("FL", "FR", "RL", "RR")):
+        row, col = n // 2, n % 2
+        sfx = "" if n == 0 else str(n + 1)
+        xa, ya = "x" + sfx, "y" + sfx
+        axes["xaxis" + sfx] = axis(domain=dom_x[col], anchor=ya,
+                                    matches=(None, "x", None, "x3")[n],
+                                    title=dict(text=f"damper velocity at the damper [{vu}] · "
+                                                    "bump +<br>hatched end bins hold "
+                                                    "everything beyond") if row == 1 else None)
+        axes["yaxis" + sfx] = axis(domain=dom_y[row], anchor=xa, rangemode="tozero",
+                                    title=dict(text="time [%]") if col == 0 else None)
+        h = hist.get(corner)
+        annotations.append(dict(text=_hist_title(corner, h), x=sum(dom_x[col]) / 2,
+                                y=dom_y[row][1], xref="paper", yref="paper", xanchor="center",
+                                yanchor="bottom", showarrow=False, font=dict(size=11)))
+        if h is None:
+            continue
+        colour = FRONT if corner[0] == "F" else REAR
+        x = np.asarray(h["centres_m_s"]) * vs
+        width = float(x[1] - x[0]) if x.size > 1 else 4.0
+        vz = (zones or {}).get(corner)
+        if vz:
+            lo, hi = -vz[0] * vs, vz[1] * vs
+            for x0, x1, shade in ((lo, 0.0, "rgba(0,0,0,0.06)"), (0.0, hi, "rgba(0,0,0,0.11)")):
+                shapes.append(dict(type="rect", xref=xa, yref=ya + " domain", x0=x0, x1=x1,
+                                   y0=0, y1=1, fillcolor=shade, line=dict(width=0),
+                                   layer="below"))
+            for xv in (lo, hi):
+                shapes.append(dict(type="line", xref=xa, yref=ya + " domain", x0=xv, x1=xv,
+                                   y0=0, y1=1, line=dict(color=GREY, width=1, dash="dot")))
+        pct = list(h["percent"])
+        inner_y = pct[1:-1] if len(pct) > 2 else pct
+        traces.append(dict(type="bar", x=x[1:-1] if len(pct) > 2 else x, y=inner_y,
+                           width=width * 0.95, marker=dict(color=colour, line=dict(width=0)),
+                           name=corner, legendgroup=corner, xaxis=xa, yaxis=ya,
+                           showlegend=False,
+                           hovertemplate=f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} % of time<extra>" + corner +
+                                         "</extra>"))
+        if len(pct) > 2:
+            # the end bins gather everything beyond the range: drawn hatched, and labelled
+            labels = _labels(h, units) or [f"{x[0]:g}"] * len(pct)
+            traces.append(dict(type="bar", x=[x[0], x[-1]], y=[pct[0], pct[-1]],
+                               width=width * 0.95, xaxis=xa, yaxis=ya, showlegend=n == 0,
+                               name="overflow bins (everything beyond)", legendgroup="overflow",
+                               marker=dict(color="rgba(255,255,255,0)",
+                                           line=dict(color=colour, width=1),
+                                           pattern=dict(shape="/", fgcolor=colour, size=5)),
+                               customdata=[labels[0], labels[-1]],
+                               hovertemplate=f"overflow bin %{{customdata}} {vu}: %{{y:.2f}} % of "
+                                             "time<extra>" + corner + "</extra>"))
+            for xv, yv, lab in ((x[0], pct[0], labels[0]), (x[-1], pct[-1], labels[-1])):
+                if yv > 0.05:
+                    annotations.append(dict(x=xv, y=yv, xref=xa, yref=ya, text=lab,
+                                            showarrow=False, yanchor="bottom",
+                                            xanchor="left" if xv < 0 else "right",
+                                            font=dict(size=9, color=colour)))
+        for name, series, dash, line_colour in overlays:
+            b = series.get(corner)
+            if not b:
+                continue
+            axle = "front" if corner[0] == "F" else "rear"
+            traces.append(dict(type="scatter", x=np.asarray(b["centres_m_s"]) * vs,
+                               y=b["percent"], mode="lines", xaxis=xa, yaxis=ya,
+                               line=dict(color=line_colour or BASE_DARK[corner[0]], dash=dash,
+                                         width=1.4, shape="hvh"),
+                               name=f"{axle} {name}" if line_colour is None else name,
+                               legendgroup=name + (axle if line_colour is None else ""),
+                               showlegend=corner in (("FL", "RL") if line_colour is None
+                                                     else ("FL",)),
+                               hovertemplate=f"{name} %{{x:.{xd}f}} {vu}: %{{y:.2f}} %"
+                                             "<extra>" + corner + "</extra>"))
+        if fit and h.get("fit_percent"):
+            ft = h.get("fit") or {}
+            traces.append(dict(type="scatter", x=x, y=h["fit_percent"], mode="lines",
+                               name="normal fit", legendgroup="fit", showlegend=n == 0,
+                               xaxis=xa, yaxis=ya, line=dict(color="#111", width=1.2),
+                               hovertemplate="normal fit (mean %.*f, sd %.*f %s) "
+                                             % (xd + 1, round(ft.get("mean_m_s", 0) * vs, xd + 1)
+                                                + 0.0, xd + 1, ft.get("std_m_s", 0) * vs, vu)
+                                             + f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} %<extra></extra>"))
+    fig.add_traces(traces)
+    # the title and its subtitle lines (a long title wraps) above the top row's subplot titles
+    title_lines = 1 + wrap(title, TITLE_CHARS["wide"][0]).count("<br>") if title else 0
+    base_layout(fig, title, hovermode="closest", bargap=0, shapes=shapes,
+                 annotations=annotations, margin=dict(l=56, t=36 + 18 * title_lines, b=48),
+                 **axes)
+    return fig
+
+
+def _labels(h, units="si"):
+    """The bins' labels (centres, "< x" / ">= x" for the overflow bins) in mm/s or in/s."""
+    labels = h.get("labels")
+    if not labels or units == "si":
+        return labels
+    vs = display("velocity", units)[0] / 1000.0          # per mm/s
+
+    def one(lab):
+        head, _, num = lab.rpartition(" ")
+        try:
+            return f"{head} {float(num) * vs:.3g}".strip()
+        except ValueError:
+            return lab
+    return [one(lab) for lab in labels]
+
+
+def _hist_title(corner, h):
+    if not h:
+        return corner
+    s = h["shares"]
+    return (f"{corner}: LS bump {s['ls_bump']:.1f} % · LS reb {s['ls_rebound']:.1f} % · "
+            f"HS bump {s['hs_bump']:.1f} % · HS reb {s['hs_rebound']:.1f} %")
