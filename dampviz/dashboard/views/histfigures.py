@@ -117,23 +117,8 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
                            hovertemplate=f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} % of time<extra>" + corner +
                                          "</extra>"))
         if len(pct) > 2:
-            # the end bins gather everything beyond the range: drawn hatched, and labelled
-            labels = _labels(h, units) or [f"{x[0]:g}"] * len(pct)
-            traces.append(dict(type="bar", x=[x[0], x[-1]], y=[pct[0], pct[-1]],
-                               width=width * 0.95, xaxis=xa, yaxis=ya, showlegend=n == 0,
-                               name="overflow bins (everything beyond)", legendgroup="overflow",
-                               marker=dict(color="rgba(255,255,255,0)",
-                                           line=dict(color=colour, width=1),
-                                           pattern=dict(shape="/", fgcolor=colour, size=5)),
-                               customdata=[labels[0], labels[-1]],
-                               hovertemplate=f"overflow bin %{{customdata}} {vu}: %{{y:.2f}} % of "
-                                             "time<extra>" + corner + "</extra>"))
-            for xv, yv, lab in ((x[0], pct[0], labels[0]), (x[-1], pct[-1], labels[-1])):
-                if yv > 0.05:
-                    annotations.append(dict(x=xv, y=yv, xref=xa, yref=ya, text=lab,
-                                            showarrow=False, yanchor="bottom",
-                                            xanchor="left" if xv < 0 else "right",
-                                            font=dict(size=9, color=colour)))
+            _overflow_bins(traces, annotations, h, x, pct, width, colour, corner, (xa, ya),
+                           n == 0, units)
         for name, series, dash, line_colour in overlays:
             b = series.get(corner)
             if not b:
@@ -166,6 +151,29 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
                  **axes)
     return fig
 
+
+
+def _overflow_bins(traces, annotations, h, x, pct, width, colour, corner, axes, legend, units):
+    """The end bins, which gather everything beyond the range: drawn hatched, and labelled
+    ("< -288" / ">= 288" in the shown velocity unit) where they hold time."""
+    xa, ya = axes
+    vu = display("velocity", units)[1]
+    labels = _labels(h, units) or [f"{x[0]:g}"] * len(pct)
+    traces.append(dict(type="bar", x=[x[0], x[-1]], y=[pct[0], pct[-1]],
+                       width=width * 0.95, xaxis=xa, yaxis=ya, showlegend=legend,
+                       name="overflow bins (everything beyond)", legendgroup="overflow",
+                       marker=dict(color="rgba(255,255,255,0)",
+                                   line=dict(color=colour, width=1),
+                                   pattern=dict(shape="/", fgcolor=colour, size=5)),
+                       customdata=[labels[0], labels[-1]],
+                       hovertemplate=f"overflow bin %{{customdata}} {vu}: %{{y:.2f}} % of "
+                                     "time<extra>" + corner + "</extra>"))
+    for xv, yv, lab in ((x[0], pct[0], labels[0]), (x[-1], pct[-1], labels[-1])):
+        if yv > 0.05:
+            annotations.append(dict(x=xv, y=yv, xref=xa, yref=ya, text=lab,
+                                    showarrow=False, yanchor="bottom",
+                                    xanchor="left" if xv < 0 else "right",
+                                    font=dict(size=9, color=colour)))
 
 def _labels(h, units="si"):
     """The bins' labels (centres, "< x" / ">= x" for the overflow bins) in mm/s or in/s."""

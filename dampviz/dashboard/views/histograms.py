@@ -334,6 +334,53 @@ def register(app):
                 histcompare.compare_table(other, lambda h: table_children(h, units))
                 if other else "")
 
+    _register_log_strip(app)
+    _register_field_units(app)
+
+    @app.callback(Output(ids.DOWNLOAD_HIST, "data"), Input(ids.BUTTON_EXPORT_HIST_CSV, "n_clicks"),
+                  *session_state(), *view_states(), State(ids.RADIO_UNITS, "value"),
+                  prevent_initial_call=True)
+    def export_csv(_n, s, o, *choices):
+        *choices, units = choices
+        view = hist_view(*choices)
+        text = logdata.csv_text(s, o, view, units=units or "si")
+        stem = "log" if view["source"] == "log" else "lap"
+        return dict(content=text, filename=f"dampviz_histogram_{stem}.csv", type="text/csv")
+
+    # laps and segments belong to one source: switching it goes back to the whole log
+    app.clientside_callback(
+        "function (source, pick) { return pick === 'all' ? window.dash_clientside.no_update : 'all'; }",
+        Output(ids.HIST_PICK, "value", allow_duplicate=True), Input(ids.HIST_SOURCE, "value"),
+        State(ids.HIST_PICK, "value"), prevent_initial_call=True)
+    reactions.react(app, _SETUP_STALE_JS, [Output(ids.HIST_RESIM, "children",
+                                                  allow_duplicate=True)],
+                    [gate_input(NAME)], initial=False)
+    # no stale advice: any change of what the histogram holds marks the suggestion stale
+    app.clientside_callback(
+        _STALE_JS, Output(ids.HIST_RESIM, "children", allow_duplicate=True),
+        *[i for i in view_inputs() if i.component_id not in (
+            ids.STORE_LOG_NAME, ids.HIST_COMPARE, ids.STORE_LOG_COMPARE,
+            ids.STORE_HIST_FIELD_UNITS)],
+        prevent_initial_call=True)
+
+    @app.callback(Output(ids.HIST_RESIM, "children"), Input(ids.HIST_RESIM_BUTTON, "n_clicks"),
+                  *session_state(), State(ids.HIST_SOURCE, "value"), State(ids.HIST_PICK, "value"),
+                  State(ids.HIST_ZONE, "value"), State(ids.HIST_ZONE_FRONT, "value"),
+                  State(ids.HIST_ZONE_REAR, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+                  prevent_initial_call=True)
+    def resimulate_clicks(_n, s, _o, source, pick, zone_kind, zone_front, zone_rear, fu=None):
+        zone_front, zone_rear = field_mm_s(zone_front, fu), field_mm_s(zone_rear, fu)
+        setup = services.setup_of(s)
+        if setup.mode != "clicks":
+            raise dv.DampvizError("click sensitivities need click mode (a damper model per axle)")
+        if source == "log":
+            raise dv.DampvizError("click sensitivities re-simulate the lap: switch the source to "
+                                  "the simulated lap (a log does not change with the clicks)")
+        return resim_children(setup, pick, services.zone_arg(zone_kind, zone_front, zone_rear))
+
+
+def _register_log_strip(app):
+    """The log's time strip, its trim store and the stationary-car proposal."""
     @app.callback(Output(ids.GRAPH_LOG_TIME, "figure"),
                   Output(ids.GRAPH_LOG_TIME + "-box", "style"),
                   Output(ids.INPUT_TRIM_MIN_SPEED, "disabled"),
@@ -382,48 +429,6 @@ def register(app):
         Output(ids.GRAPH_LOG_TIME, "figure", allow_duplicate=True),
         Input(ids.STORE_TRIM, "data"), State(ids.GRAPH_LOG_TIME, "figure"),
         prevent_initial_call=True)
-    _register_field_units(app)
-
-    @app.callback(Output(ids.DOWNLOAD_HIST, "data"), Input(ids.BUTTON_EXPORT_HIST_CSV, "n_clicks"),
-                  *session_state(), *view_states(), State(ids.RADIO_UNITS, "value"),
-                  prevent_initial_call=True)
-    def export_csv(_n, s, o, *choices):
-        *choices, units = choices
-        view = hist_view(*choices)
-        text = logdata.csv_text(s, o, view, units=units or "si")
-        stem = "log" if view["source"] == "log" else "lap"
-        return dict(content=text, filename=f"dampviz_histogram_{stem}.csv", type="text/csv")
-
-    # laps and segments belong to one source: switching it goes back to the whole log
-    app.clientside_callback(
-        "function (source, pick) { return pick === 'all' ? window.dash_clientside.no_update : 'all'; }",
-        Output(ids.HIST_PICK, "value", allow_duplicate=True), Input(ids.HIST_SOURCE, "value"),
-        State(ids.HIST_PICK, "value"), prevent_initial_call=True)
-    reactions.react(app, _SETUP_STALE_JS, [Output(ids.HIST_RESIM, "children",
-                                                  allow_duplicate=True)],
-                    [gate_input(NAME)], initial=False)
-    # no stale advice: any change of what the histogram holds marks the suggestion stale
-    app.clientside_callback(
-        _STALE_JS, Output(ids.HIST_RESIM, "children", allow_duplicate=True),
-        *[i for i in view_inputs() if i.component_id not in (
-            ids.STORE_LOG_NAME, ids.HIST_COMPARE, ids.STORE_LOG_COMPARE,
-            ids.STORE_HIST_FIELD_UNITS)],
-        prevent_initial_call=True)
-
-    @app.callback(Output(ids.HIST_RESIM, "children"), Input(ids.HIST_RESIM_BUTTON, "n_clicks"),
-                  *session_state(), State(ids.HIST_SOURCE, "value"), State(ids.HIST_PICK, "value"),
-                  State(ids.HIST_ZONE, "value"), State(ids.HIST_ZONE_FRONT, "value"),
-                  State(ids.HIST_ZONE_REAR, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
-                  prevent_initial_call=True)
-    def resimulate_clicks(_n, s, _o, source, pick, zone_kind, zone_front, zone_rear, fu=None):
-        zone_front, zone_rear = field_mm_s(zone_front, fu), field_mm_s(zone_rear, fu)
-        setup = services.setup_of(s)
-        if setup.mode != "clicks":
-            raise dv.DampvizError("click sensitivities need click mode (a damper model per axle)")
-        if source == "log":
-            raise dv.DampvizError("click sensitivities re-simulate the lap: switch the source to "
-                                  "the simulated lap (a log does not change with the clicks)")
-        return resim_children(setup, pick, services.zone_arg(zone_kind, zone_front, zone_rear))
 
 
 def _register_field_units(app):
