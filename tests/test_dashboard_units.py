@@ -11,6 +11,7 @@ from dampviz.units import MM_PER_IN, N_PER_LBF
 from dampviz.dashboard import controls, ids, logdata, persistence
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import curves, histograms
+from test_dashboard_unit import _texts      # one walker of a component tree's text
 
 COMPACT = 6e-4
 
@@ -139,16 +140,6 @@ def test_setup_table_in_imperial():
     text = str(sheet.setup_table(setup, "imperial"))
     assert "[lbf·s/in]" in text and "[in/s]" in text and "[lbf/in]" in text
     assert "N·s/m" not in text and "mm/s" not in text
-
-
-def _texts(node):
-    if isinstance(node, str):
-        yield node
-    elif isinstance(node, (list, tuple)):
-        for n in node:
-            yield from _texts(n)
-    elif hasattr(node, "children"):
-        yield from _texts(node.children)
 
 
 def test_summary_strip_and_readouts_in_imperial():
