@@ -1,5 +1,5 @@
 """Display units: SI (mm/s, N, N·s/m, N/mm, kg, mm) or imperial (in/s, lbf, lbf·s/in, lbf/in,
-lb, in).
+lb, in), car speeds in km/h or mph.
 
 Everything inside dampviz is SI (m/s, N, N·s/m, N/m, kg, m); only what is shown or exported is
 scaled. :func:`display` gives, for a quantity and a unit system, the factor from the SI value to
@@ -15,7 +15,7 @@ import numpy as np
 from .errors import DampvizError
 
 __all__ = ["M_PER_IN", "MM_PER_IN", "N_PER_LBF", "KG_PER_LB", "NS_M_PER_LBF_S_IN",
-           "N_M_PER_LBF_IN", "SYSTEMS", "QUANTITIES", "display", "label", "to_display",
+           "N_M_PER_LBF_IN", "M_S_PER_MPH", "KMH_PER_MPH", "SYSTEMS", "QUANTITIES", "display", "label", "to_display",
            "from_display", "check_system"]
 
 #: one inch [m] (exact)
@@ -26,6 +26,10 @@ MM_PER_IN = 25.4
 N_PER_LBF = 4.4482216152605
 #: one pound (mass) [kg] (exact)
 KG_PER_LB = 0.45359237
+#: one mile per hour [m/s] (exact: 1609.344 m per hour)
+M_S_PER_MPH = 0.44704
+#: one mile per hour [km/h] (exact)
+KMH_PER_MPH = 1.609344
 #: one lbf·s/in [N·s/m]
 NS_M_PER_LBF_S_IN = N_PER_LBF / M_PER_IN
 #: one lbf/in [N/m]
@@ -43,6 +47,7 @@ QUANTITIES = {
     "spring_rate": {"si": (1e-3, "N/mm"), "imperial": (1.0 / N_M_PER_LBF_IN, "lbf/in")},
     "mass": {"si": (1.0, "kg"), "imperial": (1.0 / KG_PER_LB, "lb")},
     "length": {"si": (1000.0, "mm"), "imperial": (1.0 / M_PER_IN, "in")},
+    "speed": {"si": (3.6, "km/h"), "imperial": (1.0 / M_S_PER_MPH, "mph")},
 }
 
 
@@ -58,8 +63,9 @@ def display(quantity, units="si"):
 
     Parameters
     ----------
-    quantity : {"velocity", "force", "damping", "spring_rate", "mass", "length"}
-        What is shown; its SI value is in m/s, N, N·s/m, N/m, kg or m.
+    quantity : {"velocity", "force", "damping", "spring_rate", "mass", "length", "speed"}
+        What is shown; its SI value is in m/s, N, N·s/m, N/m, kg, m or m/s ("speed": a car's
+        speed, shown in km/h or mph; "velocity": a damper's, in mm/s or in/s).
     units : {"si", "imperial"}
 
     Returns

@@ -55,6 +55,7 @@ def test_units_switch(dash_duo):
     zone_si = float(_field(dash_duo, "input-hist-zone-front"))
     mass_kg = float(_field(dash_duo, MASS))
     rms_si = float(_field(dash_duo, "input-v-rms"))
+    speed_kmh = float(_field(dash_duo, "input-road-speed"))
     assert _text(dash_duo, MASS_LABEL) == "total mass [kg]"
     open_tab(dash_duo, "tab-curves", "graph-damper-curves")
     until(lambda: "[mm/s]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
@@ -75,6 +76,10 @@ def test_units_switch(dash_duo):
     assert "lbf·s/in" in dash_duo.find_element("#summary-strip").text
     assert float(_field(dash_duo, "input-v-rms")) == pytest.approx(rms_si / 25.4, rel=1e-9)
     assert _text(dash_duo, "v-rms-unit") == "in/s RMS, F / R"
+    # the road speed in mph; the options (what R is computed for) stay the same km/h
+    assert float(_field(dash_duo, "input-road-speed")) == pytest.approx(speed_kmh / 1.609344,
+                                                                       rel=1e-9)
+    assert _text(dash_duo, "road-speed-unit") == "mph"
 
     open_tab(dash_duo, "tab-hist", "graph-histogram")
     until(lambda: "[in/s]" in str(_axis_titles(dash_duo, "graph-histogram")), timeout=SLOW)
@@ -83,6 +88,7 @@ def test_units_switch(dash_duo):
     assert float(_field(dash_duo, "input-hist-zone-front")) == pytest.approx(zone_si / 25.4,
                                                                              rel=1e-9)
     assert "in/s" in dash_duo.find_element("#hist-bins-unit").text
+    assert _text(dash_duo, "trim-speed-unit") == "mph"
     assert "RMS [in/s]" in dash_duo.find_element("#table-hist-corners").text
     dash_duo.find_element("#toggle-theme").click()
     until(lambda: idle(drv), timeout=SLOW)
@@ -91,6 +97,7 @@ def test_units_switch(dash_duo):
         .get("radio-units")) == "imperial", timeout=10)
     saved = json.loads(drv.execute_script("return window.sessionStorage.getItem('store-persist');"))
     assert saved["options"]["v_rms_front_mm_s"] == rms_si          # the session stays SI
+    assert saved["options"]["road_speed_kmh"] == speed_kmh
 
     drv.refresh()
     dash_duo.wait_for_contains_text("#summary-strip", "R front", timeout=SLOW)
@@ -109,6 +116,8 @@ def test_units_switch(dash_duo):
                                                                  rel=1e-9), timeout=SLOW)
     assert _text(dash_duo, MASS_LABEL) == "total mass [lb]"
     assert float(_field(dash_duo, "input-v-rms")) == pytest.approx(rms_si / 25.4, rel=1e-9)
+    assert float(_field(dash_duo, "input-road-speed")) == pytest.approx(speed_kmh / 1.609344,
+                                                                       rel=1e-9)
     open_tab(dash_duo, "tab-curves", "graph-damper-curves")
     until(lambda: "[lbf]" in str(_axis_titles(dash_duo, "graph-damper-curves")), timeout=SLOW)
     dash_duo.find_element("#toggle-theme").click()

@@ -389,3 +389,30 @@ def test_iteration_and_click_step_tables_in_imperial():
                        "c_rear_opt_ns_m": float("nan"), "r_front_min": 1.0, "r_rear_min": 2.0}])
     ct = str(criterion.iteration_table(t, "m", "imperial"))
     assert "'10.0'" in ct and "[lbf·s/in]" in ct and "'—'" in ct
+
+
+def test_the_speed_fields_in_mph():
+    """The road speed and the log's "exclude below" field show mph in imperial; what is
+    computed stays km/h (the options JS and hist_view convert back; a restore writes mph)."""
+    from dampviz.units import KMH_PER_MPH
+    mph = histograms.field_shown(150.0, "imperial", KMH_PER_MPH)
+    assert mph == pytest.approx(93.20567884, rel=1e-9)
+    assert histograms.field_mm_s(mph, "imperial", KMH_PER_MPH) == pytest.approx(150.0, rel=1e-9)
+    v = histograms.hist_view("log", "upload:x", "all", "roll", 0.6, 0.9, "forward", None,
+                             mph, 0.2, 0.2, 11.0, 11.0, None, "imperial")
+    assert v["min_speed_kmh"] == pytest.approx(150.0, rel=1e-9)
+    assert histograms.hist_view("log", "upload:x", "all", "roll", 15.2, 24.1, "forward", None,
+                                30.0, 4, 4, 290, 290, None, "si")["min_speed_kmh"] == 30.0
+    i = list(histograms.FIELDS).index(ids.INPUT_ROAD_SPEED)
+    assert histograms.FIELD_PER[i] == KMH_PER_MPH
+    assert "1.609344" in controls._OPTIONS_JS                  # mph back to km/h in the options
+
+
+def test_a_restore_writes_the_road_speed_in_the_fields_units(app, client):
+    state = {"format": "dampviz-session", "version": 1, "session": sess.default_session(),
+             "options": dict(sess.DEFAULT_OPTIONS, road_speed_kmh=120.0)}
+    ans = _post(app, client, "session-note.children",
+                {("store-restore", "data"): state, ("store-hist-field-units", "data"): "imperial"},
+                ["store-restore.data"])
+    shown = ans["sideUpdate"]["input-road-speed"]["value"]
+    assert shown == pytest.approx(120.0 / 1.609344, rel=1e-9)

@@ -51,4 +51,18 @@ def test_bad_names():
     with pytest.raises(DampvizError, match="units must be"):
         u.display("velocity", "furlongs")
     with pytest.raises(DampvizError, match="unknown display quantity"):
-        u.display("speed", "si")
+        u.display("acceleration", "si")
+
+
+def test_car_speed_in_km_h_and_mph_exactly():
+    """1 mph is 1609.344 m per hour by definition: 0.44704 m/s, 1.609344 km/h."""
+    from dampviz import units as U
+    assert U.display("speed", "si") == (3.6, "km/h")
+    f, lab = U.display("speed", "imperial")
+    assert lab == "mph" and f == pytest.approx(1 / 0.44704, rel=1e-15)
+    assert U.to_display(100 / 3.6, "speed", "imperial") == pytest.approx(62.137119223733395,
+                                                                         rel=1e-12)
+    assert U.KMH_PER_MPH == pytest.approx(3.6 * U.M_S_PER_MPH, rel=1e-15)
+    v = np.array([0.0, 10.0, 41.6667])
+    np.testing.assert_allclose(U.from_display(U.to_display(v, "speed", "imperial"), "speed",
+                                              "imperial"), v, rtol=1e-15)

@@ -16,7 +16,7 @@ from dash.exceptions import PreventUpdate
 
 import dampviz as dv
 from dampviz.errors import DampvizError
-from dampviz.units import MM_PER_IN
+from dampviz.units import KMH_PER_MPH, MM_PER_IN
 
 from . import files, ids, messages, panelunits, persistence, reactions, services
 from . import session as sess
@@ -263,7 +263,7 @@ def layout(s, opts):
             dcc.Input(id=ids.INPUT_ROAD_SPEED, type="number", value=opts["road_speed_kmh"],
                       min=1, max=400, debounce=True, className="num-input small",
                       disabled=opts["road"] in sess.SPEED_FREE_ROADS),
-            html.Span("km/h", className="unit",
+            html.Span("km/h", className="unit", id=ids.ROAD_SPEED_UNIT,
                       title="car speed: converts the ISO 8608 spatial PSDs to time; the Tamboli "
                             "roads are already temporal, and both wheels see the same input "
                             "as in the thesis")]),
@@ -404,6 +404,10 @@ function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, 
             ? Number((v * %r).toPrecision(9)) : v;
     }
     vrms = mm(vrms); vrmsRear = mm(vrmsRear);
+    // the speed field shows km/h or mph (the same store): the options hold km/h
+    if (fieldUnits === 'imperial' && typeof speed === 'number' && isFinite(speed)) {
+        speed = Number((speed * %r).toPrecision(9));
+    }
     if (bump !== null && bump !== undefined && reb !== null && reb !== undefined) {
         targets = [bump, reb];
     } else if (!((bump === null || bump === undefined) && (reb === null || reb === undefined))) {
@@ -413,7 +417,7 @@ function (road, speed, method, g, vrms, vrmsRear, eq, histSource, logKey, pick, 
             v_rms_rear_mm_s: vrmsRear, eq_source: eq, rear_targets: targets,
             eq_log: {source: histSource || 'lap', log_key: logKey || null, pick: pick || 'all'}};
 }
-""" % MM_PER_IN
+""" % (MM_PER_IN, KMH_PER_MPH)
 
 # the baseline slots (reactions: the pins, the reference and the label reach the view gates in
 # the same clientside call). "Pin as baseline" fills the reference slot; "pin B" fills B.

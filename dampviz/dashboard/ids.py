@@ -92,6 +92,8 @@ RADIO_G = "radio-g"                   # gravity used by R: 9.81, or the thesis s
 INPUT_V_RMS = "input-v-rms"           # front RMS damper velocity of the Gaussian equivalent linear
 INPUT_V_RMS_REAR = "input-v-rms-rear" # rear RMS damper velocity of the Gaussian equivalent linear
 RADIO_EQ_SOURCE = "radio-eq-source"   # "motion" | "gaussian" | "self-consistent"
+ROAD_SPEED_UNIT = "road-speed-unit"   # "km/h" | "mph" beside the speed field
+TRIM_SPEED_UNIT = "trim-speed-unit"   # the same beside the log's "exclude below" field
 ROAD_SPEED_NOTE = "road-speed-note"   # why the speed field is disabled (temporal roads)
 BUTTON_THESIS_PRESET = "button-thesis-preset"   # thesis road, g = 9.18, thesis R method
 VEHICLE_ATYPICAL = "vehicle-atypical"           # vehicle panel: inputs far from typical

@@ -28,6 +28,8 @@ import time
 from dash import ALL, ClientsideFunction, Input, Output, State, dcc, html, set_props
 from dash.exceptions import PreventUpdate
 
+from dampviz.units import KMH_PER_MPH
+
 from . import cache, files, ids, messages, reactions, services
 from . import session as sess
 from .uploads import upload_box
@@ -119,9 +121,10 @@ def apply_plan(plan, source, field_units="si"):
     o = plan["options"]
     from .views.histograms import field_shown
     for key, cid in OPTION_CONTROLS.items():
-        if cid is not None and key in o:            # the RMS fields show the fields' units
-            set_props(cid, {"value": field_shown(o[key], field_units)
-                            if key.startswith("v_rms") else o[key]})
+        if cid is not None and key in o:            # the RMS and speed fields: the fields' units
+            set_props(cid, {"value": field_shown(o[key], field_units) if key.startswith("v_rms")
+                            else field_shown(o[key], field_units, KMH_PER_MPH)
+                            if key == "road_speed_kmh" else o[key]})
     rt = o["rear_targets"] or (None, None)
     set_props(ids.INPUT_REAR_TARGET_BUMP, {"value": rt[0]})
     set_props(ids.INPUT_REAR_TARGET_REBOUND, {"value": rt[1]})

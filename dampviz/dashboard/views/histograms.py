@@ -12,7 +12,7 @@ import numpy as np
 from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
-from dampviz.units import MM_PER_IN, display
+from dampviz.units import KMH_PER_MPH, MM_PER_IN, display
 
 from .. import cache, htmltext, ids, logdata, reactions, services
 from ..style import empty_figure, graph
@@ -59,28 +59,31 @@ def hist_view(source, log_key, pick, zone_kind, zone_front, zone_rear, method="f
             "kept": kept,
             "zone": services.zone_arg(zone_kind, zone_front, zone_rear),
             "method": method or "forward", "trim": trim if source == "log" else None,
-            "min_speed_kmh": min_speed_kmh if source == "log" else None,
+            "min_speed_kmh": field_mm_s(min_speed_kmh, field_units, KMH_PER_MPH)
+            if source == "log" else None,
             "bins": bins, "range": rng, "name": log_name, "log_name": log_name}
 
 
-def field_mm_s(value, field_units=None):
-    """A typed velocity field's value [mm/s, or in/s when ``field_units`` is "imperial"] in
-    mm/s (anything not a number is passed on, for the checks to name)."""
+def field_mm_s(value, field_units=None, per=MM_PER_IN):
+    """A typed field's value [mm/s, or in/s when ``field_units`` is "imperial"] in mm/s
+    (anything not a number is passed on, for the checks to name). ``per``: the SI display unit
+    per imperial one (default mm per in; :data:`KMH_PER_MPH` for the speed fields, km/h)."""
     if field_units not in (None, "si", "imperial"):
         raise dv.DampvizError(f"histogram fields' units must be 'si' or 'imperial', got "
                               f"{field_units!r}")
     if field_units != "imperial" or isinstance(value, bool) or not isinstance(value, (int, float)):
         return value
-    return value * MM_PER_IN
+    return value * per
 
 
-def field_shown(value_mm_s, field_units=None):
+def field_shown(value_mm_s, field_units=None, per=MM_PER_IN):
     """A velocity [mm/s] as a field shows it (mm/s, or in/s when ``field_units`` is
-    "imperial"), to 10 significant digits as the browser converts it."""
+    "imperial"), to 10 significant digits as the browser converts it; ``per`` as
+    :func:`field_mm_s`."""
     if (field_units != "imperial" or isinstance(value_mm_s, bool)
             or not isinstance(value_mm_s, (int, float))):
         return value_mm_s
-    return float(f"{value_mm_s / MM_PER_IN:.10g}")
+    return float(f"{value_mm_s / per:.10g}")
 
 
 ZONE_OPTIONS = [
@@ -127,7 +130,7 @@ def layout():
                 html.Span("exclude below", className="unit"),
                 _num(ids.INPUT_TRIM_MIN_SPEED, None, min=0, max=500, step=1, disabled=True,
                      placeholder="km/h"),
-                html.Span("km/h", className="unit"),
+                html.Span("km/h", className="unit", id=ids.TRIM_SPEED_UNIT),
                 html.Button("", id=ids.BUTTON_TRIM_ACCEPT, className="btn", style=HIDDEN),
                 html.Button("whole log", id=ids.BUTTON_TRIM_CLEAR, className="btn"),
                 html.B(id=ids.TRIM_INFO, className="trim-info")]),
@@ -216,29 +219,33 @@ function (relayout, nAccept, nClear, key, proposal, trim) {
 #: show, so a second call with the same units changes nothing
 FIELDS = (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.INPUT_HIST_BIN_FRONT,
           ids.INPUT_HIST_BIN_REAR, ids.INPUT_HIST_RANGE_FRONT, ids.INPUT_HIST_RANGE_REAR,
-          ids.INPUT_V_RMS, ids.INPUT_V_RMS_REAR)
-FIELD_STEPS_SI = (0.1, 0.1, 0.1, 0.1, 1, 1, "any", "any")
+          ids.INPUT_V_RMS, ids.INPUT_V_RMS_REAR, ids.INPUT_ROAD_SPEED, ids.INPUT_TRIM_MIN_SPEED)
+FIELD_STEPS_SI = (0.1, 0.1, 0.1, 0.1, 1, 1, "any", "any", "any", 1)
+#: each field's SI display unit per imperial one: mm per in (damper velocities), km/h per mph
+#: (the road speed and the log's "exclude below" speed)
+FIELD_PER = (MM_PER_IN,) * 8 + (KMH_PER_MPH, KMH_PER_MPH)
 #: the unit labels the flip rewrites: (id, text with {u} for the unit)
 FIELD_LABELS = ((ids.HIST_ZONE_UNIT, "{u} at the damper (used with \u201cvalue\u201d)"),
                 (ids.HIST_BINS_UNIT, "bins [{u} at the damper]: front width"),
-                (ids.V_RMS_UNIT, "{u} RMS, F / R"))
+                (ids.V_RMS_UNIT, "{u} RMS, F / R"), (ids.ROAD_SPEED_UNIT, "{s}"),
+                (ids.TRIM_SPEED_UNIT, "{s}"))
 _FIELD_UNITS_JS = """
 function (units, shown) {
     var nu = window.dash_clientside.no_update, a = arguments, n = %(n)d;
     units = units === 'imperial' ? 'imperial' : 'si';
     shown = shown === 'imperial' ? 'imperial' : 'si';
-    var u = units === 'imperial' ? 'in/s' : 'mm/s';
-    var labels = %(labels)s.map(function (l) { return l.replace('{u}', u); });
-    var steps = units === 'imperial' ? %(any)s : %(steps)s, out = [];
-    var f = units === 'imperial' ? 1 / %(mm_in)r : %(mm_in)r;
+    var u = units === 'imperial' ? 'in/s' : 'mm/s', sp = units === 'imperial' ? 'mph' : 'km/h';
+    var labels = %(labels)s.map(function (l) { return l.replace('{u}', u).replace('{s}', sp); });
+    var steps = units === 'imperial' ? %(any)s : %(steps)s, out = [], per = %(per)s;
     for (var i = 2; i < 2 + n; i++) {
-        var v = a[i];
+        var v = a[i], f = units === 'imperial' ? 1 / per[i - 2] : per[i - 2];
         out.push(units === shown ? nu : (typeof v === 'number' && isFinite(v)
                                          ? Number((v * f).toPrecision(10)) : v));
     }
     return out.concat([units === shown ? nu : units], labels, steps);
 }
-""" % {"mm_in": MM_PER_IN, "steps": json.dumps(list(FIELD_STEPS_SI)), "n": len(FIELDS),
+""" % {"per": json.dumps(list(FIELD_PER)), "steps": json.dumps(list(FIELD_STEPS_SI)),
+       "n": len(FIELDS),
        "any": json.dumps(["any"] * len(FIELDS)),
        "labels": json.dumps([text for _i, text in FIELD_LABELS])}
 
