@@ -15,7 +15,7 @@ import numpy as np
 from .errors import DampvizError
 
 __all__ = ["M_PER_IN", "MM_PER_IN", "N_PER_LBF", "KG_PER_LB", "NS_M_PER_LBF_S_IN",
-           "N_M_PER_LBF_IN", "M_S_PER_MPH", "KMH_PER_MPH", "SYSTEMS", "QUANTITIES", "display", "label", "to_display",
+           "N_M_PER_LBF_IN", "M_PER_FT", "M_S_PER_MPH", "KMH_PER_MPH", "SYSTEMS", "QUANTITIES", "display", "label", "to_display",
            "from_display", "check_system"]
 
 #: one inch [m] (exact)
@@ -26,6 +26,8 @@ MM_PER_IN = 25.4
 N_PER_LBF = 4.4482216152605
 #: one pound (mass) [kg] (exact)
 KG_PER_LB = 0.45359237
+#: one foot [m] (exact)
+M_PER_FT = 0.3048
 #: one mile per hour [m/s] (exact: 1609.344 m per hour)
 M_S_PER_MPH = 0.44704
 #: one mile per hour [km/h] (exact)
@@ -48,6 +50,7 @@ QUANTITIES = {
     "mass": {"si": (1.0, "kg"), "imperial": (1.0 / KG_PER_LB, "lb")},
     "length": {"si": (1000.0, "mm"), "imperial": (1.0 / M_PER_IN, "in")},
     "speed": {"si": (3.6, "km/h"), "imperial": (1.0 / M_S_PER_MPH, "mph")},
+    "distance": {"si": (1.0, "m"), "imperial": (1.0 / M_PER_FT, "ft")},
 }
 
 
@@ -63,9 +66,10 @@ def display(quantity, units="si"):
 
     Parameters
     ----------
-    quantity : {"velocity", "force", "damping", "spring_rate", "mass", "length", "speed"}
-        What is shown; its SI value is in m/s, N, N·s/m, N/m, kg, m or m/s ("speed": a car's
-        speed, shown in km/h or mph; "velocity": a damper's, in mm/s or in/s).
+    quantity : {"velocity", "force", "damping", "spring_rate", "mass", "length", "speed", "distance"}
+        What is shown; its SI value is in m/s, N, N·s/m, N/m, kg, m, m/s or m ("speed": a car's
+        speed, shown in km/h or mph; "velocity": a damper's, in mm/s or in/s; "length": a
+        suspension's, in mm or in; "distance": along or across a track, in m or ft).
     units : {"si", "imperial"}
 
     Returns

@@ -140,6 +140,12 @@ def test_track_map_colours_each_point_by_its_segments_time_lost(cur):
     assert "ms" in pts.hovertemplate and "%" in pts.hovertemplate
     assert fig.layout.yaxis.scaleanchor == "x"
     assert fig.layout.xaxis.title.text == "x [m]" and fig.layout.yaxis.title.text == "y [m]"
+    # the units switch: the same map in feet (1 ft = 0.3048 m), the colours unchanged
+    imp = _fig(laptime.track_map_figure(cur, s_m, x_m, y_m, "imperial"))
+    ipts = next(t for t in imp.data if t.name == "time lost per segment")
+    np.testing.assert_allclose(np.asarray(ipts.x) * 0.3048, np.asarray(pts.x), rtol=1e-3)
+    assert list(ipts.marker.color) == list(pts.marker.color)
+    assert imp.layout.xaxis.title.text == "x [ft]" and " ft<extra>" in ipts.hovertemplate
     corners = [r["name"] for r in cur["segments"] if r["kind"] == "corner"]
     assert [a.text for a in fig.layout.annotations] == corners
     # the map closes on itself (the track's geometry)

@@ -66,3 +66,9 @@ def test_car_speed_in_km_h_and_mph_exactly():
     v = np.array([0.0, 10.0, 41.6667])
     np.testing.assert_allclose(U.from_display(U.to_display(v, "speed", "imperial"), "speed",
                                               "imperial"), v, rtol=1e-15)
+
+
+def test_track_distances_in_m_and_ft_exactly():
+    assert u.display("distance", "si") == (1.0, "m")
+    assert u.to_display(0.3048, "distance", "imperial") == pytest.approx(1.0, rel=1e-15)
+    assert u.to_display(1609.344, "distance", "imperial") == pytest.approx(5280.0, rel=1e-14)

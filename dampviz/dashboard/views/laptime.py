@@ -21,11 +21,12 @@ import numpy as np
 from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
+from dampviz.units import display
 
 from .. import ids, jobs, messages, reactions, services
 from ..style import (AXLE_COLOURS, BASE_DASH, CORNER_COLOURS, GREY, HEAVE, axis, base_layout,
                      compact, empty_figure, graph, new_figure)
-from . import gate_input, gate_view, read_gate, register_gate
+from . import gate_input, gate_units, gate_view, read_gate, register_gate
 
 NAME = "laptime"
 TAB = ids.TAB_LAPTIME
@@ -174,7 +175,7 @@ def register(app):
         base = (services.lap_time(b) if b and services.sess.fingerprint(lt.get("base")) ==
                 services.sess.fingerprint(live(b)) else None)
         s_m, x_m, y_m = services.track_map()
-        return (track_map_figure(cur, s_m, x_m, y_m), efficiency_figure(cur, base),
+        return (track_map_figure(cur, s_m, x_m, y_m, gate_units(g)), efficiency_figure(cur, base),
                 info_text(cur, base))
 
     app.clientside_callback(
@@ -320,20 +321,24 @@ def _segment_of_s(s_m, segments):
                       len(segments) - 1)
 
 
-def track_map_figure(cur, s_m, x_m, y_m):
+def track_map_figure(cur, s_m, x_m, y_m, units="si"):
     """The circuit (x/y from the track's curvature) coloured by the time each segment loses
-    against the no-fluctuation reference [ms]; hover: segment, time lost, efficiency."""
+    against the no-fluctuation reference [ms]; hover: segment, time lost, efficiency; x, y and
+    the distance along the lap in m or ft (``units``)."""
+    f, du = display("distance", units)
     segs = cur["segments"]
     idx = _segment_of_s(s_m, segs)
     lost_ms = np.array([1000.0 * r["time_lost_s"] for r in segs])
     eff = np.array([r["efficiency_pct"] for r in segs])
     names = [f"{r['name']} ({r['kind']})" for r in segs]
     fig = new_figure()
-    fig.add_trace(dict(type="scatter", x=compact(x_m), y=compact(y_m), mode="lines",
+    x_m, y_m = np.asarray(x_m, float), np.asarray(y_m, float)
+    xs, ys = x_m * f, y_m * f
+    fig.add_trace(dict(type="scatter", x=compact(xs), y=compact(ys), mode="lines",
                        line=dict(color="#d5dbe2", width=10), hoverinfo="skip", showlegend=False))
-    custom = [[names[k], round(float(lost_ms[k]), 2), round(float(eff[k]), 1), round(float(s), 0)]
-              for k, s in zip(idx, s_m)]
-    fig.add_trace(dict(type="scatter", x=compact(x_m), y=compact(y_m), mode="markers",
+    custom = [[names[k], round(float(lost_ms[k]), 2), round(float(eff[k]), 1),
+               round(float(s) * f, 0)] for k, s in zip(idx, s_m)]
+    fig.add_trace(dict(type="scatter", x=compact(xs), y=compact(ys), mode="markers",
                        name="time lost per segment", showlegend=False, customdata=custom,
                        marker=dict(size=7, color=[round(float(v), 2) for v in lost_ms[idx]],
                                    colorscale="YlOrRd", reversescale=True, cmin=0.0,
@@ -343,7 +348,7 @@ def track_map_figure(cur, s_m, x_m, y_m):
                                                  yanchor="bottom")),
                        hovertemplate="%{customdata[0]}<br>time lost %{customdata[1]:.2f} ms"
                                      "<br>tyre efficiency %{customdata[2]:.1f} %"
-                                     "<br>s = %{customdata[3]:.0f} m<extra></extra>"))
+                                     f"<br>s = %{{customdata[3]:.0f}} {du}<extra></extra>"))
     annotations = []
     for k, r in enumerate(segs):
         if r["kind"] != "corner":
@@ -351,7 +356,7 @@ def track_map_figure(cur, s_m, x_m, y_m):
         mid = np.flatnonzero(idx == k)
         if mid.size:
             m = mid[mid.size // 2]
-            annotations.append(dict(x=float(x_m[m]), y=float(y_m[m]), text=r["name"],
+            annotations.append(dict(x=float(xs[m]), y=float(ys[m]), text=r["name"],
                                     showarrow=False, font=dict(size=11, color="#1d2733"),
                                     bgcolor="rgba(255,255,255,0.75)", yshift=14))
     fig.add_trace(dict(type="scatter", x=[0.0], y=[0.0], mode="markers+text",
@@ -364,8 +369,8 @@ def track_map_figure(cur, s_m, x_m, y_m):
                 subtitle="synthetic circuit (data/tracks/synthetic_raceway.json); hover for "
                          "the values", hovermode="closest", annotations=annotations,
                 narrow=True, margin=dict(l=64, b=48),
-                xaxis=axis(title=dict(text="x [m]"), showgrid=False),
-                yaxis=axis(title=dict(text="y [m]"), showgrid=False, scaleanchor="x",
+                xaxis=axis(title=dict(text=f"x [{du}]"), showgrid=False),
+                yaxis=axis(title=dict(text=f"y [{du}]"), showgrid=False, scaleanchor="x",
                            scaleratio=1))
     return fig
 
