@@ -3,6 +3,7 @@
 Usage::
 
     python benchmarks/bench_browser.py [--moves 20] [--server app|gunicorn|both] [--root DIR]
+                                       [--fresh] [--pins 0..3]
 
 For each server (``python app.py`` and ``gunicorn app:server -w 2``) it starts the app on a free
 local port from ``--root`` (default: this repository), opens it at 1920x1080 in Debian's headless
@@ -207,6 +208,25 @@ def _new_vehicle(driver, tab_index):
     _settle(driver)
 
 
+def _pin(driver, n):
+    """Pin ``n`` baselines (A, B, C), each two clicks of the front HS bump apart, so that every
+    view draws them on the moves that follow."""
+    from selenium.webdriver.common.keys import Keys
+
+    hs = json.dumps({"adjuster": "hs_bump", "axle": "front", "type": "click"}, sort_keys=True,
+                    separators=(",", ":"))
+    for slot in "ABC"[:n]:
+        pin = json.dumps({"slot": slot, "type": "button-pin-slot"}, sort_keys=True,
+                         separators=(",", ":"))
+        driver.execute_script("document.getElementById(arguments[0]).click();", pin)
+        _settle(driver)
+        thumb = driver.execute_script(
+            "return document.getElementById(arguments[0]).querySelector('[role=\"slider\"]');",
+            hs)
+        thumb.send_keys(Keys.ARROW_RIGHT, Keys.ARROW_RIGHT)
+        _settle(driver)
+
+
 def _moves(driver, tab_id, n, fresh=False, tab_index=0):
     from selenium.webdriver.common.keys import Keys
 
@@ -238,7 +258,7 @@ def _p95(xs):
     return xs[min(len(xs) - 1, int(round(0.95 * (len(xs) - 1))))]
 
 
-def run(kind, root, moves, fresh=False):
+def run(kind, root, moves, fresh=False, pins=0):
     port = _free_port()
     proc = _start_server(kind, root, port)
     driver = _driver()
@@ -246,6 +266,7 @@ def run(kind, root, moves, fresh=False):
         url = f"http://127.0.0.1:{port}/"
         _page_load(driver, url)                     # warm: first load after start
         load_ms = _page_load(driver, url)
+        _pin(driver, pins)
         rows = []
         for i, (tab_id, label, _graph) in enumerate(TABS):
             times, paints, counts = _moves(driver, tab_id, moves, fresh, i)
@@ -266,17 +287,20 @@ def main(argv=None):
     ap.add_argument("--fresh", action="store_true",
                     help="every move a setup the server has not computed (another vehicle mass "
                          "per tab, the slider moved one way): the lap re-simulated on each move")
+    ap.add_argument("--pins", type=int, default=0, choices=(0, 1, 2, 3),
+                    help="pin this many baselines (A, B, C) first: every view then draws them")
     args = ap.parse_args(argv)
     if args.fresh and args.moves > 25:
         ap.error("--fresh walks the front LS bump one way per tab: at most 25 moves")
     kinds = ("app", "gunicorn") if args.server == "both" else (args.server,)
     for kind in kinds:
-        load_ms, rows = run(kind, Path(args.root).resolve(), args.moves, args.fresh)
+        load_ms, rows = run(kind, Path(args.root).resolve(), args.moves, args.fresh, args.pins)
         name = "python app.py" if kind == "app" else "gunicorn app:server -w 2"
         how = ("every move a new setup" if args.fresh else
                "alternating right/left: after the first two, the server has both setups")
+        pinned = f", {args.pins} baselines pinned" if args.pins else ""
         print(f"\n{name}: page load to a painted first view {load_ms:.0f} ms "
-              f"({args.moves} moves per tab, {how})")
+              f"({args.moves} moves per tab, {how}{pinned})")
         print("| tab | requests/move (median, max) | key → last response median | p95 "
               "| key → repaint median | p95 |")
         print("|---|---|---|---|---|---|")
