@@ -33,6 +33,7 @@ from pathlib import Path
 import requests
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 SLIDER = {"adjuster": "ls_bump", "axle": "front", "type": "click"}
 
 
@@ -90,6 +91,10 @@ class Client:
             d["output"].startswith(output_startswith)
             or d["output"].startswith(".." + output_startswith)))
 
+    def units(self, units):
+        """The session bar's units switch (every gate carries it)."""
+        self.props.setdefault("radio-units", {"id": "radio-units"})["value"] = units
+
     def move(self, value):
         """What the browser does for a slider move: the front LS bump click of FL and FR in the
         session, and the session copied into every view's gate."""
@@ -97,15 +102,16 @@ class Client:
         for corner in ("FL", "FR"):
             s["clicks"]["corners"][corner]["clicks"]["ls_bump"] = value
         self.props["store-setup"]["data"] = s
+        units = self.props.get("radio-units", {}).get("value", "si")
         for view in ("frf", "criterion", "rig", "curves", "hist", "sheet"):
             self.props.setdefault(f"gate-{view}", {"id": f"gate-{view}"})["data"] = {
-                "setup": s, "baseline": None,
+                "setup": s, "baseline": None, "baselines": [], "units": units,
                 "options": self.props["store-options"]["data"]}
-        p = self.props            # the histogram view's own choices travel in its gate
-        p["gate-hist"]["data"]["view"] = [
-            p["radio-hist-source"]["value"], p.get("store-log-key", {}).get("data"),
-            p["select-hist-segment"]["value"], p["radio-hist-zone"]["value"],
-            p["input-hist-zone-front"]["value"], p["input-hist-zone-rear"]["value"]]
+        # the histogram view's own choices travel in its gate (views.histograms.view_inputs)
+        from dampviz.dashboard.views.histograms import view_inputs
+        self.props["gate-hist"]["data"]["view"] = [
+            self.props.get(i.component_id, {}).get(i.component_property)
+            for i in view_inputs()]
 
     def post(self, output_startswith, changed):
         """Post one callback with the current prop values; apply its answer; return seconds."""
@@ -141,8 +147,7 @@ CHAIN = [
     ("summary + readouts", "summary-strip.children", ["store-setup.data"], None),
     ("FRF", "graph-frf.figure", ["gate-frf.data"], "frf"),
     ("R curves", "graph-criterion.figure", ["gate-criterion.data"], "criterion"),
-    ("rig (linear)", "graph-rig.figure", ["gate-rig.data"], "rig"),
-    ("rig time-domain", "rig-time-result.children", ["gate-rig.data"], "rig"),
+    ("rig (linear + time table)", "graph-rig.figure", ["gate-rig.data"], "rig"),
     ("damper curves", "graph-damper-curves.figure", ["gate-curves.data"], "curves"),
     ("histograms (lap)", "graph-histogram.figure", ["gate-hist.data"], "hist"),
     ("setup table", "table-setup.children", ["gate-sheet.data"], "sheet"),
