@@ -416,3 +416,12 @@ def test_a_restore_writes_the_road_speed_in_the_fields_units(app, client):
                 ["store-restore.data"])
     shown = ans["sideUpdate"]["input-road-speed"]["value"]
     assert shown == pytest.approx(120.0 / 1.609344, rel=1e-9)
+
+
+def test_the_road_in_titles_follows_the_switch():
+    o = sess.options_of(dict(sess.DEFAULT_OPTIONS, road="iso8608-B", road_speed_kmh=150.0))
+    assert o.road_title() == "ISO 8608 class B at 150 km/h"
+    assert o.road_title("imperial") == "ISO 8608 class B at 93.21 mph"
+    assert "93.21 mph" in o.method_title("imperial") and "km/h" not in o.method_title("imperial")
+    t = sess.options_of(sess.thesis_preset(sess.DEFAULT_OPTIONS))      # a temporal road: no speed
+    assert t.road_title("imperial") == t.road_title()

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import dampviz as dv
 from dampviz.damper import TABLE_6_2_KNEES_M_S
 from dampviz.errors import DampvizError
+from dampviz.units import KMH_PER_MPH
 
 from . import cache, files
 
@@ -121,14 +122,19 @@ class Options:
                                speed_m_s=self.road_speed_kmh / 3.6)
         return dv.road_psd(self.road)
 
-    def road_title(self):
-        """Short road name; ISO roads with the speed in km/h as typed."""
+    def road_title(self, units="si"):
+        """Short road name; ISO roads with the speed in km/h as typed, or in mph (4 significant
+        digits) when ``units`` is "imperial"."""
         if self.road.startswith("iso8608-"):
+            if units == "imperial":
+                return (f"ISO 8608 class {self.road[-1]} at "
+                        f"{self.road_speed_kmh / KMH_PER_MPH:.4g} mph")
             return f"ISO 8608 class {self.road[-1]} at {self.road_speed_kmh:g} km/h"
         return self.road_psd().label.split(":")[0]
 
-    def method_title(self):
-        return f"method “{self.r_method}”, road {self.road_title()}, g = {self.g:g} m/s²"
+    def method_title(self, units="si"):
+        return (f"method “{self.r_method}”, road {self.road_title(units)}, "
+                f"g = {self.g:g} m/s²")
 
     def histogram_targets(self):
         """``targets`` of dv.damper_histogram: section 6.3 at the front, the typed ones (or no

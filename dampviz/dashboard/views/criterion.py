@@ -69,16 +69,17 @@ def register(app):
         for slot, b, _label in gate_baselines(g):
             bm = services.metrics(b, o)
             base[slot] = (*services.r_sweeps(bm, o), bm.c_eq)
-        road = opts.road_psd().label if not opts.road.startswith("iso8608-") else \
-            f"{opts.road_title()} ({opts.road_speed_kmh / 3.6:.1f} m/s)"
         units = gate_units(g)
+        road = opts.road_psd().label if not opts.road.startswith("iso8608-") else \
+            f"{opts.road_title(units)} ({opts.road_speed_kmh / 3.6:.1f} m/s)"
         info = (f"R method: {m.r_method_label}. Road: {road}. Current points use the equivalent "
                 f"linear coefficients at the wheel (front {num(m.c_eq['front'], 'damping', units)}"
                 f", rear {num(m.c_eq['rear'], 'damping', units)} "
                 f"{relabel('N·s/m', {'damping'}, units)}; source: {m.eq_label}); stars are the "
                 f"optima of each sweep. R is dimensionless.")
         fig = in_units(criterion_figure(fs, rs, m.c_eq, base,
-                                        f"{opts.method_title()} · {services.eq_short(m)}"),
+                                        f"{opts.method_title(units)} · "
+                                        f"{services.eq_short(m)}"),
                        units, x="damping")
         return fig, info, rmap_patch(rmap_for, s, o) if rmap_for else no_update
 
@@ -113,7 +114,7 @@ def register(app):
         opts = sess.options_of(o)
         table = dv.optimise_linear_damping(m.vehicle, road=opts.road_psd(), method=opts.r_method,
                                            g=opts.g)
-        return iteration_table(table, opts.method_title(), units or "si")
+        return iteration_table(table, opts.method_title(units or "si"), units or "si")
 
 
 def r_optimum(s, o):
