@@ -181,6 +181,17 @@ def test_rig_table_has_one_precision_per_column(setup):
     assert all(len(j.split(".")[1]) == 2 for j in jack), jack
     want = 1000.0 * res.per_tyre["jacking_m"].to_numpy()
     np.testing.assert_allclose([float(j) for j in jack], want, atol=0.005 + 1e-12)
+    # imperial: the jacking in inches (1 in = 0.0254 m), the loads in lbf (1 lbf = 4.448... N)
+    imp = rig.rig_time_table(res, "heave", 1.0, "imperial")
+    head = [h.children for h in imp.children[1].children[0].children.children]
+    assert head[-1] == "jacking, mean damper shift [in]", head
+    rows = imp.children[1].children[1].children
+    np.testing.assert_allclose([float(r.children[-1].children) for r in rows],
+                               res.per_tyre["jacking_m"].to_numpy() / 0.0254, atol=0.0005 + 1e-12)
+    col = list(res.per_tyre.columns).index("static_load_n") + 1
+    np.testing.assert_allclose([float(r.children[col].children) for r in rows],
+                               res.per_tyre["static_load_n"].to_numpy() / 4.4482216152605,
+                               atol=0.5 + 1e-9)
 
 
 @pytest.fixture(scope="module")

@@ -356,7 +356,7 @@ def rig_time_table(rig, mode, ms, units="si"):
     if units == "imperial":            # loads in lbf, the jacking in in
         fs, ls = factor("force", units)[0], display("length", units)[0]
         spec = {c: (relabel(h.replace("[mm]", "[in]"), {"force"}, units),
-                    s * (fs if c.endswith("_n") else ls if c.endswith("_m") else 1.0),
+                    s * fs if c.endswith("_n") else ls if c.endswith("_m") else s,
                     ".3f" if c.endswith("_m") else f)
                 for c, (h, s, f) in spec.items()}
     cf, cr = num(rig.cpl_front_n, "force", units), num(rig.cpl_rear_n, "force", units)
