@@ -80,7 +80,7 @@
                 log = {key: logKey, filename: name || "log"};
             }
             return {format: "dampviz-session", version: 1, session: s, options: o || null,
-                    baseline: baseline || null, baseline_label: null, baselines: pins || null,
+                    baseline: baseline || null, baselines: pins || null,
                     notes: notes || "", log: log, uploaded: models || {}, view: view};
         },
 

@@ -8,6 +8,8 @@ import json
 import pytest
 from dash.testing.wait import until
 
+from test_browser_laptime import _text
+from test_browser_session import _value
 from test_dashboard_browser import (SLOW, _requests_of, idle, no_console_errors, open_tab,
                                     slider_value, start,
                                     warm_numba_kernels)  # noqa: F401 (module fixture)
@@ -34,17 +36,6 @@ def _field(duo, cid):
 
 MASS = '{"field":"m_total_kg","type":"vehicle-field"}'
 MASS_LABEL = '{"field":"m_total_kg","type":"vehicle-label"}'
-
-
-def _text(duo, cid):
-    return duo.driver.execute_script(
-        "var e = document.getElementById(arguments[0]); return e ? e.textContent : null;", cid)
-
-
-def _checked(duo, cid):
-    return duo.driver.execute_script(
-        "var i = document.querySelector('#' + arguments[0] + ' input:checked');"
-        "return i ? i.value : null;", cid)
 
 
 def test_units_switch(dash_duo):
@@ -102,7 +93,7 @@ def test_units_switch(dash_duo):
     drv.refresh()
     dash_duo.wait_for_contains_text("#summary-strip", "R front", timeout=SLOW)
     until(lambda: slider_value(dash_duo, "front", "ls_bump") is not None, timeout=SLOW)
-    until(lambda: _checked(dash_duo, "radio-units") == "imperial", timeout=SLOW)
+    until(lambda: _value(dash_duo, "radio-units") == "imperial", timeout=SLOW)
     until(lambda: drv.execute_script(
         "return document.documentElement.getAttribute('data-theme');") == "dark", timeout=10)
     open_tab(dash_duo, "tab-hist", "graph-histogram")
