@@ -16,7 +16,8 @@ Chromium, and measures:
   per tab, so that every move is a setup the server has to compute: the lap re-simulated), and for each the time from the key press to the last callback
   response it caused, the time to the repaint (the first animation frame after the renderer's
   last store update: the outputs applied and re-rendered), and the number of callback requests
-  (``/_dash-update-component``) it made.
+  (``/_dash-update-component``) it made; and, to show where the wait goes, the time from the
+  key press to the first request leaving and the median time a request is in flight.
 
 The requests are counted by a wrapper around ``window.fetch`` installed before the page's own
 scripts run (Chrome DevTools ``Page.addScriptToEvaluateOnNewDocument``), so nothing in the app
@@ -235,7 +236,7 @@ def _moves(driver, tab_id, n, fresh=False, tab_index=0):
     if fresh:
         _new_vehicle(driver, tab_index)
     thumb = _thumb(driver)
-    times, paints, counts = [], [], []
+    times, paints, counts, sent, flight = [], [], [], [], []
     for k in range(n):
         before = driver.execute_script(STATE_JS)["n"]
         if fresh:       # one way, a click the server has not seen on this vehicle each time
@@ -244,13 +245,19 @@ def _moves(driver, tab_id, n, fresh=False, tab_index=0):
             key = Keys.ARROW_RIGHT if k % 2 == 0 else Keys.ARROW_LEFT
         thumb.send_keys(key)
         s = _settle(driver, since_n=before + 1)
-        new = driver.execute_script(
-            "return window.__cb.slice(arguments[0]).map(function (r) { return r.t1; });", before)
+        recs = driver.execute_script(
+            "return window.__cb.slice(arguments[0]).map(function (r) { return [r.t0, r.t1]; });",
+            before)
+        new = [t1 for _t0, t1 in recs]
         counts.append(len(new))
         last = max(t for t in new if t is not None)
+        # where the wait goes: the browser's work before the first request leaves, and the
+        # requests in flight (the server's time, the transfer and the renderer's queue)
+        sent.append(min(t0 for t0, _t1 in recs) - s["kd"])
+        flight.append(statistics.median(t1 - t0 for t0, t1 in recs if t1 is not None))
         times.append(last - s["kd"])
         paints.append(max(last, s["paint"]) - s["kd"])
-    return times, paints, counts
+    return times, paints, counts, sent, flight
 
 
 def _p95(xs):
@@ -269,10 +276,10 @@ def run(kind, root, moves, fresh=False, pins=0):
         _pin(driver, pins)
         rows = []
         for i, (tab_id, label, _graph) in enumerate(TABS):
-            times, paints, counts = _moves(driver, tab_id, moves, fresh, i)
+            times, paints, counts, sent, flight = _moves(driver, tab_id, moves, fresh, i)
             rows.append((label, statistics.median(counts), max(counts),
                          statistics.median(times), _p95(times), statistics.median(paints),
-                         _p95(paints)))
+                         _p95(paints), statistics.median(sent), statistics.median(flight)))
         return load_ms, rows
     finally:
         driver.quit()
@@ -302,11 +309,11 @@ def main(argv=None):
         print(f"\n{name}: page load to a painted first view {load_ms:.0f} ms "
               f"({args.moves} moves per tab, {how}{pinned})")
         print("| tab | requests/move (median, max) | key → last response median | p95 "
-              "| key → repaint median | p95 |")
-        print("|---|---|---|---|---|---|")
-        for label, c_med, c_max, t_med, t_p95, p_med, p_p95 in rows:
+              "| key → repaint median | p95 | key → request sent | request in flight |")
+        print("|---|---|---|---|---|---|---|---|")
+        for label, c_med, c_max, t_med, t_p95, p_med, p_p95, sent, flight in rows:
             print(f"| {label} | {c_med:g}, {c_max} | {t_med:.0f} ms | {t_p95:.0f} ms "
-                  f"| {p_med:.0f} ms | {p_p95:.0f} ms |")
+                  f"| {p_med:.0f} ms | {p_p95:.0f} ms | {sent:.0f} ms | {flight:.0f} ms |")
     return 0
 
 

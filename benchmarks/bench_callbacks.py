@@ -7,9 +7,11 @@ Usage::
 Without ``--url`` it starts ``app.py`` on a free port in a subprocess. It reads the page layout
 (``/_dash-layout``) and the callback graph (``/_dash-dependencies``) like the browser does, then
 replays a front-LS-bump slider move as the browser makes it: the session is changed in the
-browser (no request), then the summary strip and each view's callback are posted to
-``/_dash-update-component`` with the view's gate holding the new session (in the browser only the
-open tab's view is posted). It prints the median and the 95th percentile of each callback's
+browser (no request), then each view's callback is posted to ``/_dash-update-component`` with
+the view's gate holding the new session (in the browser only the open tab's view is posted, and
+its answer carries the summary strip and the readouts; "summary + readouts" is the strip alone,
+the optimiser tab's callback, posted first, so that it pays for the lap re-simulation and the
+views after it find the strip's numbers memoised). It prints the median and the 95th percentile of each callback's
 round-trip time (on localhost this is the server time plus ~1 ms).
 
 Each move sets a click value not used before in the run, so no memoised result is reused except
@@ -103,15 +105,17 @@ class Client:
             s["clicks"]["corners"][corner]["clicks"]["ls_bump"] = value
         self.props["store-setup"]["data"] = s
         units = self.props.get("radio-units", {}).get("value", "si")
-        for view in ("frf", "criterion", "rig", "curves", "hist", "sheet"):
+        # the histogram view's own choices travel in its gate (views.histchoices.view_inputs),
+        # and in every gate for the summary strip, with the last move and "compare with"
+        from dampviz.dashboard.views.histchoices import view_inputs
+        choices = [self.props.get(i.component_id, {}).get(i.component_property)
+                   for i in view_inputs()]
+        strip = choices + [None, self.props.get("radio-baseline-ref", {}).get("value")]
+        for view in ("frf", "criterion", "rig", "curves", "hist", "sheet", "optimise"):
             self.props.setdefault(f"gate-{view}", {"id": f"gate-{view}"})["data"] = {
                 "setup": s, "baseline": None, "baselines": [], "units": units,
-                "options": self.props["store-options"]["data"]}
-        # the histogram view's own choices travel in its gate (views.histograms.view_inputs)
-        from dampviz.dashboard.views.histograms import view_inputs
-        self.props["gate-hist"]["data"]["view"] = [
-            self.props.get(i.component_id, {}).get(i.component_property)
-            for i in view_inputs()]
+                "options": self.props["store-options"]["data"], "strip": strip}
+        self.props["gate-hist"]["data"]["view"] = choices
 
     def post(self, output_startswith, changed):
         """Post one callback with the current prop values; apply its answer; return seconds."""
@@ -141,10 +145,11 @@ class Client:
 
 
 # one slider move: the browser writes the session (clientside) and the open tab's gate, then
-# posts the summary strip (with the readouts) and the open view's callback(s)
+# posts the open view's callback, which answers the summary strip and the readouts too (the
+# strip alone: the optimiser tab's callback, which has no live view)
 CHAIN = [
-    # (name, output prefix, changed prop ids, gate of the view or None)
-    ("summary + readouts", "summary-strip.children", ["store-setup.data"], None),
+    # (name, output prefix, changed prop ids, gate of the view)
+    ("summary + readouts", "summary-strip.children", ["gate-optimise.data"], "optimise"),
     ("FRF", "graph-frf.figure", ["gate-frf.data"], "frf"),
     ("R curves", "graph-criterion.figure", ["gate-criterion.data"], "criterion"),
     ("rig (linear + time table)", "graph-rig.figure", ["gate-rig.data"], "rig"),

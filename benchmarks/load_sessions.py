@@ -8,8 +8,8 @@ Usage::
 Starts ``gunicorn app:server -w N`` on 127.0.0.1 (a free port, a private upload cache), then runs
 ``--sessions`` sessions in threads, each with its own HTTP connection and its own page state
 read from ``/_dash-layout``, as ``benchmarks/bench_callbacks.py``'s client does. A slider move
-is what the browser sends with the FRF tab open: the summary strip with the slider readouts, and
-the FRF view's callback with its gate holding the new session.
+is what the browser sends with the FRF tab open: the FRF view's callback with its gate holding
+the new session, answered with the summary strip and the slider readouts.
 
 Every session has its own signature (a rear LS rebound click no other session uses) and moves
 the front LS bump through values of its own; every answer's slider readouts are checked against
@@ -103,42 +103,38 @@ class Session(threading.Thread):
             if time.monotonic() > self.deadline:
                 break
             value = (self.index * 7 + i) % 29             # front LS bump 0..28
-            s = json.loads(json.dumps(c.props["store-setup"]["data"]))
-            for corner in ("FL", "FR"):                   # what the slider writes in the browser
-                s["clicks"]["corners"][corner]["clicks"]["ls_bump"] = value
-            c.props["store-setup"]["data"] = s
-            c.props.setdefault("gate-frf", {"id": "gate-frf"})["data"] = {
-                "setup": s, "baseline": None, "options": c.props["store-options"]["data"]}
+            # what the slider writes in the browser: the session, copied into every gate with
+            # what the strip reads (Client.move); then the FRF view's one request
+            c.move(value)
+            s = c.props["store-setup"]["data"]
             t_move = 0.0
-            for prefix, changed in (("summary-strip.children", ["store-setup.data"]),
-                                    ("graph-frf.figure", ["gate-frf.data"])):
-                cb = c.callback(prefix)
-                out = cb["output"]
-                parts = out[2:-2].split("...") if out.startswith("..") else [out]
-                outputs = [c._expand({"id": p.rsplit(".", 1)[0], "property": p.rsplit(".", 1)[1]},
-                                     False) for p in parts]
-                body = {"output": out, "outputs": outputs if out.startswith("..") else outputs[0],
-                        "inputs": [c._expand(x) for x in cb["inputs"]],
-                        "state": [c._expand(x) for x in cb["state"]], "changedPropIds": changed}
-                t0 = time.perf_counter()
-                try:
-                    r = c.http.post(self.url + "/_dash-update-component", json=body, timeout=30)
-                except requests.RequestException:
+            cb = c.callback("graph-frf.figure")
+            out = cb["output"]
+            parts = out[2:-2].split("...") if out.startswith("..") else [out]
+            outputs = [c._expand({"id": p.rsplit(".", 1)[0], "property": p.rsplit(".", 1)[1]},
+                                 False) for p in parts]
+            body = {"output": out, "outputs": outputs if out.startswith("..") else outputs[0],
+                    "inputs": [c._expand(x) for x in cb["inputs"]],
+                    "state": [c._expand(x) for x in cb["state"]],
+                    "changedPropIds": ["gate-frf.data"]}
+            t0 = time.perf_counter()
+            try:
+                r = c.http.post(self.url + "/_dash-update-component", json=body, timeout=30)
+            except requests.RequestException:
+                errors += 1
+                continue
+            dt = time.perf_counter() - t0
+            req.append(dt)
+            t_move += dt
+            if r.status_code not in (200, 204):
+                errors += 1
+                continue
+            if r.status_code == 200:
+                ans = r.json()
+                if (ans.get("sideUpdate") or {}).get("alert-error", {}).get("children"):
                     errors += 1
-                    continue
-                dt = time.perf_counter() - t0
-                req.append(dt)
-                t_move += dt
-                if r.status_code not in (200, 204):
-                    errors += 1
-                    continue
-                if r.status_code == 200:
-                    ans = r.json()
-                    if (ans.get("sideUpdate") or {}).get("alert-error", {}).get("children"):
-                        errors += 1
-                    if prefix.startswith("summary"):
-                        b, n = self._check_readouts(ans, s)
-                        iso, checked = iso + b + (n == 0), checked + n   # none: a failure too
+                b, n = self._check_readouts(ans, s)
+                iso, checked = iso + b + (n == 0), checked + n   # none: a failure too
             mov.append(t_move)
             done += 1
         with self.lock:
@@ -209,7 +205,7 @@ def main(argv=None):
               f"{len(set(pids_before) - set(pids_after))}")
         print(f"per request: p50 {statistics.median(stats['req']) * ms:.0f} ms, p95 "
               f"{_pct(stats['req'], 0.95) * ms:.0f} ms")
-        print(f"per move (2 requests, sequential): p50 {statistics.median(stats['move']) * ms:.0f}"
+        print(f"per move (1 request): p50 {statistics.median(stats['move']) * ms:.0f}"
               f" ms, p95 {_pct(stats['move'], 0.95) * ms:.0f} ms")
         print("RSS [MB] master + workers, before: " + ", ".join(f"{x:.0f}" for x in rss_before))
         print("RSS [MB] master + workers, after:  " + ", ".join(f"{x:.0f}" for x in rss_after))

@@ -115,6 +115,34 @@ def callback_request(app, output_startswith, layout=None, values=None, changed=N
     return json.loads(to_json_plotly(body))
 
 
+def strip_request(app, values=None, **gate_keys):
+    """(values, changed) for :func:`callback_request` of the summary strip as the browser asks
+    for it: in the optimise tab's gate, whose one server callback answers the strip alone (every
+    other view's answer carries it too). ``values`` may give the session stores
+    ({("store-setup" | "store-options" | "store-baseline", "data"): value}); the rest of the
+    gate (the histogram choices, the last move, the "compare with" choice) is the layout's;
+    ``gate_keys`` override the gate's keys."""
+    from dampviz.dashboard import ids
+    from dampviz.dashboard.views.histchoices import view_inputs
+
+    values = values or {}
+    comps = layout_values(app.layout())
+
+    def val(cid, prop):
+        if (cid, prop) in values:
+            return values[(cid, prop)]
+        return getattr(comps.get(cid), prop, None)
+
+    strip = [val(i.component_id, i.component_property) for i in view_inputs()]
+    strip += [None, val(ids.RADIO_BASELINE_REF, "value")]
+    b = val(ids.STORE_BASELINE, "data")
+    g = {"setup": val(ids.STORE_SETUP, "data"), "baseline": b,
+         "baselines": [{"slot": "A", "session": b, "label": ""}] if b else [], "units": "si", "options": val(ids.STORE_OPTIONS, "data"),
+         "strip": strip}
+    g.update(gate_keys)
+    return {(ids.gate("optimise"), "data"): g}, [f"{ids.gate('optimise')}.data"]
+
+
 # ---- the app for the tests that post callback requests by HTTP ---------------------------------
 @pytest.fixture(scope="module")
 def app():

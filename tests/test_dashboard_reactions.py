@@ -134,7 +134,7 @@ def test_first_call_and_pattern_triggers():
 
 def test_the_app_runs_one_clientside_callback_per_session_change():
     """Every clientside callback that reads the session is the composed one: a slider move runs
-    one clientside callback (then the summary's and the open view's server callbacks)."""
+    one clientside callback (then the open view's server callback, which answers the strip)."""
     app = create_app(warm=False)
     readers = [cb for cb in app._callback_list
                if any(i["id"] == ids.STORE_SETUP and i["property"] == "data" for i in cb["inputs"])]
@@ -148,7 +148,16 @@ def test_the_app_runs_one_clientside_callback_per_session_change():
     for name in ("frf", "criterion", "rig", "curves", "hist", "laptime", "sheet", "optimise"):
         assert (ids.gate(name), "data") in outs, name
     assert (ids.STORE_SETUP, "data") in outs and (ids.STORE_PERSIST, "data") in outs
-    assert len(server) == 1          # the summary strip; the views read their gates
+    assert server == []              # the views (and with them the strip) read their gates
+    # one answer per move: every server callback of a view's gate answers the strip too
+    gated = [cb for cb in app._callback_list if not cb.get("clientside_function")
+             and any(str(i["id"]).startswith("gate-") for i in cb["inputs"])]
+    gates = {i["id"] for cb in gated for i in cb["inputs"] if str(i["id"]).startswith("gate-")}
+    assert gates == {ids.gate(n) for n in ("frf", "criterion", "rig", "curves", "hist",
+                                           "laptime", "sheet", "optimise")}
+    for cb in gated:
+        assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"], cb["output"][:80]
+        assert sum(str(i["id"]).startswith("gate-") for i in cb["inputs"]) == 1
 
 
 # ---- htmltext ---------------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from dampviz.dashboard import cache, controls, files, services, summary
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import histograms, sheet
 
-from conftest import callback_request
+from conftest import callback_request, strip_request
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -376,11 +376,10 @@ def test_summary_strip_shows_deltas(s, o):
 
 
 def test_the_strip_compares_against_the_chosen_pin_or_the_first_pinned():
-    pin = {"session": {}, "label": "x"}
-    assert summary.reference_slot({"A": None, "B": pin, "C": pin}, "C") == "C"
-    assert summary.reference_slot({"A": None, "B": pin, "C": None}, "A") == "B"
-    assert summary.reference_slot({"A": None, "B": None, "C": None}, "A") is None
-    assert summary.reference_slot(None, "A") is None
+    assert summary.reference_slot(["B", "C"], "C") == "C"
+    assert summary.reference_slot(["B"], "A") == "B"
+    assert summary.reference_slot(["C", "B"], None) == "B"      # slot order, not pin order
+    assert summary.reference_slot([], "A") is None
 
 
 def test_summary_strip_marks_shares_of_an_uploaded_log(s, o):
@@ -478,6 +477,8 @@ def test_upload_decoding_limits():
 
 # ---- callbacks fed by hand ---------------------------------------------------------------------
 def _post(app, client, output, values, changed):
+    if output == "summary-strip.children":        # the strip: the session in a view's gate
+        values, changed = strip_request(app, values)
     body = callback_request(app, output, values=values, changed=changed)
     r = client.post("/_dash-update-component", json=body)
     assert r.status_code == 200, r.get_data(as_text=True)[:300]
@@ -560,6 +561,8 @@ def test_bad_values_answer_with_alert_error(app, client, s, o, output, values, m
         values = {("gate-hist", "data"): hist_gate(s, o, **values)}
     if output.startswith("graph-damper-curves"):     # the units switch travels in the gate
         values = {("gate-curves", "data"): dict(gate(s, o), **values)}
+    if output == "summary-strip.children":
+        values, _ = strip_request(app, {("store-options", "data"): o, **values})
     changed = [f"{k[0]}.{k[1]}" for k in values]
     gates = {(f"gate-{v}", "data"): gate(s, o) for v in ("frf", "curves", "rig")}
     body = callback_request(app, output, values={**gates, ("store-options", "data"): o, **values},

@@ -24,7 +24,7 @@ from dampviz.dashboard import cache, ids
 from dampviz.dashboard import session as sess
 from dampviz.limits import VEHICLE_LIMITS, WHEEL_LIMITS
 
-from conftest import callback_request, print_slowest
+from conftest import callback_request, print_slowest, strip_request
 
 TIMES: list = []
 CLASS_NAME = re.compile(r"\b[A-Z][A-Za-z]*(Error|Exception)\b")
@@ -47,6 +47,8 @@ def gate(s=None, o=None, b=None, view=None):
 
 
 def post(app, client, output, values, changed, what=""):
+    if output == "summary-strip.children":        # the strip: the session in a view's gate
+        values, changed = strip_request(app, values)
     body = callback_request(app, output, values=values, changed=changed)
     t0 = time.perf_counter()
     r = client.post("/_dash-update-component", json=body)

@@ -23,6 +23,7 @@ from . import session as sess
 from .session import SLOTS
 from .style import SLOT_DASH_NAMES
 from .uploads import upload_box
+from .views.histchoices import field_shown
 
 AXLE_SLIDERS = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
 CORNER_SLIDERS = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
@@ -691,7 +692,6 @@ def zone_fields(old_car, car, front, rear, field_units=None):
     A field still showing the old vehicle's section 6.1 roll velocity (or empty) takes the new
     vehicle's; a field the user typed something else into keeps it. Returns (front, rear),
     ``no_update`` where a field keeps its value."""
-    from .views.histograms import field_shown
     was, new = services.default_zone_mm_s(old_car), services.default_zone_mm_s(car)
     if field_units == "imperial":                # compared and written as the fields show them
         was = {a: field_shown(v, "imperial") for a, v in was.items()}

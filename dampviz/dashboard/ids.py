@@ -72,10 +72,13 @@ STORE_CLICKSTEPS = "store-clicksteps" # what the CPL-per-click table was compute
 STORE_RIG_ITERATION = "store-rig-iteration"   # what the section 5.2 table was computed for
 
 
+GATE_PREFIX = "gate-"
+
+
 def gate(view: str) -> str:
     """Id of a view's gate store: it holds the session, baseline and options, and is written
     (in the browser) only while the view's tab is open, so a hidden view sends no request."""
-    return f"gate-{view}"
+    return GATE_PREFIX + view
 
 # --- top selectors -----------------------------------------------------------------------------------
 SELECT_VEHICLE = "select-vehicle"

@@ -33,6 +33,7 @@ from dampviz.units import KMH_PER_MPH
 from . import cache, files, ids, messages, reactions, services
 from . import session as sess
 from .uploads import upload_box
+from .views.histchoices import field_mm_s, field_shown
 
 #: view options kept with the session: control id -> property "value"
 VIEW_CONTROLS = (ids.TABS, ids.FRF_DOFS, ids.FRF_XSCALE, ids.RIG_MODE, ids.CURVES_AT,
@@ -94,7 +95,6 @@ def zone_view_values(view, field_units="si"):
     """The saved view options with the typed v_zone values (saved in the units of the saved
     ``radio-units``, SI when it is absent) in the units the page's fields show now
     (``field_units``): the units switch, set with them, converts every field itself."""
-    from .views.histograms import field_mm_s, field_shown
     saved = view.get(ids.RADIO_UNITS) or "si"
     out = dict(view)
     for cid in (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR):
@@ -119,7 +119,6 @@ def apply_plan(plan, source, field_units="si"):
     set_props(ids.STORE_PENDING, {"data": {"session": plan["session"], "nonce": time.time()}})
     set_props(ids.STORE_BASELINES, {"data": plan["baselines"]})
     o = plan["options"]
-    from .views.histograms import field_shown
     for key, cid in OPTION_CONTROLS.items():
         if cid is not None and key in o:            # the RMS and speed fields: the fields' units
             set_props(cid, {"value": field_shown(o[key], field_units) if key.startswith("v_rms")

@@ -20,8 +20,9 @@ from .. import ids, reactions
 from ..session import SLOTS
 
 #: one clientside callback writes every gate: the open tab's gets the session, baseline,
-#: options (and its own choices, as "view"); the others get no_update. One callback per change
-#: instead of one per view keeps the renderer's work per slider move small.
+#: options, what the summary strip reads ("strip") and its own choices ("view"); the others get
+#: no_update. One callback per change instead of one per view keeps the renderer's work per
+#: slider move small.
 _ROUTER_JS = """
 function () {
     var nu = window.dash_clientside.no_update, a = arguments, spec = %s;
@@ -30,13 +31,15 @@ function () {
     var baselines = ['A', 'B', 'C'].filter(function (k) {
         return pins[k] && pins[k].session; }).map(function (k) {
         return {slot: k, session: pins[k].session, label: pins[k].label || ''}; });
-    var at = 6;
+    var at = 6, nown = spec.reduce(function (n, v) { return n + v[1]; }, 0);
+    // what the summary strip reads beside the session (it rides on every view's answer)
+    var strip = Array.prototype.slice.call(a, 6 + nown);
     return spec.map(function (v) {
         var own = Array.prototype.slice.call(a, at, at + v[1]);
         at += v[1];
         if (v[0] !== tab) { return nu; }
         var g = {setup: setup, baseline: baseline, baselines: baselines, units: units,
-                 options: options};
+                 options: options, strip: strip};
         if (v[1] > 0) { g.view = own; }
         return g;
     });
@@ -44,7 +47,8 @@ function () {
 """
 
 #: what a gate may hold
-GATE_KEYS = frozenset(("setup", "baseline", "baselines", "units", "options", "view"))
+GATE_KEYS = frozenset(("setup", "baseline", "baselines", "units", "options", "view",
+                       "strip"))
 
 
 def gate_store(name):
@@ -64,18 +68,27 @@ def register_gate(app, name, tab, view_inputs=()):
     gates.append((name, tab, list(view_inputs)))
 
 
+def register_strip(app, inputs=(), states=()):
+    """What every gate carries for the summary strip (its "strip" list: the values of
+    ``inputs`` then ``states``): the strip is answered with the open view, in the same request
+    (:func:`dampviz.dashboard.summary.view_callback`). A change of one of ``inputs`` rewrites
+    the open tab's gate."""
+    app.__dict__["_dampviz_strip"] = (list(inputs), list(states))
+
+
 def register_router(app):
     """The one clientside reaction (:mod:`reactions`) that writes every gate asked for by
-    :func:`register_gate`."""
+    :func:`register_gate`, with the strip's values asked for by :func:`register_strip`."""
     gates = app.__dict__.get("_dampviz_gates", [])
     if not gates:
         return
+    strip_in, strip_states = app.__dict__.get("_dampviz_strip", ([], []))
     spec = json.dumps([[tab, len(vi)] for _n, tab, vi in gates])
     reactions.react(app, _ROUTER_JS % spec, [Output(ids.gate(n), "data") for n, _t, _v in gates],
                     [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
                      Input(ids.STORE_BASELINES, "data"), Input(ids.STORE_OPTIONS, "data"),
                      Input(ids.RADIO_UNITS, "value"), Input(ids.TABS, "value"),
-                     *[i for _n, _t, vi in gates for i in vi]])
+                     *[i for _n, _t, vi in gates for i in vi], *strip_in], strip_states)
 
 
 def gate_input(name):
@@ -130,6 +143,15 @@ def gate_view(g, n):
     v = g.get("view")
     if not isinstance(v, list) or len(v) != n:
         raise DampvizError(f"view input must carry {n} view choices, got {v!r}")
+    return v
+
+
+def gate_strip(g, n):
+    """The summary strip's values carried in a gate (``n`` values; :func:`register_strip`)."""
+    v = g.get("strip")
+    if not isinstance(v, list) or len(v) != n:
+        raise DampvizError(f"view input must carry {n} summary values, got "
+                           f"{type(v).__name__ if not isinstance(v, list) else len(v)}")
     return v
 
 

@@ -14,6 +14,7 @@ from dash import Input, Output, Patch, State, dcc, html, no_update
 import dampviz as dv
 
 from .. import ids, services
+from ..summary import view_callback
 from .. import session as sess
 from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, LEGEND_INSIDE, REAR, axis, base_layout, baseline_series, compact,
@@ -57,9 +58,9 @@ def layout():
 def register(app):
     register_gate(app, NAME, TAB)
 
-    @app.callback(Output(ids.GRAPH_CRITERION, "figure"), Output(ids.CRIT_INFO, "children"),
-                  Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
-                  gate_input(NAME), State(ids.STORE_RMAP, "data"), prevent_initial_call=True)
+    @view_callback(app, Output(ids.GRAPH_CRITERION, "figure"), Output(ids.CRIT_INFO, "children"),
+                        Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
+                        gate_input(NAME), State(ids.STORE_RMAP, "data"), prevent_initial_call=True)
     def update_criterion(g, rmap_for):
         s, _b, o = read_gate(g)
         m = services.metrics(s, o)

@@ -12,6 +12,7 @@ from dampviz.errors import DampvizError
 from dampviz.units import display
 
 from .. import ids, services
+from ..summary import view_callback
 from ..style import (AXLE_COLOURS, CORNER_COLOURS, LEGEND_INSIDE, SLOT_DASH, axis,
                      base_layout, baseline_series, compact, graph, new_figure, slot_legend,
                      slot_of)
@@ -34,8 +35,8 @@ def layout():
 def register(app):
     register_gate(app, NAME, TAB)
 
-    @app.callback(Output(ids.GRAPH_DAMPER_CURVES, "figure"), gate_input(NAME),
-                  Input(ids.CURVES_AT, "value"), prevent_initial_call=True)
+    @view_callback(app, Output(ids.GRAPH_DAMPER_CURVES, "figure"), gate_input(NAME),
+                        Input(ids.CURVES_AT, "value"), prevent_initial_call=True)
     def update_curves(g, at):
         s, b, _o = read_gate(g)
         units = gate_units(g)           # the session bar's units switch (radio-units)

@@ -15,6 +15,7 @@ from dash import Input, Output, dcc, html
 from dampviz.units import M_PER_IN
 
 from .. import ids, services
+from ..summary import view_callback
 from ..figunits import num, relabel
 from ..style import (FRONT, GREY, HEAVE, HZ_HOVER_TITLE, PITCH, REAR, axis,
                      base_layout, baseline_series, compact, graph, new_figure, slot_legend,
@@ -51,9 +52,9 @@ def layout():
 def register(app):
     register_gate(app, NAME, TAB)
 
-    @app.callback(Output(ids.GRAPH_FRF, "figure"), Output(ids.FRF_INFO, "children"),
-                  gate_input(NAME), Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value"),
-                  prevent_initial_call=True)
+    @view_callback(app, Output(ids.GRAPH_FRF, "figure"), Output(ids.FRF_INFO, "children"),
+                        gate_input(NAME), Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value"),
+                        prevent_initial_call=True)
     def update_frf(g, dofs, xscale):
         s, _b, o = read_gate(g)
         m = services.metrics(s, o)

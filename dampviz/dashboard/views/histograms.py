@@ -15,75 +15,19 @@ import dampviz as dv
 from dampviz.units import KMH_PER_MPH, MM_PER_IN, display
 
 from .. import cache, htmltext, ids, logdata, reactions, services
+from ..summary import view_callback
 from ..style import empty_figure, graph
 from ..uploads import upload_box
 from . import (gate_baselines, gate_input, gate_units, gate_view, histcompare, logmap,
                read_gate, register_gate, session_state)
+from .histchoices import (field_mm_s, field_shown, hist_view, view_inputs,  # noqa: F401
+                          view_states)
 from .histfigures import histogram_figure, time_strip_figure  # noqa: F401 (the view's API)
 
 NAME = "hist"
 TAB = ids.TAB_HIST
 RESIM_HINT = ("re-simulates the lap one click harder per front adjuster (≈ 1 s) and takes the "
               "suggested direction from how the shares actually move")
-
-
-def view_inputs():
-    """The histogram view's own choices (source, log, lap/segment, v_zone, velocity method,
-    trim, bins, the log's name, the units the velocity fields show), also read by the summary
-    strip: ``hist_view(*values)`` turns them into :func:`logdata.histograms`'s dict."""
-    return (Input(ids.HIST_SOURCE, "value"), Input(ids.STORE_LOG_KEY, "data"),
-            Input(ids.HIST_PICK, "value"), Input(ids.HIST_ZONE, "value"),
-            Input(ids.HIST_ZONE_FRONT, "value"), Input(ids.HIST_ZONE_REAR, "value"),
-            Input(ids.RADIO_VELOCITY_METHOD, "value"), Input(ids.STORE_TRIM, "data"),
-            Input(ids.INPUT_TRIM_MIN_SPEED, "value"),
-            Input(ids.INPUT_HIST_BIN_FRONT, "value"), Input(ids.INPUT_HIST_BIN_REAR, "value"),
-            Input(ids.INPUT_HIST_RANGE_FRONT, "value"), Input(ids.INPUT_HIST_RANGE_REAR, "value"),
-            Input(ids.STORE_LOG_NAME, "data"), Input(ids.STORE_HIST_FIELD_UNITS, "data"),
-            Input(ids.HIST_COMPARE, "value"), Input(ids.STORE_LOG_COMPARE, "data"))
-
-
-def view_states():
-    """:func:`view_inputs` as States (the CSV export reads the same choices)."""
-    return tuple(State(i.component_id, i.component_property) for i in view_inputs())
-
-
-def hist_view(source, log_key, pick, zone_kind, zone_front, zone_rear, method="forward",
-              trim=None, min_speed_kmh=None, bin_front=None, bin_rear=None, range_front=None,
-              range_rear=None, log_name=None, field_units=None, compare="none", kept=None):
-    # the velocity fields show mm/s or in/s at the damper (``field_units``): mm/s from here on
-    zone_front, zone_rear, bin_front, bin_rear, range_front, range_rear = (
-        field_mm_s(v, field_units) for v in (zone_front, zone_rear, bin_front, bin_rear,
-                                             range_front, range_rear))
-    bins, rng = logdata.bins_arg(bin_front, bin_rear, range_front, range_rear)
-    return {"source": source, "log_key": log_key, "pick": pick, "compare": compare or "none",
-            "kept": kept,
-            "zone": services.zone_arg(zone_kind, zone_front, zone_rear),
-            "method": method or "forward", "trim": trim if source == "log" else None,
-            "min_speed_kmh": field_mm_s(min_speed_kmh, field_units, KMH_PER_MPH)
-            if source == "log" else None,
-            "bins": bins, "range": rng, "name": log_name, "log_name": log_name}
-
-
-def field_mm_s(value, field_units=None, per=MM_PER_IN):
-    """A typed field's value [mm/s, or in/s when ``field_units`` is "imperial"] in mm/s
-    (anything not a number is passed on, for the checks to name). ``per``: the SI display unit
-    per imperial one (default mm per in; :data:`KMH_PER_MPH` for the speed fields, km/h)."""
-    if field_units not in (None, "si", "imperial"):
-        raise dv.DampvizError(f"histogram fields' units must be 'si' or 'imperial', got "
-                              f"{field_units!r}")
-    if field_units != "imperial" or isinstance(value, bool) or not isinstance(value, (int, float)):
-        return value
-    return value * per
-
-
-def field_shown(value_mm_s, field_units=None, per=MM_PER_IN):
-    """A velocity [mm/s] as a field shows it (mm/s, or in/s when ``field_units`` is
-    "imperial"), to 10 significant digits as the browser converts it; ``per`` as
-    :func:`field_mm_s`."""
-    if (field_units != "imperial" or isinstance(value_mm_s, bool)
-            or not isinstance(value_mm_s, (int, float))):
-        return value_mm_s
-    return float(f"{value_mm_s / per:.10g}")
 
 
 ZONE_OPTIONS = [
@@ -276,8 +220,29 @@ function (units, fig) {
 }
 """ % {"mm_in": MM_PER_IN}
 
-_STALE_JS = ("function () { return 'the histogram choices changed (source, trim, zone, bins or "
-             "velocity): press the button to re-simulate the click sensitivities'; }")
+#: the choices compared in SI (the velocity fields in mm/s, the speed in km/h), so that the
+#: units switch, which rewrites the fields, does not call unchanged choices "changed"; the
+#: first call (page load) only remembers them
+_STALE_JS = """
+function () {
+    var a = Array.prototype.slice.call(arguments), fu = a.pop(), VEL = %s, SPEED = %d;
+    var key = JSON.stringify(a.map(function (v, i) {
+        if (typeof v !== 'number' || !isFinite(v)) { return v; }
+        var per = fu === 'imperial' ? (i === SPEED ? %r : (VEL.indexOf(i) >= 0 ? %r : 1)) : 1;
+        return Number((v * per).toPrecision(6)); }));
+    var last = window.__dampvizHistChoices;
+    window.__dampvizHistChoices = key;
+    if (last === undefined || last === key) { return window.dash_clientside.no_update; }
+    return 'the histogram choices changed (source, trim, zone, bins or velocity): press the ' +
+        'button to re-simulate the click sensitivities';
+}
+"""
+#: the choices the stale note watches (the log's name, the comparison and the fields' units
+#: change nothing the suggestion was computed from)
+_STALE_WATCHED = tuple(i for i in view_inputs() if i.component_id not in (
+    ids.STORE_LOG_NAME, ids.HIST_COMPARE, ids.STORE_LOG_COMPARE, ids.STORE_HIST_FIELD_UNITS))
+_STALE_VELOCITY = (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.INPUT_HIST_BIN_FRONT,
+                   ids.INPUT_HIST_BIN_REAR, ids.INPUT_HIST_RANGE_FRONT, ids.INPUT_HIST_RANGE_REAR)
 
 
 #: the gate carries the setup only while the tab is open: compare with the setup it carried
@@ -302,11 +267,11 @@ def register(app):
     logmap.register(app)
     histcompare.register(app)
 
-    @app.callback(Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
-                  Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
-                  Output(ids.HIST_ZONE, "options"), Output(ids.TABLE_HIST_CORNERS, "children"),
-                  Output(ids.TRIM_INFO, "children"), Output(ids.TABLE_HIST_COMPARE, "children"),
-                  gate_input(NAME), prevent_initial_call=True)
+    @view_callback(app, Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
+                        Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
+                        Output(ids.HIST_ZONE, "options"), Output(ids.TABLE_HIST_CORNERS, "children"),
+                        Output(ids.TRIM_INFO, "children"), Output(ids.TABLE_HIST_COMPARE, "children"),
+                        gate_input(NAME), prevent_initial_call=True)
     def update_histogram(g):
         s, _b, o = read_gate(g)
         units = gate_units(g)
@@ -363,12 +328,12 @@ def register(app):
                                                   allow_duplicate=True)],
                     [gate_input(NAME)], initial=False)
     # no stale advice: any change of what the histogram holds marks the suggestion stale
+    watched = [i.component_id for i in _STALE_WATCHED]
     app.clientside_callback(
-        _STALE_JS, Output(ids.HIST_RESIM, "children", allow_duplicate=True),
-        *[i for i in view_inputs() if i.component_id not in (
-            ids.STORE_LOG_NAME, ids.HIST_COMPARE, ids.STORE_LOG_COMPARE,
-            ids.STORE_HIST_FIELD_UNITS)],
-        prevent_initial_call=True)
+        _STALE_JS % (json.dumps([watched.index(c) for c in _STALE_VELOCITY]),
+                     watched.index(ids.INPUT_TRIM_MIN_SPEED), MM_PER_IN, KMH_PER_MPH),
+        Output(ids.HIST_RESIM, "children", allow_duplicate=True), *_STALE_WATCHED,
+        State(ids.STORE_HIST_FIELD_UNITS, "data"), prevent_initial_call="initial_duplicate")
 
     @app.callback(Output(ids.HIST_RESIM, "children"), Input(ids.HIST_RESIM_BUTTON, "n_clicks"),
                   *session_state(), State(ids.HIST_SOURCE, "value"), State(ids.HIST_PICK, "value"),

@@ -24,6 +24,7 @@ import dampviz as dv
 from dampviz.units import display
 
 from .. import ids, jobs, messages, reactions, services
+from ..summary import view_callback
 from ..style import (AXLE_COLOURS, BASE_DASH, CORNER_COLOURS, GREY, HEAVE, axis, base_layout,
                      compact, empty_figure, graph, new_figure)
 from . import gate_input, gate_units, gate_view, read_gate, register_gate
@@ -159,9 +160,9 @@ def register(app):
         base = services.lap_time(b) if b else None
         return strip_children(cur, base), {"lap": live(s), "base": live(b)}
 
-    @app.callback(Output(ids.GRAPH_LAPTIME_MAP, "figure"), Output(ids.GRAPH_LAPTIME_EFF, "figure"),
-                  Output(ids.LAPTIME_INFO, "children"), gate_input(NAME),
-                  prevent_initial_call=True)
+    @view_callback(app, Output(ids.GRAPH_LAPTIME_MAP, "figure"), Output(ids.GRAPH_LAPTIME_EFF, "figure"),
+                        Output(ids.LAPTIME_INFO, "children"), gate_input(NAME),
+                        prevent_initial_call=True)
     def update_laptime(g):
         s, b, _o = read_gate(g)
         (lt,) = gate_view(g, 1)

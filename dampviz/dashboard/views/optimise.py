@@ -40,6 +40,7 @@ from dampviz.errors import DampvizError
 from .. import ids, jobs, messages, reactions, services
 from .. import session as sess
 from ..figunits import num, relabel
+from ..summary import view_callback
 from . import gate_input, register_gate
 
 NAME = "optimise"
@@ -489,8 +490,13 @@ _LABEL_RUNNING = "starting the job…"
 
 
 def register(app):
-    # the gate only wakes the stale note: the optimiser itself runs on its button
+    # the gate wakes the stale note and the summary strip (this tab has no server view on a
+    # slider move): the optimiser itself runs on its button
     register_gate(app, NAME, TAB)
+
+    @view_callback(app, gate_input(NAME))
+    def update_strip(_g):
+        return ()
 
     @app.callback(Output(ids.STORE_OPT_REQUEST, "data"), Output(ids.OPT_STATUS, "children"),
                   Input(ids.BUTTON_OPTIMISE, "n_clicks"), State(ids.STORE_SETUP, "data"),

@@ -19,6 +19,7 @@ from dampviz.errors import DampvizError
 from dampviz.units import display
 
 from .. import htmltext, ids, reactions, services
+from ..summary import view_callback
 from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, SLOT_MARKER, axis, base_layout,
                      baseline_series, compact, graph, new_figure, slot_legend, slot_of)
@@ -117,11 +118,11 @@ function (g, mode, steps, iter) {
 def register(app):
     register_gate(app, NAME, TAB)
 
-    # one request per move on this tab (with the summary's, two: a server of 2 sync workers
-    # answers both at once): the linear views and the time-domain table of the clicked dampers
-    @app.callback(Output(ids.GRAPH_RIG, "figure"), Output(ids.GRAPH_RIG_SWEEP, "figure"),
-                  Output(ids.RIG_TIME_OUT, "children"), gate_input(NAME),
-                  Input(ids.RIG_MODE, "value"), prevent_initial_call=True)
+    # the one request per move on this tab: the linear views and the time-domain table of the
+    # clicked dampers (and the summary strip, :func:`view_callback`)
+    @view_callback(app, Output(ids.GRAPH_RIG, "figure"), Output(ids.GRAPH_RIG_SWEEP, "figure"),
+                        Output(ids.RIG_TIME_OUT, "children"), gate_input(NAME),
+                        Input(ids.RIG_MODE, "value"), prevent_initial_call=True)
     def update_rig(g, mode):
         s, _b, o = read_gate(g)
         check_mode(mode)

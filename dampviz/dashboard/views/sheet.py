@@ -15,10 +15,12 @@ from dampviz.errors import DampvizError
 from dampviz.units import display
 
 from .. import htmltext, ids, logdata, services
+from ..summary import view_callback
 from ..session import DAMPER_PARAMS, SLOTS
 from ..uploads import upload_box
 from . import gate_input, gate_units, read_gate, register_gate, session_state
-from .histograms import hist_view, zone_text
+from .histchoices import hist_view
+from .histograms import zone_text
 
 NAME = "sheet"
 TAB = ids.TAB_SHEET
@@ -45,8 +47,8 @@ def layout():
 def register(app):
     register_gate(app, NAME, TAB)
 
-    @app.callback(Output(ids.TABLE_SETUP, "children"), gate_input(NAME),
-                  prevent_initial_call=True)
+    @view_callback(app, Output(ids.TABLE_SETUP, "children"), gate_input(NAME),
+                        prevent_initial_call=True)
     def update_table(g):
         s, _b, _o = read_gate(g)
         return htmltext.page(setup_table(services.setup_of(s), gate_units(g)))

@@ -1,0 +1,73 @@
+"""The histogram view's own choices (source, log, zones, bins, …) and how they are read.
+
+Apart from the view module because the summary strip, the setup sheet and the session restore
+read the same choices (:func:`hist_view`), and they must not import the whole view.
+"""
+
+from __future__ import annotations
+
+from dash import Input, State
+
+import dampviz as dv
+from dampviz.units import KMH_PER_MPH, MM_PER_IN
+
+from .. import ids, logdata, services
+
+
+def view_inputs():
+    """The histogram view's own choices (source, log, lap/segment, v_zone, velocity method,
+    trim, bins, the log's name, the units the velocity fields show), also read by the summary
+    strip: ``hist_view(*values)`` turns them into :func:`logdata.histograms`'s dict."""
+    return (Input(ids.HIST_SOURCE, "value"), Input(ids.STORE_LOG_KEY, "data"),
+            Input(ids.HIST_PICK, "value"), Input(ids.HIST_ZONE, "value"),
+            Input(ids.HIST_ZONE_FRONT, "value"), Input(ids.HIST_ZONE_REAR, "value"),
+            Input(ids.RADIO_VELOCITY_METHOD, "value"), Input(ids.STORE_TRIM, "data"),
+            Input(ids.INPUT_TRIM_MIN_SPEED, "value"),
+            Input(ids.INPUT_HIST_BIN_FRONT, "value"), Input(ids.INPUT_HIST_BIN_REAR, "value"),
+            Input(ids.INPUT_HIST_RANGE_FRONT, "value"), Input(ids.INPUT_HIST_RANGE_REAR, "value"),
+            Input(ids.STORE_LOG_NAME, "data"), Input(ids.STORE_HIST_FIELD_UNITS, "data"),
+            Input(ids.HIST_COMPARE, "value"), Input(ids.STORE_LOG_COMPARE, "data"))
+
+
+def view_states():
+    """:func:`view_inputs` as States (the CSV export reads the same choices)."""
+    return tuple(State(i.component_id, i.component_property) for i in view_inputs())
+
+
+def hist_view(source, log_key, pick, zone_kind, zone_front, zone_rear, method="forward",
+              trim=None, min_speed_kmh=None, bin_front=None, bin_rear=None, range_front=None,
+              range_rear=None, log_name=None, field_units=None, compare="none", kept=None):
+    # the velocity fields show mm/s or in/s at the damper (``field_units``): mm/s from here on
+    zone_front, zone_rear, bin_front, bin_rear, range_front, range_rear = (
+        field_mm_s(v, field_units) for v in (zone_front, zone_rear, bin_front, bin_rear,
+                                             range_front, range_rear))
+    bins, rng = logdata.bins_arg(bin_front, bin_rear, range_front, range_rear)
+    return {"source": source, "log_key": log_key, "pick": pick, "compare": compare or "none",
+            "kept": kept,
+            "zone": services.zone_arg(zone_kind, zone_front, zone_rear),
+            "method": method or "forward", "trim": trim if source == "log" else None,
+            "min_speed_kmh": field_mm_s(min_speed_kmh, field_units, KMH_PER_MPH)
+            if source == "log" else None,
+            "bins": bins, "range": rng, "name": log_name, "log_name": log_name}
+
+
+def field_mm_s(value, field_units=None, per=MM_PER_IN):
+    """A typed field's value [mm/s, or in/s when ``field_units`` is "imperial"] in mm/s
+    (anything not a number is passed on, for the checks to name). ``per``: the SI display unit
+    per imperial one (default mm per in; :data:`KMH_PER_MPH` for the speed fields, km/h)."""
+    if field_units not in (None, "si", "imperial"):
+        raise dv.DampvizError(f"histogram fields' units must be 'si' or 'imperial', got "
+                              f"{field_units!r}")
+    if field_units != "imperial" or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return value
+    return value * per
+
+
+def field_shown(value_mm_s, field_units=None, per=MM_PER_IN):
+    """A velocity [mm/s] as a field shows it (mm/s, or in/s when ``field_units`` is
+    "imperial"), to 10 significant digits as the browser converts it; ``per`` as
+    :func:`field_mm_s`."""
+    if (field_units != "imperial" or isinstance(value_mm_s, bool)
+            or not isinstance(value_mm_s, (int, float))):
+        return value_mm_s
+    return float(f"{value_mm_s / per:.10g}")
