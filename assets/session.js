@@ -63,16 +63,17 @@
             return nu();
         },
 
-        persist: function (s, o, baseline, pins, logKey, logName, models, notes, restored) {
-            var ctx = window.dash_clientside.callback_context || {};
-            var VIEW_IDS = (ctx.inputs_list || []).slice(9).map(function (x) { return x.id; });
+        persist: function (s, o, baseline, pins, logKey, logName, models, notes, restored,
+                           kept) {
+            var ctx = window.dash_clientside.callback_context || {}, AT = 10;
+            var VIEW_IDS = (ctx.inputs_list || []).slice(AT).map(function (x) { return x.id; });
             var n = VIEW_IDS.length, args = Array.prototype.slice.call(arguments);
-            var prev = args[9 + n];
+            var prev = args[AT + n];
             if (triggered("store-restored.data")) { boot.ready = true; }
             if (!boot.ready || !s) { return nu(); }
             var view = {};
-            VIEW_IDS.forEach(function (id, i) { view[id] = args[9 + i] === undefined ? null :
-                                                              args[9 + i]; });
+            VIEW_IDS.forEach(function (id, i) { view[id] = args[AT + i] === undefined ? null :
+                                                              args[AT + i]; });
             var log = null;
             if (logKey) {
                 var name = logName;
@@ -81,7 +82,10 @@
             }
             return {format: "dampviz-session", version: 1, session: s, options: o || null,
                     baseline: baseline || null, baselines: pins || null,
-                    notes: notes || "", log: log, uploaded: models || {}, view: view};
+                    notes: notes || "", log: log,
+                    log_compare: kept && kept.key ? {key: kept.key, filename: kept.name || "log"}
+                                                  : null,
+                    uploaded: models || {}, view: view};
         },
 
         record: function (s, restored) {

@@ -123,6 +123,11 @@ def test_two_logs(dash_duo):
     dash_duo.wait_for_contains_text("#table-hist-compare", f"Compared: uploaded log {first.name}",
                                     timeout=SLOW)
     assert "RR" in text_of(dash_duo, "#table-hist-compare")
+    # the kept log and the choice survive a reload of the tab (they are in the saved session)
+    dash_duo.driver.refresh()
+    dash_duo.wait_for_contains_text("#hist-kept-note", f"kept: {first.name}", timeout=SLOW)
+    dash_duo.wait_for_contains_text("#table-hist-compare", f"Compared: uploaded log {first.name}",
+                                    timeout=SLOW)
     # the simulated lap beside the log
     dash_duo.driver.find_element("css selector", "#radio-hist-compare input[value='lap']").click()
     until(lambda: any(n.startswith("compare: simulated lap") for n in

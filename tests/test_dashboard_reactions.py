@@ -84,7 +84,9 @@ def test_one_callback_with_the_union_of_inputs():
     # s.data is an input of B, so an Input of the composed callback (not a State of A's)
     assert [(i.component_id, i.component_property) for i in ins][:3] == [
         ("a", "value"), ("s", "data"), ("c", "value")]
-    assert sts == []
+    # every other output's current value is a State (s.data is an Input already)
+    assert [(x.component_id, x.component_property) for x in sts] == [
+        (o.component_id, o.component_property) for o in outputs[1:]]
     assert kw["prevent_initial_call"] is False       # B asks for the page's first call
 
 
@@ -115,6 +117,34 @@ def test_a_written_value_reaches_the_next_reaction():
     # C and D did not run; the outer context is restored
     assert r["out"] == [{"n": 5, "was": 1}, "got 5", "s.data", "NU", "NU", "NU", "NU"]
     assert r["ctxBack"]
+
+
+@need_node
+def test_a_value_written_again_unchanged_is_not_written():
+    js, *_ = _composed(_toy())
+    # out.children shows "got 5" already, out-ctx "s.data": B's answer changes nothing
+    states = ["got 5", "s.data", "c=0", None, None, None]
+    r = _run(js, [5, {"n": 1}, 0, [3, 4], *states], [{"prop_id": "a.value", "value": 5}],
+             TOY_LISTS)
+    assert r["out"] == [{"n": 5, "was": 1}, "NU", "NU", "NU", "NU", "NU", "NU"]
+    # an object is always written (A's store), and a changed text is
+    r = _run(js, [5, {"n": 1}, 0, [3, 4], "got 4", "s.data", "c=0", None, None, None],
+             [{"prop_id": "a.value", "value": 5}], TOY_LISTS)
+    assert r["out"] == [{"n": 5, "was": 1}, "got 5", "NU", "NU", "NU", "NU", "NU"]
+
+
+@need_node
+def test_every_reaction_that_asks_runs_on_the_first_call():
+    """A first-call reaction writing an output nobody reads does not stop the next one."""
+    app = dash.Dash(__name__)
+    reactions.react(app, "function (a) { return 'x' + a; }", [Output("x", "children")],
+                    [Input("a", "value")])
+    reactions.react(app, "function (b) { return 'y' + b; }", [Output("y", "children")],
+                    [Input("b", "value")])
+    js, *_ = _composed(app)
+    lists = [{"id": "a", "property": "value", "value": 1},
+             {"id": "b", "property": "value", "value": 2}]
+    assert _run(js, [1, 2, None, None], [], lists)["out"] == ["x1", "y2"]
 
 
 @need_node

@@ -40,6 +40,7 @@ def test_check_state_keeps_known_view_options_only():
     (dict(session=[1]), "'session' must be an object"),
     (dict(notes="x" * (sess.MAX_NOTES + 1)), "notes must be text"),
     (dict(log={"key": "model:abc"}), "'log' must be null"),
+    (dict(log_compare="upload:abc"), "'log_compare' must be null"),
     (dict(uploaded={"vehicles": {"k": 3}}), "'uploaded' must be"),
     (dict(view={"radio-curves-at": {"a": 1}}), "saved view option 'radio-curves-at'"),
 ])
@@ -97,6 +98,25 @@ def test_session_file_round_trip_carries_uploads_by_content(tmp_path):
     assert sess.setup_of(plan["baseline"]) == sess.setup_of(sess.default_session())
     assert plan["log"] is None and any("lost.csv" in m for m in plan["missing"])
     assert plan["view"] == {"radio-curves-at": "wheel", "tabs-views": "tab-sheet"}
+
+
+def test_the_kept_comparison_log_travels_with_the_session():
+    """The log kept for comparison is saved, carried by content in a session file, restored,
+    and named as missing (and dropped) when the server no longer has it."""
+    raw = (ROOT / "data" / "logs" / "simulated_lap_b5.txt").read_bytes()
+    key = cache.put_bytes("upload", raw, "run2_b5.txt")
+    st = _state(log_compare={"key": key, "filename": "run2_b5.txt"})
+    doc = sess.session_file(st, VIEW, "2026-12-16T15:00:00Z")
+    assert base64.b64decode(doc["uploads"][key]["base64"]) == raw
+    plan = sess.restore_plan(sess.read_session_file(json.dumps(doc).encode(), "s.json", VIEW),
+                             sess.default_session())
+    assert plan["log_compare"] == {"key": key, "filename": "run2_b5.txt"}
+    assert plan["missing"] == []
+    gone = "upload:" + "3" * 64
+    plan = sess.restore_plan(sess.check_state(
+        _state(log_compare={"key": gone, "filename": "old.csv"}), VIEW), sess.default_session())
+    assert plan["log_compare"] is None
+    assert plan["missing"] == ["“old.csv” is no longer on the server: upload it again"]
 
 
 def test_session_file_bad_input():
@@ -161,11 +181,19 @@ def test_sheet_exports_carry_every_pinned_baseline(tmp_path):
 
 def test_session_js_saves_every_view_control_in_order():
     """assets/session.js takes the view controls' ids from the persist callback's own inputs
-    (after its nine fixed ones), so its list cannot drift from VIEW_CONTROLS (a hand-kept list
+    (after its ten fixed ones), so its list cannot drift from VIEW_CONTROLS (a hand-kept list
     once missed the units switch and the baseline reference, so they were never saved)."""
     import re
     from pathlib import Path
+
+    from dampviz.dashboard import create_app
     js = (Path(__file__).resolve().parents[1] / "assets" / "session.js").read_text()
-    assert "(ctx.inputs_list || []).slice(9)" in js
+    assert "AT = 10" in js and "(ctx.inputs_list || []).slice(AT)" in js
     assert not re.search(r"var VIEW_IDS = \[", js)
     assert not [c for c in VIEW if f'"{c}"' in js or f"'{c}'" in js]
+    app = create_app(warm=False)
+    persist = next(r for r in app._dampviz_reactions
+                   if any(o.component_id == "store-persist" for o in r["outputs"]))
+    ins = [i.component_id for i in persist["inputs"]]
+    assert ins[10:] == list(VIEW) and not set(ins[:10]) & set(VIEW)
+    assert ins[9] == "store-log-compare"        # the kept log: the persist function's tenth

@@ -1,17 +1,24 @@
 """The units switch (issue 14 item 6) in the dashboard's builders: figures, tables, fields and
 exports in SI or imperial, values scaled by the exact factors (no app, no browser)."""
 
+import json
+import shutil
+import subprocess
+
 import numpy as np
 import plotly.graph_objects as go
 import pytest
 from dash import no_update
 
 import dampviz as dv
-from dampviz.units import MM_PER_IN, N_PER_LBF
+from dampviz.units import KMH_PER_MPH, MM_PER_IN, N_PER_LBF
 from dampviz.dashboard import controls, ids, logdata, persistence
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import curves, histograms
 from test_dashboard_unit import _texts      # one walker of a component tree's text
+
+NODE = shutil.which("node") or shutil.which("nodejs")
+need_node = pytest.mark.skipif(NODE is None, reason="Node.js missing: scripts/test.sh installs it")
 
 COMPACT = 6e-4
 
@@ -332,6 +339,17 @@ def test_r_map_in_imperial_and_its_patch_in_the_maps_units():
     xs = [op["params"]["value"] for op in got if op["location"][-1] == "x"]
     assert xs == [[pytest.approx(m.c_eq["front"] / NS_M_PER_LBF_S_IN)]]
 
+    def notes(patch):
+        ops = patch.to_plotly_json()["operations"]
+        return [a["text"] for op in ops if op["location"] == ["layout", "annotations"]
+                for a in op["params"]["value"]]
+    # after a flip of the switch the map keeps its own units, and says so
+    assert notes(criterion.rmap_patch({"setup": s, "options": o, "units": "imperial"}, s, o,
+                                      "imperial")) == []
+    assert notes(criterion.rmap_patch({"setup": s, "options": o, "units": "imperial"}, s, o,
+                                      "si")) == [
+        "map drawn in lbf·s/in: recompute to draw it in N·s/m"]
+
 
 def test_vehicle_note_in_imperial():
     from dampviz.units import KG_PER_LB
@@ -353,8 +371,78 @@ def test_log_time_strip_in_imperial_says_its_units():
     assert si.layout.meta["units"] == "si" and imp.layout.meta["units"] == "imperial"
     np.testing.assert_allclose(imp.data[0].y, [1.0, -2.0], rtol=1e-12)
     assert list(si.data[0].y) == [25.4, -50.8]
-    assert list(imp.data[-1].y) == [100.0, 120.0]                     # km/h stays
+    np.testing.assert_allclose(imp.data[-1].y, [100.0 / KMH_PER_MPH, 120.0 / KMH_PER_MPH],
+                               rtol=1e-12)                        # the speed in mph
+    assert list(si.data[-1].y) == [100.0, 120.0]
     assert "[in]" in imp.layout.yaxis.title.text and "in<extra>" in imp.data[0].hovertemplate
+    assert imp.layout.yaxis2.title.text == "speed [mph]" and "mph<" in imp.data[-1].hovertemplate
+    assert si.layout.yaxis2.title.text == "speed [km/h]"
+
+
+def _node(js, args):
+    """Call a clientside function in Node.js with a mock dash_clientside (no_update -> "NU")."""
+    prog = f"""
+    var NU = {{nu: 1}};
+    global.window = {{dash_clientside: {{no_update: NU}}}};
+    var f = ({js});
+    var out = f.apply(null, {json.dumps(args)});
+    console.log(JSON.stringify(out === NU ? "NU" : out));
+    """
+    res = subprocess.run([NODE, "-e", prog], capture_output=True, text=True, timeout=30)
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout)
+
+
+@need_node
+def test_the_browser_flip_of_the_time_strip_equals_the_servers_imperial_strip():
+    st = {"corners": {c: {"t": [0.0, 1.0], "y": [25.4, -50.8]} for c in dv.CORNERS},
+          "speed": {"t": [0.0, 1.0], "y": [100.0, 120.0]}, "span_s": [0.0, 1.0]}
+    si = json.loads(go.Figure(histograms.time_strip_figure(st)).to_json())
+    imp = go.Figure(histograms.time_strip_figure(st, units="imperial"))
+    flip = go.Figure(_node(histograms._STRIP_UNITS_JS, ["imperial", si]))
+    for a, b in zip(flip.data, imp.data):
+        np.testing.assert_allclose(a.y, b.y, rtol=1e-12)
+        assert a.hovertemplate == b.hovertemplate
+    assert flip.layout.yaxis.title.text == imp.layout.yaxis.title.text
+    assert flip.layout.yaxis2.title.text == "speed [mph]"
+    back = go.Figure(_node(histograms._STRIP_UNITS_JS, ["si", json.loads(flip.to_json())]))
+    np.testing.assert_allclose(back.data[-1].y, [100.0, 120.0], rtol=1e-12)
+    assert back.layout.yaxis2.title.text == "speed [km/h]"
+
+
+@need_node
+def test_a_units_flip_does_not_mark_the_click_suggestion_stale():
+    """The stale note compares the histogram choices in SI: the same zones, bins and speed
+    shown in in/s and mph are no change; another value is."""
+    from dampviz.units import KMH_PER_MPH as K
+    watched = [i.component_id for i in histograms._STALE_WATCHED]
+    si = {ids.HIST_ZONE_FRONT: 25.0, ids.HIST_ZONE_REAR: 50.8, ids.INPUT_TRIM_MIN_SPEED: 150.0,
+          ids.INPUT_HIST_BIN_FRONT: 5.0}
+    imp = {ids.HIST_ZONE_FRONT: histograms.field_shown(25.0, "imperial"),
+           ids.HIST_ZONE_REAR: 2.0, ids.INPUT_TRIM_MIN_SPEED: histograms.field_shown(
+               150.0, "imperial", K), ids.INPUT_HIST_BIN_FRONT: histograms.field_shown(
+               5.0, "imperial")}
+    js = histograms._STALE_JS % (
+        json.dumps([watched.index(c) for c in histograms._STALE_VELOCITY]),
+        watched.index(ids.INPUT_TRIM_MIN_SPEED), MM_PER_IN, K)
+    # one Node process keeps the remembered choices between the calls
+    calls = [[si.get(c, "lap" if c == ids.HIST_SOURCE else None) for c in watched] + ["si"],
+             [imp.get(c, "lap" if c == ids.HIST_SOURCE else None) for c in watched] +
+             ["imperial"],
+             [dict(imp, **{ids.HIST_ZONE_REAR: 2.5}).get(
+                 c, "lap" if c == ids.HIST_SOURCE else None) for c in watched] + ["imperial"]]
+    prog = f"""
+    var NU = {{nu: 1}};
+    global.window = {{dash_clientside: {{no_update: NU}}}};
+    var f = ({js});
+    console.log(JSON.stringify({json.dumps(calls)}.map(function (a) {{
+        var r = f.apply(null, a); return r === NU ? "NU" : r; }})));
+    """
+    res = subprocess.run([NODE, "-e", prog], capture_output=True, text=True, timeout=30)
+    assert res.returncode == 0, res.stderr
+    first, flipped, changed = json.loads(res.stdout)
+    assert first == "NU" and flipped == "NU"         # the first call only remembers
+    assert changed.startswith("the histogram choices changed")
 
 
 def test_nearest_click_notes_in_imperial():

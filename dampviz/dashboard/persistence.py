@@ -3,7 +3,8 @@
 
 What the browser does by itself (assets/session.js, clientside callbacks: no request per move):
 
-* every change of the setup, options, baseline, notes, log reference or view options is written
+* every change of the setup, options, baselines, notes, log references (the log shown and the
+  one kept for comparison) or view options is written
   into ``store-persist`` (``dcc.Store(storage_type="session")``: per tab, so two tabs are two
   sessions);
 * every change of the setup is a step of the undo history (200 steps; ``button-undo``,
@@ -38,7 +39,8 @@ from .views.histchoices import field_mm_s, field_shown
 #: view options kept with the session: control id -> property "value"
 VIEW_CONTROLS = (ids.TABS, ids.FRF_DOFS, ids.FRF_XSCALE, ids.RIG_MODE, ids.CURVES_AT,
                  ids.HIST_SOURCE, ids.HIST_PICK, ids.HIST_ZONE,
-                 ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.RADIO_BASELINE_REF, ids.RADIO_UNITS)
+                 ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.RADIO_BASELINE_REF, ids.RADIO_UNITS,
+                 ids.HIST_COMPARE)
 #: analysis options -> the control that shows them (the options store follows the controls)
 #: (keys the options do not hold are skipped: the histogram choices the options copy travel
 #: with the view options)
@@ -129,10 +131,16 @@ def apply_plan(plan, source, field_units="si"):
     set_props(ids.INPUT_REAR_TARGET_REBOUND, {"value": rt[1]})
     set_props(ids.SHEET_NOTES, {"value": plan["notes"]})
     view = zone_view_values(plan["view"], field_units)
-    log = plan["log"]
+    log, kept = plan["log"], plan.get("log_compare")
     set_props(ids.STORE_LOG_KEY, {"data": None if log is None else log["key"]})
+    set_props(ids.STORE_LOG_COMPARE, {"data": None if kept is None else {
+        "key": kept["key"], "name": kept["filename"]}})
+    set_props(ids.HIST_KEPT_NOTE, {"children": "no log kept" if kept is None else
+                                   f"kept: {kept['filename']}"})
     if log is None and view.get(ids.HIST_SOURCE) == "log":
         view[ids.HIST_SOURCE], view[ids.HIST_PICK] = "lap", "all"
+    if kept is None and view.get(ids.HIST_COMPARE) == "kept":
+        view[ids.HIST_COMPARE] = "none"
     for cid, value in view.items():
         set_props(cid, {"value": value})
     what = "session file" if source == "file" else "this tab's session"
@@ -175,7 +183,8 @@ def register(app):
          Input(ids.STORE_BASELINE, "data"), Input(ids.STORE_BASELINES, "data"),
          Input(ids.STORE_LOG_KEY, "data"), Input(ids.UPLOAD_LOG, "filename"),
          Input(ids.STORE_MODELS, "data"), Input(ids.SHEET_NOTES, "value"),
-         Input(ids.STORE_RESTORED, "data"), *[Input(c, "value") for c in VIEW_CONTROLS]],
+         Input(ids.STORE_RESTORED, "data"), Input(ids.STORE_LOG_COMPARE, "data"),
+         *[Input(c, "value") for c in VIEW_CONTROLS]],
         [State(ids.STORE_PERSIST, "data")])
     axle_sliders = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
     corner_sliders = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}

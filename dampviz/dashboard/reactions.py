@@ -11,6 +11,8 @@ after the two requests. So the parts register their clientside *reactions* here
   concatenation (an output belongs to one reaction);
 * a reaction runs when one of its own inputs triggered the call (or on the page's first call,
   if it asks for one) and otherwise answers ``no_update`` for all its outputs;
+* a text, class name, flag or number written again unchanged is not written (every output's
+  current value is a State of the composed callback): each write costs a store update;
 * a reaction runs after every reaction that writes what it reads (registration order
   otherwise), and a value one reaction writes reaches the later ones that read it, as a trigger
   (the slider's new session wakes the view gates and persistence; a gate wakes its view's stale
@@ -82,6 +84,7 @@ function () {
     var vals = Array.prototype.slice.call(arguments);
     var lists = outer.inputs_list.concat(outer.states_list || []);
     var trig = (outer.triggered || []).filter(function (t) { return t.prop_id !== '.'; });
+    var first = !trig.length;                   // the page's first call
     function parse(pid) {
         var i = pid.lastIndexOf('}.');
         if (pid.charAt(0) !== '{' || i < 0) { return null; }
@@ -96,10 +99,13 @@ function () {
             return d.pattern[k] === '*' ? (k in p.id) : p.id[k] === d.pattern[k]; });
     }
     var out = [];
+    function same(a, b) {                       // a plain value written again unchanged
+        return a === b || ((a === null || a === undefined) && (b === null || b === undefined));
+    }
     R.forEach(function (r, n) {
         var mine = trig.filter(function (t) {
             return r.ins.some(function (i) { return hit(r.desc[i], t.prop_id); }); });
-        if (!(mine.length || (!trig.length && r.initial))) {
+        if (!(mine.length || (first && r.initial))) {
             for (var k = 0; k < r.nout; k++) { out.push(nu); }
             return;
         }
@@ -116,8 +122,11 @@ function () {
         var list = r.nout === 1 ? [res] : res;
         for (var j = 0; j < r.nout; j++) {
             var v = list ? list[j] : nu;
-            out.push(v);
             var a = r.feeds[j];
+            if (a >= 0 && v !== nu && (v === null || typeof v !== 'object') && same(v, vals[a])) {
+                v = nu;
+            }
+            out.push(v);
             if (a >= 0 && v !== nu) {
                 vals[a] = v;
                 lists[a] = Object.assign({}, lists[a], {value: v});
@@ -158,6 +167,13 @@ def build(app):
                 if _key(d) not in known:
                     known.add(_key(d))
                     args.append(d)
+    # every output's current value (a State), so that a text, class or flag written again
+    # unchanged is not written: each write is a store update and a re-render in the renderer
+    for r in reg:
+        for o in r["outputs"]:
+            if not isinstance(o.component_id, dict) and _key(o) not in known:
+                known.add(_key(o))
+                args.append(State(o.component_id, o.component_property))
     # an argument that is an input of any reaction is an Input of the composed callback
     is_input = {k for r in reg for k in map(_key, r["inputs"])}
     ins = [Input(d.component_id, d.component_property) for d in args if _key(d) in is_input]

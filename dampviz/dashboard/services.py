@@ -18,6 +18,7 @@ import numpy as np
 
 import dampviz as dv
 from dampviz.errors import DampvizError
+from dampviz.units import SYSTEMS, display, label
 
 from . import cache, logfiles
 from . import session as sess
@@ -62,7 +63,9 @@ class Metrics:
     eq_source : "motion", "gaussian", "self-consistent" (or "direct" for linear direct dampers)
     v_rms_m_s : {"front", "rear"} -> RMS damper velocity at the damper the coefficients are
         taken at [m/s], or None
-    eq_label : short text naming the source (shown in every frequency-domain view)
+    eq_label : short text naming the source (shown in every frequency-domain view), velocities
+        in mm/s and the road in km/h; ``eq_label_imperial`` the same in in/s and mph
+        (:func:`eq_text` picks one)
     r : CriterionResult-like {"front", "rear"} R [-] and r_method_label
     cpl : {"front", "rear", "front_pct", "rear_pct"} linear heave CPL_rms [N], [% of static]
     """
@@ -77,12 +80,14 @@ class Metrics:
     cpl: dict
     road_label: str
     eq_label: str = ""
+    eq_label_imperial: str = ""
 
 
 def equivalent_linear(setup, opts, s=None):
     """Per axle: the equivalent linear coefficient AT THE WHEEL (mean of the two corners).
 
-    Returns (c_eq, source, {axle: RMS damper velocity at the damper [m/s]} or None, label).
+    Returns (c_eq, source, {axle: RMS damper velocity at the damper [m/s]} or None,
+    {"si" | "imperial": label}).
     The "motion" source reads the damper velocities of the histogram source named in
     ``opts.eq_log`` (the simulated lap of ``s``'s setup, or the uploaded log) through
     :func:`motion_linear`; the "gaussian" source the typed RMS per axle; "self-consistent"
@@ -91,9 +96,10 @@ def equivalent_linear(setup, opts, s=None):
         me, what = motion_linear(setup, opts.eq_log)
         c_eq = {axle: me.c_wheel_ns_m(axle) for axle in dv.AXLES}
         v = {axle: me.v_rms_damper_m_s(axle) for axle in dv.AXLES}
-        return c_eq, "motion", v, (
-            f"equivalent linear from the damper velocities of {what} (RMS {1000 * v['front']:.0f}"
-            f" / {1000 * v['rear']:.0f} mm/s at the damper, front / rear)")
+        return c_eq, "motion", v, {u: (
+            f"equivalent linear from the damper velocities of {what} (RMS "
+            f"{_vel(v['front'], u)} / {_vel(v['rear'], u)} {label('velocity', u)} at the "
+            f"damper, front / rear)") for u in SYSTEMS}
     car = setup.vehicle
     road = opts.road_psd() if opts.eq_source == "self-consistent" else None
     out, v_rms = {}, {}
@@ -108,23 +114,42 @@ def equivalent_linear(setup, opts, s=None):
         out[axle] = float(np.mean(cs))
         v_rms[axle] = float(np.sqrt(np.mean(np.square(vs))))
     if road is not None:
-        label = (f"equivalent linear, self-consistent on the road {opts.road_title()} (RMS "
-                 f"{1000 * v_rms['front']:.0f} / {1000 * v_rms['rear']:.0f} mm/s at the damper)")
+        labels = {u: (f"equivalent linear, self-consistent on the road {opts.road_title(u)} (RMS"
+                      f" {_vel(v_rms['front'], u)} / {_vel(v_rms['rear'], u)} "
+                      f"{label('velocity', u)} at the damper)") for u in SYSTEMS}
     else:
-        label = (f"equivalent linear for a Gaussian velocity of {opts.v_rms_mm_s['front']:g} / "
-                 f"{opts.v_rms_mm_s['rear']:g} mm/s RMS at the damper (front / rear, typed)")
-    return out, opts.eq_source, v_rms, label
+        typed = {a: opts.v_rms_mm_s[a] / 1000.0 for a in dv.AXLES}
+        labels = {u: (f"equivalent linear for a Gaussian velocity of "
+                      f"{_vel(typed['front'], u, 'g')} / {_vel(typed['rear'], u, 'g')} "
+                      f"{label('velocity', u)} RMS at the damper (front / rear, typed)")
+                  for u in SYSTEMS}
+    return out, opts.eq_source, v_rms, labels
 
 
-def eq_short(m) -> str:
-    """A few words naming the equivalent-linear source of a :class:`Metrics` (figure titles)."""
+def _vel(v_m_s, units, fmt=None):
+    """A damper velocity [m/s] as the labels show it: mm/s to 1 mm/s, in/s to 0.01 in/s
+    (``fmt`` "g": as typed, to 6 significant digits)."""
+    f = display("velocity", units)[0] * v_m_s
+    if fmt == "g":
+        return f"{f:.6g}"
+    return f"{f:.0f}" if units == "si" else f"{f:.2f}"
+
+
+def eq_text(m, units="si") -> str:
+    """The equivalent-linear source of a :class:`Metrics` named in full, in ``units``."""
+    return m.eq_label_imperial if units == "imperial" and m.eq_label_imperial else m.eq_label
+
+
+def eq_short(m, units="si") -> str:
+    """A few words naming the equivalent-linear source of a :class:`Metrics` (figure titles),
+    velocities in mm/s or in/s (``units``)."""
     if m.eq_source == "motion":
         return "c_eq from the car's own motion"
     if m.eq_source == "self-consistent":
         return "c_eq self-consistent on the road"
     if m.v_rms_m_s:
-        return (f"c_eq Gaussian {1000 * m.v_rms_m_s['front']:.0f} / "
-                f"{1000 * m.v_rms_m_s['rear']:.0f} mm/s RMS")
+        return (f"c_eq Gaussian {_vel(m.v_rms_m_s['front'], units)} / "
+                f"{_vel(m.v_rms_m_s['rear'], units)} {label('velocity', units)} RMS")
     return "c_eq " + m.eq_source
 
 
@@ -170,7 +195,7 @@ def motion_linear(setup, eq_log):
 
 def _metrics(setup, opts):
     car = setup.vehicle
-    c_eq, src, v_rms, eq_label = equivalent_linear(setup, opts)
+    c_eq, src, v_rms, eq_labels = equivalent_linear(setup, opts)
     road = opts.road_psd()
     r = dv.evaluation_criterion(car, c_eq["front"], c_eq["rear"], road=road,
                                 method=opts.r_method, g=opts.g)
@@ -181,7 +206,8 @@ def _metrics(setup, opts):
                    r_method_label=r.method_label, road_label=road.label,
                    cpl={"front": float(rig.cpl_front_n), "rear": float(rig.cpl_rear_n),
                         "front_pct": float(rig.cpl_front_pct),
-                        "rear_pct": float(rig.cpl_rear_pct)}, eq_label=eq_label)
+                        "rear_pct": float(rig.cpl_rear_pct)}, eq_label=eq_labels["si"],
+                   eq_label_imperial=eq_labels["imperial"])
 
 
 def metrics(s, options) -> Metrics:

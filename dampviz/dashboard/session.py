@@ -393,7 +393,7 @@ SLOTS = ("A", "B", "C")
 STATE_FORMAT = "dampviz-session"
 STATE_VERSION = 1
 STATE_KEYS = frozenset(("format", "version", "session", "options", "baseline", "baseline_label",
-                        "baselines", "notes", "log", "uploaded", "view"))
+                        "baselines", "notes", "log", "log_compare", "uploaded", "view"))
 FILE_KEYS = STATE_KEYS | {"uploads", "saved_utc"}
 #: longest notes text kept [characters]
 MAX_NOTES = 4000
@@ -427,11 +427,7 @@ def check_state(d, view_keys, what="saved session") -> dict:
     notes = d.get("notes") or ""
     if not isinstance(notes, str) or len(notes) > MAX_NOTES:
         raise DampvizError(f"{what}: notes must be text of at most {MAX_NOTES} characters")
-    log = d.get("log")
-    if log is not None and not (isinstance(log, dict) and isinstance(log.get("key"), str)
-                                and log["key"].startswith("upload:")):
-        raise DampvizError(f"{what}: 'log' must be null or {{key: 'upload:<sha256>', "
-                           f"filename}}, got {log!r}")
+    log, kept = (_check_log(d.get(k), k, what) for k in ("log", "log_compare"))
     up = d.get("uploaded") or {}
     if not isinstance(up, dict) or set(up) - {"vehicles", "models"} or not all(
             isinstance(v, dict) and all(isinstance(k, str) and isinstance(lab, str)
@@ -447,11 +443,22 @@ def check_state(d, view_keys, what="saved session") -> dict:
             "baseline_label": label if isinstance(label, str) else None,
             "baselines": _check_pins(d.get("baselines"), d.get("baseline"), label, what),
             "notes": notes,
-            "log": None if log is None else {"key": log["key"],
-                                             "filename": str(log.get("filename") or "log")},
+            "log": log, "log_compare": kept,
             "uploaded": {"vehicles": dict(up.get("vehicles", {})),
                          "models": dict(up.get("models", {}))},
             "view": view}
+
+
+def _check_log(log, field, what):
+    """A saved log reference (the log shown, or the one kept for comparison): None or
+    {"key": "upload:<sha256>…", "filename"}."""
+    if log is None:
+        return None
+    if not (isinstance(log, dict) and isinstance(log.get("key"), str)
+            and log["key"].startswith("upload:")):
+        raise DampvizError(f"{what}: {field!r} must be null or {{key: 'upload:<sha256>', "
+                           f"filename}}, got {log!r}")
+    return {"key": log["key"], "filename": str(log.get("filename") or "log")[:200]}
 
 
 def _check_pins(pins, baseline, label, what) -> dict:
@@ -476,8 +483,9 @@ def _check_pins(pins, baseline, label, what) -> dict:
 def upload_keys(state) -> dict:
     """key -> file name (or label) of every upload a checked state refers to."""
     out = {}
-    if state["log"]:
-        out[state["log"]["key"]] = state["log"]["filename"]
+    for field in ("log", "log_compare"):
+        if state.get(field):
+            out[state[field]["key"]] = state[field]["filename"]
     for kind in ("vehicles", "models"):
         out.update(state["uploaded"][kind])
     return out
@@ -556,10 +564,12 @@ def restore_plan(state, fallback) -> dict:
     opts = state["options"] if isinstance(state["options"], dict) else {}
     opts = {**DEFAULT_OPTIONS, **{k: v for k, v in opts.items() if k in OPTION_KEYS}}
     options_of(opts)
-    log = state["log"] if state["log"] and state["log"]["key"] not in missing else None
+    log, kept = (state.get(f) if state.get(f) and state[f]["key"] not in missing else None
+                 for f in ("log", "log_compare"))
     return {"session": session, "baseline": baseline, "baselines": baselines,
             "baseline_label": state["baseline_label"] if baseline is not None else None,
-            "options": opts, "uploaded": uploaded, "log": log, "notes": state["notes"],
+            "options": opts, "uploaded": uploaded, "log": log, "log_compare": kept,
+            "notes": state["notes"],
             "view": state["view"], "missing": notes}
 
 

@@ -76,13 +76,14 @@ def register(app):
         info = (f"R method: {m.r_method_label}. Road: {road}. Current points use the equivalent "
                 f"linear coefficients at the wheel (front {num(m.c_eq['front'], 'damping', units)}"
                 f", rear {num(m.c_eq['rear'], 'damping', units)} "
-                f"{relabel('N·s/m', {'damping'}, units)}; source: {m.eq_label}); stars are the "
-                f"optima of each sweep. R is dimensionless.")
+                f"{relabel('N·s/m', {'damping'}, units)}; source: "
+                f"{services.eq_text(m, units)}); stars are the optima of each sweep. R is "
+                f"dimensionless.")
         fig = in_units(criterion_figure(fs, rs, m.c_eq, base,
                                         f"{opts.method_title(units)} · "
-                                        f"{services.eq_short(m)}"),
+                                        f"{services.eq_short(m, units)}"),
                        units, x="damping")
-        return fig, info, rmap_patch(rmap_for, s, o) if rmap_for else no_update
+        return fig, info, rmap_patch(rmap_for, s, o, units) if rmap_for else no_update
 
     @app.callback(Output(ids.STORE_RMAP, "data"),
                   Output(ids.GRAPH_RMAP, "figure", allow_duplicate=True),
@@ -125,9 +126,11 @@ def r_optimum(s, o):
     return {"front": float(fs.c_opt_front), "rear": float(rs.c_opt_rear)}
 
 
-def rmap_patch(rmap_for, s, o):
+def rmap_patch(rmap_for, s, o, units=None):
     """Partial update of the shown R map: the current point, and a note when the map was made
-    for another vehicle/road/method or the point left it (``rmap_for`` = what it was made for)."""
+    for another vehicle/road/method, the point left it, or it is drawn in other units than the
+    switch's ``units`` (``rmap_for`` = what it was made for; the map is not recomputed on a
+    slider move or a flip of the switch: it takes ≈ 0.8 s)."""
     m = services.metrics(s, o)
     made = services.metrics(rmap_for["setup"], rmap_for["options"])
     notes = []
@@ -138,8 +141,12 @@ def rmap_patch(rmap_for, s, o):
     gf, gr = rmap_grid(made.c_eq["front"]), rmap_grid(made.c_eq["rear"])
     if not (gf[0] <= m.c_eq["front"] <= gf[-1] and gr[0] <= m.c_eq["rear"] <= gr[-1]):
         notes.append("current point outside the map: recompute to include it")
+    made_in = rmap_for.get("units") or "si"
+    if units is not None and units != made_in:
+        notes.append(f"map drawn in {relabel('N·s/m', {'damping'}, made_in)}: recompute to "
+                     f"draw it in {relabel('N·s/m', {'damping'}, units)}")
     p = Patch()
-    f = factor("damping", rmap_for.get("units") or "si")[0]    # the map's own units
+    f = factor("damping", made_in)[0]    # the map's own units
     p["data"][RMAP_CURRENT_TRACE]["x"] = [m.c_eq["front"] * f]
     p["data"][RMAP_CURRENT_TRACE]["y"] = [m.c_eq["rear"] * f]
     p["layout"]["annotations"] = [rmap_note("; ".join(notes))] if notes else []

@@ -53,7 +53,8 @@ def register(app):
     register_gate(app, NAME, TAB)
 
     @view_callback(app, Output(ids.GRAPH_FRF, "figure"), Output(ids.FRF_INFO, "children"),
-                        gate_input(NAME), Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value"),
+                        gate_input(NAME), Input(ids.FRF_DOFS, "value"),
+                        Input(ids.FRF_XSCALE, "value"),
                         prevent_initial_call=True)
     def update_frf(g, dofs, xscale):
         s, _b, o = read_gate(g)
@@ -67,7 +68,7 @@ def register(app):
                          subtitle=f"c_eq front {num(m.c_eq['front'], 'damping', units)} · rear "
                                   f"{num(m.c_eq['rear'], 'damping', units)} "
                                   f"{relabel('N·s/m', {'damping'}, units)} at the wheel — "
-                                  f"{services.eq_short(m)}")
+                                  f"{services.eq_short(m, units)}")
         return frf_in_units(fig, units), eq_info_text(m, units)
 
 
@@ -78,10 +79,10 @@ def eq_info_text(m, units="si"):
     cu = relabel("N·s/m", {"damping"}, units)
     if m.mode == "clicks":
         return (f"Linear models use the equivalent linear coefficient of the clicked dampers, "
-                f"source: {m.eq_label}: front {cf} {cu}, rear {cr} {cu} at the wheel "
-                f"(mean of left and right).")
+                f"source: {services.eq_text(m, units)}: front {cf} {cu}, rear {cr} {cu} at the "
+                f"wheel (mean of left and right).")
     return (f"Direct mode: front {cf} {cu}, rear {cr} {cu} at the wheel (equivalent "
-            f"linear, source: {m.eq_label}).")
+            f"linear, source: {services.eq_text(m, units)}).")
 
 
 def frf_in_units(fig, units="si"):

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 import dampviz as dv
-from dampviz.units import MM_PER_IN, display
+from dampviz.units import KMH_PER_MPH, MM_PER_IN, display
 
 from ..style import (BASE_DARK, FRONT, GREY, REAR, SLOT_DASH, TITLE_CHARS, axis, base_layout,
                      new_figure, wrap)
@@ -16,7 +16,8 @@ from .histcompare import COMPARE_COLOUR
 
 def time_strip_figure(st, revision="log", units="si"):
     """The log's time strip: damper positions [mm or in at the damper, bump +] per corner and
-    the vehicle speed [km/h] on a second axis; zooming in x selects the time the histograms use.
+    the vehicle speed [km/h or mph] on a second axis; zooming in x selects the time the
+    histograms use.
     The units it shows are in ``layout.meta.units`` (a flip of the switch rescales it in the
     browser, :data:`_STRIP_UNITS_JS`)."""
     from ..style import CORNER_COLOURS
@@ -31,13 +32,16 @@ def time_strip_figure(st, revision="log", units="si"):
                            line=dict(color=CORNER_COLOURS[c], width=1),
                            hovertemplate=f"%{{x:.2f}} s: %{{y:.{ld}f}} {lu}<extra>" + c +
                                          "</extra>"))
+    su = "km/h" if units == "si" else "mph"
     if st.get("speed"):
-        traces.append(dict(type="scattergl", x=st["speed"]["t"], y=st["speed"]["y"],
+        sy = st["speed"]["y"] if units == "si" else [
+            v / KMH_PER_MPH if v is not None else v for v in st["speed"]["y"]]
+        traces.append(dict(type="scattergl", x=st["speed"]["t"], y=sy,
                            mode="lines", name="speed", yaxis="y2",
                            line=dict(color=GREY, width=1, dash="dot"),
-                           hovertemplate="%{x:.2f} s: %{y:.0f} km/h<extra>speed</extra>"))
+                           hovertemplate=f"%{{x:.2f}} s: %{{y:.0f}} {su}<extra>speed</extra>"))
     fig.add_traces(traces)
-    extra = {"yaxis2": axis(overlaying="y", side="right", title=dict(text="speed [km/h]"),
+    extra = {"yaxis2": axis(overlaying="y", side="right", title=dict(text=f"speed [{su}]"),
                             fixedrange=True, showgrid=False)} if st.get("speed") else {}
     base_layout(fig, None, dragmode="zoom", uirevision=revision, hovermode="x",
                 margin=dict(l=64, r=96 if st.get("speed") else 40, t=8, b=32),

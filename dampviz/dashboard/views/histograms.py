@@ -193,7 +193,8 @@ function (units, shown) {
        "any": json.dumps(["any"] * len(FIELDS)),
        "labels": json.dumps([text for _i, text in FIELD_LABELS])}
 
-#: the log's time strip in the switch's units: damper positions in mm or in (the speed stays)
+#: the log's time strip in the switch's units: damper positions in mm or in, the speed in km/h
+#: or mph
 _STRIP_UNITS_JS = r"""
 function (units, fig) {
     var nu = window.dash_clientside.no_update;
@@ -203,10 +204,17 @@ function (units, fig) {
     if (was === units) { return nu; }
     var f = units === 'imperial' ? 1 / %(mm_in)r : %(mm_in)r;
     var lu = units === 'imperial' ? 'in' : 'mm', ld = units === 'imperial' ? 3 : 1;
+    var sf = units === 'imperial' ? 1 / %(kmh_mph)r : %(kmh_mph)r;
+    var su = units === 'imperial' ? 'mph' : 'km/h';
     var out = Object.assign({}, fig, {layout: Object.assign({}, fig.layout)});
     out.data = fig.data.map(function (t) {
-        if (t.yaxis === 'y2' || !t.y) { return t; }
+        if (!t.y) { return t; }
         var c = Object.assign({}, t);
+        if (t.yaxis === 'y2') {
+            c.y = Array.prototype.map.call(t.y, function (v) { return v === null ? v : v * sf; });
+            c.hovertemplate = (t.hovertemplate || '').replace(/ (km\/h|mph)</, ' ' + su + '<');
+            return c;
+        }
         c.y = Array.prototype.map.call(t.y, function (v) { return v === null ? v : v * f; });
         c.hovertemplate = (t.hovertemplate || '').replace(/%%\{y:\.\d+f\} (mm|in)/,
                                                          '%%{y:.' + ld + 'f} ' + lu);
@@ -216,9 +224,13 @@ function (units, fig) {
     out.layout.yaxis = Object.assign({}, fig.layout.yaxis,
         {title: Object.assign({}, (fig.layout.yaxis || {}).title,
                               {text: 'position [' + lu + ']<br>bump +'})});
+    if (fig.layout.yaxis2) {
+        out.layout.yaxis2 = Object.assign({}, fig.layout.yaxis2,
+            {title: Object.assign({}, fig.layout.yaxis2.title, {text: 'speed [' + su + ']'})});
+    }
     return out;
 }
-""" % {"mm_in": MM_PER_IN}
+""" % {"mm_in": MM_PER_IN, "kmh_mph": KMH_PER_MPH}
 
 #: the choices compared in SI (the velocity fields in mm/s, the speed in km/h), so that the
 #: units switch, which rewrites the fields, does not call unchanged choices "changed"; the
@@ -228,7 +240,7 @@ function () {
     var a = Array.prototype.slice.call(arguments), fu = a.pop(), VEL = %s, SPEED = %d;
     var key = JSON.stringify(a.map(function (v, i) {
         if (typeof v !== 'number' || !isFinite(v)) { return v; }
-        var per = fu === 'imperial' ? (i === SPEED ? %r : (VEL.indexOf(i) >= 0 ? %r : 1)) : 1;
+        var per = fu === 'imperial' ? (VEL.indexOf(i) >= 0 ? %r : (i === SPEED ? %r : 1)) : 1;
         return Number((v * per).toPrecision(6)); }));
     var last = window.__dampvizHistChoices;
     window.__dampvizHistChoices = key;
@@ -267,11 +279,12 @@ def register(app):
     logmap.register(app)
     histcompare.register(app)
 
-    @view_callback(app, Output(ids.GRAPH_HISTOGRAM, "figure"), Output(ids.HIST_VERDICT, "children"),
-                        Output(ids.HIST_INFO, "children"), Output(ids.HIST_PICK, "options"),
-                        Output(ids.HIST_ZONE, "options"), Output(ids.TABLE_HIST_CORNERS, "children"),
-                        Output(ids.TRIM_INFO, "children"), Output(ids.TABLE_HIST_COMPARE, "children"),
-                        gate_input(NAME), prevent_initial_call=True)
+    @view_callback(app, Output(ids.GRAPH_HISTOGRAM, "figure"),
+                   Output(ids.HIST_VERDICT, "children"), Output(ids.HIST_INFO, "children"),
+                   Output(ids.HIST_PICK, "options"), Output(ids.HIST_ZONE, "options"),
+                   Output(ids.TABLE_HIST_CORNERS, "children"), Output(ids.TRIM_INFO, "children"),
+                   Output(ids.TABLE_HIST_COMPARE, "children"), gate_input(NAME),
+                   prevent_initial_call=True)
     def update_histogram(g):
         s, _b, o = read_gate(g)
         units = gate_units(g)

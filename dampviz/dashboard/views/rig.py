@@ -134,7 +134,7 @@ def register(app):
         units = gate_units(g)
         source = (f"front {num(m.c_eq['front'], 'damping', units)} · rear "
                   f"{num(m.c_eq['rear'], 'damping', units)} {relabel('N·s/m', {'damping'}, units)}"
-                  f" at the wheel — {services.eq_short(m)}")
+                  f" at the wheel — {services.eq_short(m, units)}")
         timed, ms = services.rig_time(services.setup_of(s), mode)
         return (in_units(rig_figure(rig, brig, mode, source), units, y="force"),
                 in_units(rig_sweep_figure(grid, front, rear, m.c_eq,
