@@ -23,7 +23,7 @@ from . import session as sess
 from .session import SLOTS
 from .style import SLOT_DASH_NAMES
 from .uploads import upload_box
-from .views.histchoices import field_shown
+from .views.histchoices import zone_fields
 
 AXLE_SLIDERS = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
 CORNER_SLIDERS = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
@@ -683,22 +683,3 @@ def _sync_controls(out, new, old, sync):
             out[f"model_{axle}"] = new["model_keys"][axle]
     if full:
         out["per_corner"] = ["on"] if new["per_corner"] else []
-
-
-def zone_fields(old_car, car, front, rear, field_units=None):
-    """New values of the typed v_zone fields [mm/s at the damper, in/s when ``field_units`` is
-    "imperial"] when the vehicle changes.
-
-    A field still showing the old vehicle's section 6.1 roll velocity (or empty) takes the new
-    vehicle's; a field the user typed something else into keeps it. Returns (front, rear),
-    ``no_update`` where a field keeps its value."""
-    was, new = services.default_zone_mm_s(old_car), services.default_zone_mm_s(car)
-    if field_units == "imperial":                # compared and written as the fields show them
-        was = {a: field_shown(v, "imperial") for a, v in was.items()}
-        new = {a: field_shown(v, "imperial") for a, v in new.items()}
-
-    def follow(value, axle):
-        untouched = value is None or (isinstance(value, (int, float)) and
-                                      abs(float(value) - was[axle]) < 0.05)
-        return new[axle] if untouched and new[axle] != value else no_update
-    return follow(front, "front"), follow(rear, "rear")

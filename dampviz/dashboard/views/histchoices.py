@@ -6,7 +6,7 @@ read the same choices (:func:`hist_view`), and they must not import the whole vi
 
 from __future__ import annotations
 
-from dash import Input, State
+from dash import Input, State, no_update
 
 import dampviz as dv
 from dampviz.units import KMH_PER_MPH, MM_PER_IN
@@ -71,3 +71,22 @@ def field_shown(value_mm_s, field_units=None, per=MM_PER_IN):
             or not isinstance(value_mm_s, (int, float))):
         return value_mm_s
     return float(f"{value_mm_s / per:.10g}")
+
+
+def zone_fields(old_car, car, front, rear, field_units=None):
+    """New values of the typed v_zone fields [mm/s at the damper, in/s when ``field_units`` is
+    "imperial"] when the vehicle changes.
+
+    A field still showing the old vehicle's section 6.1 roll velocity (or empty) takes the new
+    vehicle's; a field the user typed something else into keeps it. Returns (front, rear),
+    ``no_update`` where a field keeps its value."""
+    was, new = services.default_zone_mm_s(old_car), services.default_zone_mm_s(car)
+    if field_units == "imperial":                # compared and written as the fields show them
+        was = {a: field_shown(v, "imperial") for a, v in was.items()}
+        new = {a: field_shown(v, "imperial") for a, v in new.items()}
+
+    def follow(value, axle):
+        untouched = value is None or (isinstance(value, (int, float)) and
+                                      abs(float(value) - was[axle]) < 0.05)
+        return new[axle] if untouched and new[axle] != value else no_update
+    return follow(front, "front"), follow(rear, "rear")
