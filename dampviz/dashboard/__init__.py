@@ -6,7 +6,8 @@ How the house is laid out:
 * :mod:`session` what the browser holds (setups as ``Setup.to_dict``, options) and its one way
   into the core; :mod:`files` shipped and uploaded files; :mod:`cache` the upload disk cache;
 * :mod:`services` memoised core calls (metrics, sweeps, FRFs, lap and log histograms);
-* :mod:`controls` the left column; :mod:`summary` the summary strip and slider readouts;
+* :mod:`controls` the left column; :mod:`summary` the summary strip's and slider readouts'
+  builders (answered with every view: :mod:`views.strip`);
   :mod:`uploads` every upload; :mod:`messages` the error banner;
 * :mod:`views` one module per tab (frf, criterion, rig, curves, histograms, laptime,
   optimise, sheet), each with its ``layout()``, ``register(app)`` and figure builders.
@@ -27,11 +28,11 @@ from werkzeug.exceptions import HTTPException
 from . import (cache, controls, files, ids, messages, persistence, reactions, services, summary,
                uploads)
 from . import session as sess
-from .views import criterion, curves, frf, histograms, laptime, optimise, rig, sheet
+from .views import criterion, curves, frf, histograms, laptime, optimise, rig, sheet, strip
 from .views import gate_store, register_router
 
 VIEWS = (frf, criterion, rig, curves, histograms, laptime, optimise, sheet)
-PARTS = (messages, controls, summary, uploads, persistence, *VIEWS)
+PARTS = (messages, controls, uploads, persistence, strip, *VIEWS)
 
 
 def build_layout():

@@ -19,10 +19,10 @@ from dampviz.errors import DampvizError
 from dampviz.units import KMH_PER_MPH, MM_PER_IN
 
 from . import files, ids, messages, panelunits, persistence, reactions, services
+from .panelunits import VEHICLE_PANEL_FIELDS, VEHICLE_PANEL_SCALE
 from . import session as sess
 from .session import SLOTS
-from .style import SLOT_DASH_NAMES
-from .uploads import upload_box
+from .style import SLOT_DASH_NAMES, upload_box
 from .views.histchoices import zone_fields
 
 AXLE_SLIDERS = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
@@ -30,28 +30,6 @@ CORNER_SLIDERS = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
 DIRECT_INPUTS = {"type": ids.DIRECT, "axle": ALL, "param": ALL}
 VEHICLE_INPUTS = {"type": ids.VEH, "field": ALL}
 
-# (field, label, display unit, display = SI * scale)
-VEHICLE_PANEL_FIELDS = [
-    ("k_wheel_front_n_m", "wheel rate front", "N/mm", 1e-3),
-    ("k_wheel_rear_n_m", "wheel rate rear", "N/mm", 1e-3),
-    ("k_arb_front_n_m", "anti-roll bar front", "N/mm", 1e-3),
-    ("k_arb_rear_n_m", "anti-roll bar rear", "N/mm", 1e-3),
-    ("k_tyre_front_n_m", "tyre rate front", "N/mm", 1e-3),
-    ("k_tyre_rear_n_m", "tyre rate rear", "N/mm", 1e-3),
-    ("m_total_kg", "total mass", "kg", 1.0),
-    ("m_half_kg", "half-car sprung mass", "kg", 1.0),
-    ("m_u_front_kg", "unsprung mass front corner", "kg", 1.0),
-    ("m_u_rear_kg", "unsprung mass rear corner", "kg", 1.0),
-    ("weight_dist_front", "front weight share", "-", 1.0),
-    ("mr_front", "motion ratio front", "-", 1.0),
-    ("mr_rear", "motion ratio rear", "-", 1.0),
-    ("h_cog_m", "CoG height", "mm", 1e3),
-    ("h_rc_m", "roll-centre height", "mm", 1e3),
-    ("i_pitch_half_kg_m2", "pitch inertia (half car)", "kg·m²", 1.0),
-]
-
-
-VEHICLE_PANEL_SCALE = {f: s for f, _, _, s in VEHICLE_PANEL_FIELDS}
 
 
 def vehicle_edits(s) -> list:

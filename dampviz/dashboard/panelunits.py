@@ -23,6 +23,29 @@ from dampviz.units import check_system, display
 
 from . import ids
 
+#: the vehicle panel's fields: (field, label, SI display unit, SI display value = SI * scale)
+VEHICLE_PANEL_FIELDS = [
+    ("k_wheel_front_n_m", "wheel rate front", "N/mm", 1e-3),
+    ("k_wheel_rear_n_m", "wheel rate rear", "N/mm", 1e-3),
+    ("k_arb_front_n_m", "anti-roll bar front", "N/mm", 1e-3),
+    ("k_arb_rear_n_m", "anti-roll bar rear", "N/mm", 1e-3),
+    ("k_tyre_front_n_m", "tyre rate front", "N/mm", 1e-3),
+    ("k_tyre_rear_n_m", "tyre rate rear", "N/mm", 1e-3),
+    ("m_total_kg", "total mass", "kg", 1.0),
+    ("m_half_kg", "half-car sprung mass", "kg", 1.0),
+    ("m_u_front_kg", "unsprung mass front corner", "kg", 1.0),
+    ("m_u_rear_kg", "unsprung mass rear corner", "kg", 1.0),
+    ("weight_dist_front", "front weight share", "-", 1.0),
+    ("mr_front", "motion ratio front", "-", 1.0),
+    ("mr_rear", "motion ratio rear", "-", 1.0),
+    ("h_cog_m", "CoG height", "mm", 1e3),
+    ("h_rc_m", "roll-centre height", "mm", 1e3),
+    ("i_pitch_half_kg_m2", "pitch inertia (half car)", "kg·m²", 1.0),
+]
+
+
+VEHICLE_PANEL_SCALE = {f: s for f, _, _, s in VEHICLE_PANEL_FIELDS}
+
 #: direct-mode parameter -> quantity (SI display: N·s/m, mm/s)
 DIRECT_QUANTITY = {"c_ls_bump": "damping", "c_hs_bump": "damping", "c_ls_rebound": "damping",
                    "c_hs_rebound": "damping", "v_knee_bump": "velocity",
@@ -44,14 +67,12 @@ VEHICLE_LABELS_ALL = {"type": VEH_LABEL, "field": ALL}
 
 
 def vehicle_units():
-    """field -> SI display unit of the vehicle panel (:data:`controls.VEHICLE_PANEL_FIELDS`)."""
-    from .controls import VEHICLE_PANEL_FIELDS
+    """field -> SI display unit of the vehicle panel (:data:`VEHICLE_PANEL_FIELDS`)."""
     return {f: u for f, _l, u, _s in VEHICLE_PANEL_FIELDS}
 
 
 def vehicle_label(field, units="si"):
     """The vehicle panel row's label with its unit, e.g. "wheel rate front [lbf/in]"."""
-    from .controls import VEHICLE_PANEL_FIELDS
     lab, u = next((lab, u) for f, lab, u, _s in VEHICLE_PANEL_FIELDS if f == field)
     return f"{lab} [{label(VEHICLE_QUANTITY.get(u), units, u)}]"
 

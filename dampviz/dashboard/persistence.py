@@ -33,7 +33,7 @@ from dampviz.units import KMH_PER_MPH
 
 from . import cache, files, ids, messages, reactions, services
 from . import session as sess
-from .uploads import upload_box
+from .style import upload_box
 from .views.histchoices import field_mm_s, field_shown
 
 #: view options kept with the session: control id -> property "value"

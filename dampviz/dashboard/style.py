@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 import plotly.io as pio
-from dash import dcc
+from dash import dcc, html
+
+from .cache import MAX_UPLOAD_BYTES
 
 FRONT = "#1565c0"
 REAR = "#e65100"
@@ -202,6 +204,14 @@ def graph(graph_id, height="100%", message="computing…"):
     """A dcc.Graph of a view, with the common config and a placeholder message."""
     return dcc.Graph(id=graph_id, figure=empty_figure(message), config=GRAPH_CONFIG,
                      className="graph", style={"height": height})
+
+
+def upload_box(upload_id, label, class_name="upload-mini"):
+    """A small upload field capped at the server's upload limit (the layout's widget; the
+    uploads' callbacks are in :mod:`uploads`)."""
+    return dcc.Upload(id=upload_id, children=html.Span(label), className=class_name,
+                      max_size=MAX_UPLOAD_BYTES, multiple=False,
+                      style_reject={"borderColor": "#b3261e", "color": "#b3261e"})
 
 
 def compact(values, digits=4):

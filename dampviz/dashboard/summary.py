@@ -1,23 +1,20 @@
 """The summary strip and the slider readouts: the numbers that are always on screen.
 
-They ride on the open view's answer (:func:`view_callback`): a slider move is one request, and
-the strip, the readouts and the view are painted from one response. The strip travels as HTML text
-(:mod:`htmltext`): no component is mounted per move.
+Pure builders (the strip's children, the readout lines, the reference slot). They ride on the
+open view's answer (:func:`dampviz.dashboard.views.strip.view_callback`): a slider move is one
+request, and the strip, the readouts and the view are painted from one response. The strip
+travels as HTML text (:mod:`htmltext`): no component is mounted per move.
 """
 
 from __future__ import annotations
 
-import functools
-
-from dash import ALL, Output, State, callback_context, html, no_update
+from dash import ALL, html
 
 import dampviz as dv
 from dampviz.units import display
 
-from . import htmltext, ids, logdata, services
+from . import htmltext, ids
 from .session import SLOTS
-from .views import gate_baselines, gate_strip, gate_units, read_gate, register_strip
-from .views.histchoices import hist_view, view_inputs
 
 AXLE_READOUTS = {"type": ids.READOUT, "axle": ALL, "adjuster": ALL}
 CORNER_READOUTS = {"type": ids.READOUT, "corner": ALL, "adjuster": ALL}
@@ -36,78 +33,6 @@ def layout():
     return html.Div(className="summary-block", children=[
         htmltext.block(ids.SUMMARY_STRIP, html.Span("…"), className="summary-strip"),
         html.Div(id=ids.SUMMARY_NOTE, className="summary-note", children=SIGNALS_NOTE)])
-
-
-#: what the strip reads beside the gate's session: the histogram choices (its LS shares are
-#: the histogram view's), then, as states, the last slider move (the lap prefetch's hint) and
-#: the "compare with" choice (the Δ's reference)
-_N_CHOICES = len(view_inputs())
-
-
-def strip_outputs():
-    """The outputs every view's callback adds for the strip (:func:`view_callback`): the strip
-    and the readout line under every slider."""
-    return [Output(ids.SUMMARY_STRIP, "children", allow_duplicate=True),
-            Output(AXLE_READOUTS, "children", allow_duplicate=True),
-            Output(CORNER_READOUTS, "children", allow_duplicate=True)]
-
-
-def view_callback(app, *deps, **kwargs):
-    """``app.callback`` for a view that answers the summary strip and the slider readouts too,
-    so a slider move is one request and one answer (the strip and the view painted together).
-
-    ``deps`` are the view's own Outputs, then its Inputs and States, one of them its gate
-    (:func:`views.gate_input`); the decorated function returns the view's outputs as for
-    ``app.callback`` and the strip's values are appended from the gate. The strip's outputs are
-    shared by every view (``allow_duplicate``), so the callback must not run at page load
-    (``prevent_initial_call``; the gate's first write runs it)."""
-    outs = [d for d in deps if isinstance(d, Output)]
-    others = [d for d in deps if not isinstance(d, Output)]
-    args = [d for d in others if not isinstance(d, State)] + \
-        [d for d in others if isinstance(d, State)]
-    gate_at = [i for i, d in enumerate(args) if str(d.component_id).startswith(ids.GATE_PREFIX)]
-    if len(gate_at) != 1:
-        raise ValueError("view_callback: the view must take exactly one gate")
-    kwargs.setdefault("prevent_initial_call", True)
-
-    def deco(fn):
-        @functools.wraps(fn)
-        def run(*values):
-            res = fn(*values)
-            res = (res,) if len(outs) == 1 else tuple(res)
-            return (*res, *strip_values(values[gate_at[0]]))
-        app.callback(*outs, *strip_outputs(), *others, **kwargs)(run)
-        return fn
-    return deco
-
-
-def register(app):
-    register_strip(app, view_inputs(), [State(ids.STORE_LAST_MOVE, "data"),
-                                        State(ids.RADIO_BASELINE_REF, "value")])
-
-
-def strip_values(g):
-    """(strip, axle readouts, corner readouts) for a gate's data: the current session's R, CPL
-    and front LS shares with their change from the reference baseline. The readout ids are the
-    callback's last two outputs (:func:`strip_outputs`)."""
-    s, b, o = read_gate(g)
-    axle_ids = [x["id"] for x in callback_context.outputs_list[-2]]
-    corner_ids = [x["id"] for x in callback_context.outputs_list[-1]]
-    if "strip" not in g:                    # a gate of an older page: the strip stays as it is
-        return no_update, [no_update] * len(axle_ids), [no_update] * len(corner_ids)
-    units = gate_units(g)
-    *choices, last_move, ref = gate_strip(g, _N_CHOICES + 2)
-    view = hist_view(*choices)
-    m = services.metrics(s, o)
-    bm = services.metrics(b, o) if b else None
-    cur = logdata.histograms(s, o, view)
-    base = logdata.histograms(b, o, view) if b and view["source"] == "lap" else None
-    setup = services.setup_of(s)
-    # the engineer often clicks on the same way: simulate that next lap while they look
-    services.prefetch_next(s, o, last_move, then=lambda s2: logdata.histograms(s2, o, view))
-    ref = reference_slot([p[0] for p in gate_baselines(g)], ref) if b else None
-    return (htmltext.page(summary_children(m, bm, cur, base, units, ref)),
-            readouts(setup, axle_ids, units), readouts(setup, corner_ids, units))
 
 
 def reference_slot(pinned, ref):

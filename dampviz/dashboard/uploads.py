@@ -12,22 +12,15 @@ import copy
 import time
 from pathlib import Path
 
-from dash import Input, Output, State, ctx, dcc, html, no_update
+from dash import Input, Output, State, ctx, no_update
 from dash.exceptions import PreventUpdate
 
 import dampviz as dv
 from dampviz.errors import DampvizError
 
-from . import cache, files, ids, logdata, messages, services
+from . import cache, files, ids, logdata, messages
 from .views import logmap
 from . import session as sess
-
-
-def upload_box(upload_id, label, class_name="upload-mini"):
-    """A small upload field capped at the server's upload limit."""
-    return dcc.Upload(id=upload_id, children=html.Span(label), className=class_name,
-                      max_size=cache.MAX_UPLOAD_BYTES, multiple=False,
-                      style_reject={"borderColor": "#b3261e", "color": "#b3261e"})
 
 
 def _uploaded(uploaded):

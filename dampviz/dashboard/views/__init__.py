@@ -71,7 +71,7 @@ def register_gate(app, name, tab, view_inputs=()):
 def register_strip(app, inputs=(), states=()):
     """What every gate carries for the summary strip (its "strip" list: the values of
     ``inputs`` then ``states``): the strip is answered with the open view, in the same request
-    (:func:`dampviz.dashboard.summary.view_callback`). A change of one of ``inputs`` rewrites
+    (:func:`dampviz.dashboard.views.strip.view_callback`). A change of one of ``inputs`` rewrites
     the open tab's gate."""
     app.__dict__["_dampviz_strip"] = (list(inputs), list(states))
 

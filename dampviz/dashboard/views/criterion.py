@@ -14,12 +14,12 @@ from dash import Input, Output, Patch, State, dcc, html, no_update
 import dampviz as dv
 
 from .. import ids, services
-from ..summary import view_callback
 from .. import session as sess
 from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, LEGEND_INSIDE, REAR, axis, base_layout, baseline_series, compact,
                      graph, new_figure, slot_legend, slot_of)
 from . import gate_baselines, gate_input, gate_units, read_gate, register_gate, session_state
+from .strip import view_callback
 from . import optimise
 
 NAME = "criterion"

@@ -12,13 +12,13 @@ from dampviz.errors import DampvizError
 from dampviz.units import display
 
 from .. import ids, services
-from ..summary import view_callback
 from ..style import (AXLE_COLOURS, CORNER_COLOURS, LEGEND_INSIDE, SLOT_DASH, axis,
                      base_layout, baseline_series, compact, graph, new_figure, slot_legend,
                      slot_of)
 from . import gate_baselines, gate_input, gate_units, read_gate, register_gate
 
 NAME = "curves"
+from .strip import view_callback
 TAB = ids.TAB_CURVES
 V_MAX_M_S = 0.3
 

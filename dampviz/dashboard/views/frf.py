@@ -15,7 +15,6 @@ from dash import Input, Output, dcc, html
 from dampviz.units import M_PER_IN
 
 from .. import ids, services
-from ..summary import view_callback
 from ..figunits import num, relabel
 from ..style import (FRONT, GREY, HEAVE, HZ_HOVER_TITLE, PITCH, REAR, axis,
                      base_layout, baseline_series, compact, graph, new_figure, slot_legend,
@@ -23,6 +22,7 @@ from ..style import (FRONT, GREY, HEAVE, HZ_HOVER_TITLE, PITCH, REAR, axis,
 from . import gate_baselines, gate_input, gate_units, read_gate, register_gate
 
 NAME = "frf"
+from .strip import view_callback
 TAB = ids.TAB_FRF
 DOF_LABELS = {
     "front_unsprung": "front unsprung",

@@ -15,11 +15,10 @@ import dampviz as dv
 from dampviz.units import KMH_PER_MPH, MM_PER_IN, display
 
 from .. import cache, htmltext, ids, logdata, reactions, services
-from ..summary import view_callback
-from ..style import empty_figure, graph
-from ..uploads import upload_box
+from ..style import empty_figure, graph, upload_box
 from . import (gate_baselines, gate_input, gate_units, gate_view, histcompare, logmap,
                read_gate, register_gate, session_state)
+from .strip import view_callback
 from .histchoices import (field_mm_s, field_shown, hist_view, view_inputs,  # noqa: F401
                           view_states)
 from .histfigures import histogram_figure, time_strip_figure  # noqa: F401 (the view's API)

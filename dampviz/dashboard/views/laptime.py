@@ -24,12 +24,12 @@ import dampviz as dv
 from dampviz.units import display
 
 from .. import ids, jobs, messages, reactions, services
-from ..summary import view_callback
 from ..style import (AXLE_COLOURS, BASE_DASH, CORNER_COLOURS, GREY, HEAVE, axis, base_layout,
                      compact, empty_figure, graph, new_figure)
 from . import gate_input, gate_units, gate_view, read_gate, register_gate
 
 NAME = "laptime"
+from .strip import view_callback
 TAB = ids.TAB_LAPTIME
 
 ASK = ("press “Lap time” (beside the summary strip) for the lap of this setup: the grip-aware "

@@ -13,7 +13,7 @@ the previous log stays in use. The callbacks of the upload itself are in :mod:`u
 
 from __future__ import annotations
 
-from dash import ALL, MATCH, Input, Output, State, dcc, html, no_update
+from dash import ALL, MATCH, Input, Output, State, dcc, html
 
 import dampviz as dv
 from dampviz.errors import DampvizError

@@ -40,10 +40,10 @@ from dampviz.errors import DampvizError
 from .. import ids, jobs, messages, reactions, services
 from .. import session as sess
 from ..figunits import num, relabel
-from ..summary import view_callback
 from . import gate_input, register_gate
 
 NAME = "optimise"
+from .strip import view_callback
 TAB = ids.TAB_OPTIMISE
 RIG_MODES = ("heave", "pitch", "roll", "warp")
 #: rows of the candidates table (the start is added below them when it is not among them)

@@ -19,11 +19,11 @@ from dampviz.errors import DampvizError
 from dampviz.units import display
 
 from .. import htmltext, ids, reactions, services
-from ..summary import view_callback
 from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, SLOT_MARKER, axis, base_layout,
                      baseline_series, compact, graph, new_figure, slot_legend, slot_of)
 from . import gate_baselines, gate_input, gate_units, read_gate, register_gate
+from .strip import view_callback
 from . import optimise
 
 NAME = "rig"

@@ -15,10 +15,10 @@ from dampviz.errors import DampvizError
 from dampviz.units import display
 
 from .. import htmltext, ids, logdata, services
-from ..summary import view_callback
+from ..style import upload_box
 from ..session import DAMPER_PARAMS, SLOTS
-from ..uploads import upload_box
 from . import gate_input, gate_units, read_gate, register_gate, session_state
+from .strip import view_callback
 from .histchoices import hist_view
 from .histograms import zone_text
 
