@@ -805,6 +805,30 @@ def test_prefetch_puts_the_next_lap_in_the_memo():
                                   dv.simulate_lap(nxt).position_m.to_numpy())
 
 
+def test_a_views_answer_prefetches_that_view_for_the_next_click(app, client):
+    """After answering a move on the rig tab, the prefetch computes the rig's time-domain
+    table for one more click the same way too (not only the lap): that move finds it."""
+    s = sess.default_session()
+    hint = {"target": "front", "adjuster": "ls_rebound", "step": 1}
+    nxt = services.next_setup(s, hint)
+    key = sess.fingerprint("rigtime", nxt.to_dict(include_models=False), "heave")
+    services._LAP.clear()
+    services._RIGTIME.clear()
+    values, _ = strip_request(app)
+    g = dict(values[("gate-optimise", "data")])
+    g["strip"] = g["strip"][:-2] + [hint, g["strip"][-1]]
+    body = callback_request(app, "graph-rig.figure", values={("gate-rig", "data"): g},
+                            changed=["gate-rig.data"])
+    assert client.post("/_dash-update-component", json=body).status_code == 200
+    t_end = time.time() + 60
+    while not services._RIGTIME.has(key) and time.time() < t_end:
+        time.sleep(0.05)
+    assert services._RIGTIME.has(key)
+    assert services.rig_time(nxt, "heave")[0].cpl_front_n == pytest.approx(
+        dv.seven_post_cpl(nxt.vehicle, setup=nxt, mode="heave", method="time").cpl_front_n,
+        rel=1e-12)
+
+
 def test_the_prefetched_session_is_the_one_the_browser_sends():
     """The browser's slider reaction edits the click in a copy of the session; the prefetch
     builds it through the core: both must have the same fingerprint, or the memo would miss."""

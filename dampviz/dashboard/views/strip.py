@@ -58,7 +58,15 @@ def view_callback(app, *deps, **kwargs):
         def run(*values):
             res = fn(*values)
             res = (res,) if len(outs) == 1 else tuple(res)
-            return (*res, *strip_values(values[gate_at[0]]))
+            g = values[gate_at[0]]
+
+            def view_of(s2):
+                """The same view of the next click's session (the prefetch's guess): its
+                memoised numbers are then waiting for the move (the figures are dropped)."""
+                again = list(values)
+                again[gate_at[0]] = dict(g, setup=s2)
+                fn(*again)
+            return (*res, *strip_values(g, view_of))
         app.callback(*outs, *strip_outputs(), *others, **kwargs)(run)
         return fn
     return deco
@@ -69,10 +77,11 @@ def register(app):
                                         State(ids.RADIO_BASELINE_REF, "value")])
 
 
-def strip_values(g):
+def strip_values(g, view_of=None):
     """(strip, axle readouts, corner readouts) for a gate's data: the current session's R, CPL
     and front LS shares with their change from the reference baseline. The readout ids are the
-    callback's last two outputs (:func:`strip_outputs`)."""
+    callback's last two outputs (:func:`strip_outputs`). ``view_of(session)``, when given, is
+    the open view computed for another session: the prefetch of the next click runs it too."""
     s, b, o = read_gate(g)
     axle_ids = [x["id"] for x in callback_context.outputs_list[-2]]
     corner_ids = [x["id"] for x in callback_context.outputs_list[-1]]
@@ -87,7 +96,11 @@ def strip_values(g):
     base = logdata.histograms(b, o, view) if b and view["source"] == "lap" else None
     setup = services.setup_of(s)
     # the engineer often clicks on the same way: simulate that next lap while they look
-    services.prefetch_next(s, o, last_move, then=lambda s2: logdata.histograms(s2, o, view))
+    def then(s2):
+        logdata.histograms(s2, o, view)
+        if view_of is not None:
+            view_of(s2)
+    services.prefetch_next(s, o, last_move, then=then)
     ref = reference_slot([p[0] for p in gate_baselines(g)], ref) if b else None
     return (htmltext.page(summary_children(m, bm, cur, base, units, ref)),
             readouts(setup, axle_ids, units), readouts(setup, corner_ids, units))
