@@ -10,7 +10,7 @@ import numpy as np
 import plotly.io as pio
 from dash import dcc, html
 
-from .cache import MAX_UPLOAD_BYTES
+from . import cache
 
 FRONT = "#1565c0"
 REAR = "#e65100"
@@ -210,7 +210,7 @@ def upload_box(upload_id, label, class_name="upload-mini"):
     """A small upload field capped at the server's upload limit (the layout's widget; the
     uploads' callbacks are in :mod:`uploads`)."""
     return dcc.Upload(id=upload_id, children=html.Span(label), className=class_name,
-                      max_size=MAX_UPLOAD_BYTES, multiple=False,
+                      max_size=cache.MAX_UPLOAD_BYTES, multiple=False,
                       style_reject={"borderColor": "#b3261e", "color": "#b3261e"})
 
 
