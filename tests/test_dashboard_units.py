@@ -379,14 +379,15 @@ def test_log_time_strip_in_imperial_says_its_units():
     assert si.layout.yaxis2.title.text == "speed [km/h]"
 
 
-def _node(js, args):
-    """Call a clientside function in Node.js with a mock dash_clientside (no_update -> "NU")."""
+def _node(js, *calls):
+    """Call a clientside function in one Node.js process (so what it remembers between calls
+    stays) with a mock dash_clientside; one result per call, no_update -> "NU"."""
     prog = f"""
     var NU = {{nu: 1}};
     global.window = {{dash_clientside: {{no_update: NU}}}};
     var f = ({js});
-    var out = f.apply(null, {json.dumps(args)});
-    console.log(JSON.stringify(out === NU ? "NU" : out));
+    console.log(JSON.stringify({json.dumps(list(calls))}.map(function (a) {{
+        var r = f.apply(null, a); return r === NU ? "NU" : r; }})));
     """
     res = subprocess.run([NODE, "-e", prog], capture_output=True, text=True, timeout=30)
     assert res.returncode == 0, res.stderr
@@ -399,13 +400,13 @@ def test_the_browser_flip_of_the_time_strip_equals_the_servers_imperial_strip():
           "speed": {"t": [0.0, 1.0], "y": [100.0, 120.0]}, "span_s": [0.0, 1.0]}
     si = json.loads(go.Figure(histograms.time_strip_figure(st)).to_json())
     imp = go.Figure(histograms.time_strip_figure(st, units="imperial"))
-    flip = go.Figure(_node(histograms._STRIP_UNITS_JS, ["imperial", si]))
+    flip = go.Figure(_node(histograms._STRIP_UNITS_JS, ["imperial", si])[0])
     for a, b in zip(flip.data, imp.data):
         np.testing.assert_allclose(a.y, b.y, rtol=1e-12)
         assert a.hovertemplate == b.hovertemplate
     assert flip.layout.yaxis.title.text == imp.layout.yaxis.title.text
     assert flip.layout.yaxis2.title.text == "speed [mph]"
-    back = go.Figure(_node(histograms._STRIP_UNITS_JS, ["si", json.loads(flip.to_json())]))
+    back = go.Figure(_node(histograms._STRIP_UNITS_JS, ["si", json.loads(flip.to_json())])[0])
     np.testing.assert_allclose(back.data[-1].y, [100.0, 120.0], rtol=1e-12)
     assert back.layout.yaxis2.title.text == "speed [km/h]"
 
@@ -431,16 +432,7 @@ def test_a_units_flip_does_not_mark_the_click_suggestion_stale():
              ["imperial"],
              [dict(imp, **{ids.HIST_ZONE_REAR: 2.5}).get(
                  c, "lap" if c == ids.HIST_SOURCE else None) for c in watched] + ["imperial"]]
-    prog = f"""
-    var NU = {{nu: 1}};
-    global.window = {{dash_clientside: {{no_update: NU}}}};
-    var f = ({js});
-    console.log(JSON.stringify({json.dumps(calls)}.map(function (a) {{
-        var r = f.apply(null, a); return r === NU ? "NU" : r; }})));
-    """
-    res = subprocess.run([NODE, "-e", prog], capture_output=True, text=True, timeout=30)
-    assert res.returncode == 0, res.stderr
-    first, flipped, changed = json.loads(res.stdout)
+    first, flipped, changed = _node(js, *calls)
     assert first == "NU" and flipped == "NU"         # the first call only remembers
     assert changed.startswith("the histogram choices changed")
 
