@@ -265,7 +265,7 @@ def _p95(xs):
     return xs[min(len(xs) - 1, int(round(0.95 * (len(xs) - 1))))]
 
 
-def run(kind, root, moves, fresh=False, pins=0):
+def run(kind, root, moves, fresh=False, pins=0, raw=False):
     port = _free_port()
     proc = _start_server(kind, root, port)
     driver = _driver()
@@ -280,6 +280,11 @@ def run(kind, root, moves, fresh=False, pins=0):
             rows.append((label, statistics.median(counts), max(counts),
                          statistics.median(times), _p95(times), statistics.median(paints),
                          _p95(paints), statistics.median(sent), statistics.median(flight)))
+            if raw:
+                print(f"  {label}: key → last response per move [ms] "
+                      + " ".join(f"{t:.0f}" for t in times)
+                      + "\n  " + " " * len(label) + "  of which key → request sent      "
+                      + " ".join(f"{t:.0f}" for t in sent), flush=True)
         return load_ms, rows
     finally:
         driver.quit()
@@ -296,12 +301,15 @@ def main(argv=None):
                          "per tab, the slider moved one way): the lap re-simulated on each move")
     ap.add_argument("--pins", type=int, default=0, choices=(0, 1, 2, 3),
                     help="pin this many baselines (A, B, C) first: every view then draws them")
+    ap.add_argument("--raw", action="store_true",
+                    help="also print every move's times, in order (which moves make the p95)")
     args = ap.parse_args(argv)
     if args.fresh and args.moves > 25:
         ap.error("--fresh walks the front LS bump one way per tab: at most 25 moves")
     kinds = ("app", "gunicorn") if args.server == "both" else (args.server,)
     for kind in kinds:
-        load_ms, rows = run(kind, Path(args.root).resolve(), args.moves, args.fresh, args.pins)
+        load_ms, rows = run(kind, Path(args.root).resolve(), args.moves, args.fresh, args.pins,
+                            args.raw)
         name = "python app.py" if kind == "app" else "gunicorn app:server -w 2"
         how = ("every move a new setup" if args.fresh else
                "alternating right/left: after the first two, the server has both setups")

@@ -37,7 +37,7 @@ _INSPECT = Memo(16)        # inspection of an upload's content
 _VEL = Memo(16)            # damper velocities per (log key, method)
 _PROPOSAL = Memo(16)       # stationary-car proposal per log key
 _STRIP = Memo(16)          # decimated time strip per log key
-_HIST = Memo(64)           # histogram summaries per full input
+_HIST = Memo(64, shared="log-hist")  # histogram summaries per full input
 services.MEMOS = services.MEMOS + (_INSPECT, _VEL, _PROPOSAL, _STRIP, _HIST)
 
 

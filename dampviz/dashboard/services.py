@@ -3,8 +3,9 @@
 Every function takes what the browser holds (the session and options dicts of :mod:`session`,
 upload keys, view choices), validates it through :mod:`session`, and returns the core's result
 objects or small plain dicts. Results are memoised in a bounded LRU per process, keyed by the
-canonical JSON of the inputs they depend on (:class:`Memo`); one LRU per gunicorn worker. A
-result never comes from the browser. No dash import here.
+canonical JSON of the inputs they depend on (:class:`Memo`); one LRU per gunicorn worker, and
+the small results also in the workers' shared tier (:mod:`memo`). A result never comes from the
+browser. No dash import here.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from dampviz.units import SYSTEMS, display, label
 from . import cache, logfiles
 from . import session as sess
 from .logfiles import LOG_CHANNELS_KEPT, load_log, reduce_log  # noqa: F401 (API)
+from . import memo
 from .memo import Memo
 
 F_LOG = np.geomspace(0.3, 30.0, 240)
@@ -32,15 +34,15 @@ REFINE_STEP = 10.0          # ... the R optimum refined to 10 N·s/m (criterion_
 
 
 _SETUPS = Memo(128)
-_METRICS = Memo(128)
-_SWEEPS = Memo(128)
-_FRF = Memo(32)
+_METRICS = Memo(128, shared="metrics")
+_SWEEPS = Memo(128, shared="sweeps")
+_FRF = Memo(32, shared="frf")
 _LAP = Memo(32)
-_HIST = Memo(64)
+_HIST = Memo(64, shared="lap-hist")
 _LOG = logfiles._LOG       # parsed uploads (logfiles.py)
 _VEL = Memo(32)             # damper velocities of a simulated lap or an uploaded log
-_MOTION = Memo(64)          # "motion" equivalent linear coefficients per setup and log
-_RIGTIME = Memo(32)         # the rig tab's time-domain table per setup and mode
+_MOTION = Memo(64, shared="motion")  # "motion" equivalent linear coefficients per setup and log
+_RIGTIME = Memo(32, shared="rigtime")  # the rig tab's time-domain table per setup and mode
 MEMOS = (_SETUPS, _METRICS, _SWEEPS, _FRF, _LAP, _HIST, _LOG, _VEL, _MOTION, _RIGTIME)
 #: velocity method of the histograms and of the "motion" equivalent linear (one computation)
 VELOCITY_METHOD = "forward"
@@ -471,6 +473,8 @@ def prefetch_next(s, options, last_move, then=None):
     with _PREFETCH_LOCK:
         if _PREFETCH["busy"] or _LAP.has(key):
             return False
+        if not memo.claim("prefetch:" + key):     # another worker computes it (shared tier)
+            return False
         _PREFETCH["busy"] = True
 
     nxt_s = sess.with_setups(s, clicks=nxt)
@@ -588,7 +592,7 @@ def warm():
 # ------------------------------------------------------------------------------------------------
 # lap time with load-sensitive tyres (issue 15): small numbers memoised, never the GripLap
 # ------------------------------------------------------------------------------------------------
-_LAPTIME = Memo(128)        # plain dicts of a few kB each (a GripLap is ~10 MB: not kept)
+_LAPTIME = Memo(128, shared="laptime")  # plain dicts of a few kB (a GripLap, ~10 MB: not kept)
 MEMOS = MEMOS + (_LAPTIME,)
 
 

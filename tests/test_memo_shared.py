@@ -1,0 +1,151 @@
+"""The workers' shared memo tier (dampviz/dashboard/memo.py) and the gunicorn hooks that make it.
+
+Two gunicorn workers are two processes; here a fork stands for the second worker.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import select
+from pathlib import Path
+
+import pytest
+
+from dampviz.dashboard import memo as memo_mod
+from dampviz.dashboard.memo import Memo
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def tier(tmp_path, monkeypatch):
+    folder = tmp_path / "memo"
+    monkeypatch.setenv(memo_mod.SHARED_ENV, str(folder))
+    yield folder
+    monkeypatch.delenv(memo_mod.SHARED_ENV)
+    memo_mod.shared_store()                           # closes the store of the removed folder
+
+
+def _counting(calls, value):
+    def compute():
+        calls.append(value)
+        return value
+    return compute
+
+
+def test_a_second_memo_of_the_same_name_finds_the_first_ones_result(tier):
+    first, second = Memo(4, shared="t"), Memo(4, shared="t")
+    calls = []
+    assert first.get("k", _counting(calls, {"r": 1.5})) == {"r": 1.5}
+    assert second.get("k", _counting(calls, "recomputed")) == {"r": 1.5}
+    assert calls == [{"r": 1.5}]                      # computed once, in the first
+    assert second.has("k")                            # and kept in the second's own LRU
+
+
+def test_names_keep_memos_apart_and_an_unshared_memo_shares_nothing(tier):
+    calls = []
+    Memo(4, shared="a").get("k", _counting(calls, "a"))
+    assert Memo(4, shared="b").get("k", _counting(calls, "b")) == "b"
+    Memo(4).get("j", _counting(calls, "local"))
+    assert Memo(4).get("j", _counting(calls, "local again")) == "local again"
+    assert calls == ["a", "b", "local", "local again"]
+
+
+def test_without_the_environment_variable_nothing_is_shared(monkeypatch):
+    monkeypatch.delenv(memo_mod.SHARED_ENV, raising=False)
+    calls = []
+    Memo(4, shared="t").get("k", _counting(calls, 1))
+    Memo(4, shared="t").get("k", _counting(calls, 2))
+    assert calls == [1, 2]
+    assert memo_mod.shared_store() is None
+    assert memo_mod.claim("x") and memo_mod.claim("x")    # no tier: every process may start
+
+
+def test_a_result_computed_in_another_process_is_found_without_computing(tier):
+    """A forked child (the other worker) computes; the parent then finds it in the tier."""
+    name = "fork-test"
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            Memo(4, shared=name).get("k", lambda: [1.0, 2.0, 3.0])
+            os.write(w, b"done")
+        finally:
+            os._exit(0)
+    os.close(w)
+    ready, _, _ = select.select([r], [], [], 30.0)
+    got = os.read(r, 10) if ready else b""
+    os.waitpid(pid, 0)
+    assert got == b"done"
+    calls = []
+    assert Memo(4, shared=name).get("k", _counting(calls, "parent")) == [1.0, 2.0, 3.0]
+    assert calls == []
+
+
+def test_a_claim_is_granted_once_across_processes(tier):
+    assert memo_mod.claim("prefetch:abc")
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.write(w, b"1" if memo_mod.claim("prefetch:abc") else b"0")
+        finally:
+            os._exit(0)
+    os.close(w)
+    ready, _, _ = select.select([r], [], [], 30.0)
+    got = os.read(r, 1) if ready else b"?"
+    os.waitpid(pid, 0)
+    assert got == b"0"                                # the other worker is told it is taken
+    assert memo_mod.claim("prefetch:other")
+
+
+def test_a_broken_tier_only_costs_the_computation(tmp_path, monkeypatch):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv(memo_mod.SHARED_ENV, str(blocker))
+    calls = []
+    assert Memo(4, shared="t").get("k", _counting(calls, 7)) == 7
+    assert Memo(4, shared="t").get("k", _counting(calls, 8)) == 8
+    assert calls == [7, 8]
+    monkeypatch.delenv(memo_mod.SHARED_ENV)
+    memo_mod.shared_store()
+
+
+def test_a_failed_computation_is_not_shared(tier):
+    def boom():
+        raise ValueError("bad input")
+    with pytest.raises(ValueError, match="bad input"):
+        Memo(4, shared="t").get("k", boom)
+    assert Memo(4, shared="t").get("k", lambda: "computed") == "computed"
+
+
+def _gunicorn_conf():
+    spec = importlib.util.spec_from_file_location("dampviz_gunicorn_conf", ROOT / "gunicorn.conf.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_gunicorn_makes_one_private_folder_per_server_and_removes_it(monkeypatch):
+    monkeypatch.delenv(memo_mod.SHARED_ENV, raising=False)
+    conf = _gunicorn_conf()
+    conf.on_starting(None)
+    folder = Path(os.environ[memo_mod.SHARED_ENV])
+    try:
+        assert folder.is_dir() and (folder.stat().st_mode & 0o777) == 0o700
+        Memo(4, shared="t").get("k", lambda: 1)       # the workers write into it
+        assert any(folder.iterdir())
+    finally:
+        conf.on_exit(None)
+    assert not folder.exists()
+    monkeypatch.delenv(memo_mod.SHARED_ENV)
+    memo_mod.shared_store()
+
+
+def test_gunicorn_keeps_a_folder_the_caller_named(tmp_path, monkeypatch):
+    monkeypatch.setenv(memo_mod.SHARED_ENV, str(tmp_path / "mine"))
+    conf = _gunicorn_conf()
+    conf.on_starting(None)
+    conf.on_exit(None)
+    assert os.environ[memo_mod.SHARED_ENV] == str(tmp_path / "mine")
