@@ -1,4 +1,4 @@
-/* dampviz: keyboard and screen-reader help (issue 14 item 5).
+/* dampviz: keyboard and screen-reader help.
  *
  * - every slider thumb gets the accessible name of its row ("Front LS bump, clicks from closed"),
  *   written by dampviz/dashboard/controls.py into data-thumb-label;

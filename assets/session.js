@@ -1,4 +1,4 @@
-/* dampviz: the tab's session in the browser (issue 14) -- persistence, undo/redo, theme.
+/* dampviz: the tab's session in the browser -- persistence, undo/redo, theme.
  *
  * Clientside callbacks (dash_clientside.dampviz.*, registered in dampviz/dashboard/persistence.py):
  * nothing here sends a request on a slider move. The saved state lives in the dcc.Store

@@ -10,7 +10,7 @@ SI and always say whether they are taken at the wheel or at the damper.
 
 __version__ = "0.1.0"
 
-# --- foundation (issue: vehicle, FRFs, roads, criterion, roll) ---
+# --- foundation: vehicle, FRFs, roads, criterion, roll ---
 from .errors import DampvizError
 from .vehicle import Vehicle, G_STANDARD
 from .conversions import (c_wheel_from_damper, c_damper_from_wheel, k_wheel_from_spring,
@@ -35,19 +35,19 @@ _FOUNDATION = ["DampvizError", "Vehicle", "G_STANDARD", "c_wheel_from_damper",
                "roll_gradient_rad_per_g"]
 # --- end foundation ---
 
-# --- dampers (issue: damper curves, click maps, setups) ---
+# --- dampers: damper curves, click maps, setups ---
 from .damper import (Damper, EquivalentLinear, DamperCurves, NowlanBands, ADJUSTERS,
                      damper_curves, nowlan_bands)
-from .damper import ADJUSTER_LABELS, AXLES, CORNERS, AXLE_OF, AXLE_CORNERS
+from .damper import ADJUSTER_LABELS, AXLES, CORNERS, AXLE_OF, AXLE_CORNERS, TARGET_CORNERS
 from .clicks import DamperModel
 from .setup import Setup, CornerSetup, AdjusterReadout, SetupSheet, read_setup_sheet
 _DAMPERS = ["Damper", "EquivalentLinear", "DamperCurves", "NowlanBands", "ADJUSTERS",
             "damper_curves", "nowlan_bands", "DamperModel", "Setup", "CornerSetup",
             "AdjusterReadout", "SetupSheet", "read_setup_sheet",
-            "ADJUSTER_LABELS", "AXLES", "CORNERS", "AXLE_OF", "AXLE_CORNERS"]
+            "ADJUSTER_LABELS", "AXLES", "CORNERS", "AXLE_OF", "AXLE_CORNERS", "TARGET_CORNERS"]
 # --- end dampers ---
 
-# --- rig (issue: full-car model, seven-post rig) ---
+# --- rig: full-car model, seven-post rig ---
 from .fullcar import (FullCarModel, FullCarFrf, full_car_model, full_car_frf,
                       damper_params_at_wheel, simulate_full_car)
 from .rig import (RIG_MODES, CPL_DEFINITION, TABLE_5_1_NOTE, RigResult, CplSweep, CplIteration,
@@ -59,7 +59,7 @@ _RIG = ["FullCarModel", "FullCarFrf", "full_car_model", "full_car_frf", "damper_
         "cpl_iteration", "cpl_click_steps", "thesis_table_5_1", "rig_posts"]
 # --- end rig ---
 
-# --- logs and histograms (issue: logs, velocity, histogram) ---
+# --- logs and histograms: logs, velocity, histogram ---
 from .logs import (DamperLog, LogWarning, read_log, read_log_bytes, read_log_text,
                    write_log_b5, write_log_motec_csv)
 from .velocity import damper_velocity
@@ -75,7 +75,7 @@ _LOGS = ["DamperLog", "LogWarning", "read_log", "read_log_bytes", "read_log_text
          "zone_from_a_lat", "a_lat_rise", "histogram_bins"]
 # --- end logs and histograms ---
 
-# --- lap (issue: track, simulated lap) ---
+# --- lap: track, simulated lap ---
 from .track import Track, TrackSegment, Kerb
 from .lap import (LapParameters, PointMassLap, RoadProfile, LapInputs, ClickSensitivity,
                   point_mass_lap, track_road_profile, lap_inputs, load_transfer, simulate_lap,
@@ -87,7 +87,7 @@ _LAP = ["Track", "TrackSegment", "Kerb", "LapParameters", "PointMassLap", "RoadP
         "verdict_sensitivity", "roll_gradient_eq_6_7", "default_track"]
 # --- end lap ---
 
-# --- modes and class checks (issue 12) ---
+# --- modes and class checks ---
 from .frf import (quarter_car_matrices, quarter_car_modes, modes_from_matrices, state_matrix,
                   MIXED_MODE_SHARE)
 from .vehicle import AtypicalInput
@@ -98,7 +98,7 @@ _MODES = ["quarter_car_matrices", "quarter_car_modes", "modes_from_matrices", "s
           "MotionEquivalentLinear", "motion_equivalent_linear"]
 # --- end modes and class checks ---
 
-# --- click optimiser and batch studies (issue 13) ---
+# --- click optimiser and batch studies ---
 from .optimise import (ClickObjective, ClickEvaluation, OptimiseProgress, OptimiseResult,
                        OptimiseCancelled, optimise_clicks)
 # dampviz.study is imported on first use (PEP 562), so that `python -m dampviz.study` finds it
@@ -121,7 +121,7 @@ _OPTIMISE_STUDY = ["ClickObjective", "ClickEvaluation", "OptimiseProgress", "Opt
                    "read_study_file", "study_from_file"]
 # --- end click optimiser and batch studies ---
 
-# --- plausibility ranges and bounded work (issue 11) ---
+# --- plausibility ranges and bounded work ---
 from . import limits
 from .limits import Limit, LIMITS, MAX_RK4_STEPS, check_limit
 from .fullcar import IntegrationCost, integration_cost, RK4_STABILITY_RADIUS
@@ -131,20 +131,20 @@ _LIMITS = ["limits", "Limit", "LIMITS", "MAX_RK4_STEPS", "check_limit", "Integra
 
 __all__ = _FOUNDATION + _DAMPERS + _RIG + _LOGS + _LAP + _MODES + _OPTIMISE_STUDY + _LIMITS
 
-# --- setup sheet files (issue 14: CSV text reader, .xlsx export) ---
+# --- setup sheet files: CSV text reader, .xlsx export ---
 from .setup import read_setup_sheet_text
 from .setup_xlsx import write_setup_xlsx
 __all__ += ["read_setup_sheet_text", "write_setup_xlsx"]
 # --- end setup sheet files ---
 
-# --- lap time (issue 15: load-sensitive tyre, grip-aware lap, lap-time sweep) ---
+# --- lap time: load-sensitive tyre, grip-aware lap, lap-time sweep ---
 from .tyre import Tyre, touring_car_slick
 from .laptime import GripLap, LapTimeSweep, grip_lap, lap_time_sweep, SWEEP_SCALE_FIG_6_5
 __all__ += ["Tyre", "touring_car_slick", "GripLap", "LapTimeSweep", "grip_lap", "lap_time_sweep",
             "SWEEP_SCALE_FIG_6_5"]
 # --- end lap time ---
 
-# --- log mapping and trimming (issue 10 core; issue 11 log readers) ---
+# --- log mapping and trimming; the loggers' readers ---
 from .logs import (LogMapping, LogInspection, inspect_log, log_header_key, MAPPING_ROLES,
                    ROLE_UNITS, CORNER_KINDS)
 from .trim import TrimProposal, TrimSelection, propose_trim, trim_windows, damper_activity_m

@@ -26,7 +26,7 @@ from .limits import DAMPER_LIMITS, short_repr
 
 __all__ = [
     "Damper", "EquivalentLinear", "DamperCurves", "NowlanBands", "ADJUSTERS",
-    "ADJUSTER_LABELS", "AXLES", "CORNERS", "AXLE_OF", "AXLE_CORNERS",
+    "ADJUSTER_LABELS", "AXLES", "CORNERS", "AXLE_OF", "AXLE_CORNERS", "TARGET_CORNERS",
     "TABLE_6_2_KNEES_M_S", "NOWLAN_ZETA_RANGES", "damper_curves", "nowlan_bands",
     "gaussian_equivalent_linear", "samples_equivalent_linear", "self_consistent_equivalent_linear",
     "force_from_params",
@@ -43,6 +43,8 @@ AXLES = ("front", "rear")
 CORNERS = ("FL", "FR", "RL", "RR")
 AXLE_OF = {"FL": "front", "FR": "front", "RL": "rear", "RR": "rear"}
 AXLE_CORNERS = {"front": ("FL", "FR"), "rear": ("RL", "RR")}
+#: The corners a click target (an axle or one corner) moves.
+TARGET_CORNERS = {**AXLE_CORNERS, **{c: (c,) for c in CORNERS}}
 
 #: Table 6-2: default bypass (knee) velocities AT THE DAMPER [m/s], (bump, rebound) per axle.
 TABLE_6_2_KNEES_M_S = {"front": (0.100, 0.050), "rear": (0.050, 0.100)}

@@ -68,7 +68,7 @@ __all__ = ["LapParameters", "PointMassLap", "RoadProfile", "LapInputs", "ClickSe
            "default_track",
            "DEFAULT_TRACK_PATH", "CORNERS"]
 
-from .damper import CORNERS  # noqa: E402 (defined once, in damper.py)
+from .damper import ADJUSTERS, CORNERS, TARGET_CORNERS  # noqa: E402 (defined once, in damper.py)
 DEFAULT_TRACK_PATH = Path(__file__).resolve().parent.parent / "data" / "tracks" / \
     "synthetic_raceway.json"
 
@@ -926,12 +926,9 @@ def _lap_log(setup, car, track, inp, res, seed, sample_rate_hz, road_scale, kerb
 # ------------------------------------------------------------------------------------------
 # click sensitivity by re-simulation
 # ------------------------------------------------------------------------------------------
-_ADJUSTERS = ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound")
 _METRIC_NAMES = ("ls_bump_pct", "ls_rebound_pct", "hs_bump_pct", "hs_rebound_pct",
                  "ls_difference_pct", "skewness")
 _VERDICT_METRICS = ("ls_bump_pct", "ls_rebound_pct", "ls_difference_pct", "skewness")
-_TARGET_CORNERS = {"front": ("FL", "FR"), "rear": ("RL", "RR"), "FL": ("FL",), "FR": ("FR",),
-                   "RL": ("RL",), "RR": ("RR",)}
 
 
 @dataclass(frozen=True)
@@ -995,15 +992,15 @@ def _metrics_of(hc) -> dict:
 
 
 def _check_sensitivity_args(setup, target, adjusters):
-    if target not in _TARGET_CORNERS:
-        raise DampvizError(f"target must be one of {list(_TARGET_CORNERS)}, got {target!r}")
+    if target not in TARGET_CORNERS:
+        raise DampvizError(f"target must be one of {list(TARGET_CORNERS)}, got {target!r}")
     for adj in adjusters:
-        if adj not in _ADJUSTERS:
-            raise DampvizError(f"adjuster must be one of {list(_ADJUSTERS)}, got {adj!r}")
+        if adj not in ADJUSTERS:
+            raise DampvizError(f"adjuster must be one of {list(ADJUSTERS)}, got {adj!r}")
     if not (hasattr(setup, "with_clicks") and hasattr(setup, "corner")):
         raise DampvizError("click sensitivity needs a dampviz Setup built from clicks, got "
                            f"{type(setup).__name__}")
-    clicks = setup.corner(_TARGET_CORNERS[target][0]).clicks
+    clicks = setup.corner(TARGET_CORNERS[target][0]).clicks
     if clicks is None:
         raise DampvizError("click sensitivity needs a setup built from clicks "
                            "(Setup.from_clicks); this one was built directly from Dampers")
@@ -1011,7 +1008,7 @@ def _check_sensitivity_args(setup, target, adjusters):
 
 
 def click_sensitivities(setup, track: Track | None = None, target: str = "front",
-                        adjusters=_ADJUSTERS, zone_m_s=None, sample_rate_hz: float = 500.0,
+                        adjusters=ADJUSTERS, zone_m_s=None, sample_rate_hz: float = 500.0,
                         seed: int = 0, params: LapParameters | None = None, **hist_kwargs
                         ) -> dict:
     """:func:`click_sensitivity` for several adjusters, sharing the base lap.
@@ -1033,7 +1030,7 @@ def click_sensitivities(setup, track: Track | None = None, target: str = "front"
     """
     adjusters = tuple(adjusters)
     clicks = _check_sensitivity_args(setup, target, adjusters)
-    corners = _TARGET_CORNERS[target]
+    corners = TARGET_CORNERS[target]
     kw = dict(hist_kwargs)
     if zone_m_s is not None:
         kw["zone_m_s"] = zone_m_s
@@ -1061,7 +1058,7 @@ def click_sensitivities(setup, track: Track | None = None, target: str = "front"
 
 
 def verdict_sensitivity(setup, track: Track | None = None, targets=("front",),
-                        adjusters=_ADJUSTERS, zone_m_s=None, sample_rate_hz: float = 500.0,
+                        adjusters=ADJUSTERS, zone_m_s=None, sample_rate_hz: float = 500.0,
                         seed: int = 0, params: LapParameters | None = None, **hist_kwargs
                         ) -> dict:
     """Re-simulated click sensitivities in the form the histogram verdict takes.

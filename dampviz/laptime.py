@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .damper import ADJUSTERS
+from .damper import ADJUSTERS, AXLE_CORNERS, AXLE_OF
 from .errors import DampvizError
 from .fullcar import full_car_model, simulate_full_car
 from .lap import (CORNERS, LapParameters, PointMassLap, _car_and_dampers, _lap_log,
@@ -501,7 +501,7 @@ def grip_lap(setup, track: Track | None = None, *, tyre: Tyre | None = None,
 # ------------------------------------------------------------------------------------------
 # the lap-time study of section 6.2 (Figures 6-5, 6-6, 6-9)
 # ------------------------------------------------------------------------------------------
-_AXLE_CORNERS = {"front": ("FL", "FR"), "rear": ("RL", "RR"), "all": CORNERS}
+_AXLE_CORNERS = {**AXLE_CORNERS, "all": CORNERS}
 
 
 @dataclass(frozen=True, eq=False)
@@ -573,7 +573,7 @@ def _base_dampers(setup, vehicle):
     if hasattr(setup, "corner"):
         for c in CORNERS:
             mr = float(setup.corner(c).mr)
-            axle = "front" if c in ("FL", "FR") else "rear"
+            axle = AXLE_OF[c]
             if not math.isclose(mr, car.mr(axle)):
                 raise DampvizError(f"corner {c}: motion ratio {mr} differs from the vehicle's "
                                    f"{car.mr(axle)}; the sweep scales coefficients at the damper "

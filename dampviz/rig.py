@@ -49,6 +49,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
+from .damper import AXLE_OF, TARGET_CORNERS
 from .errors import DampvizError
 from .fullcar import (CORNERS, _history_columns, _run, _tyre_deflection_linear,
                       damper_params_at_wheel, full_car_model)
@@ -740,13 +741,11 @@ def thesis_table_5_1() -> pd.DataFrame:
                                        "c_rear_opt_wheel_ns_m", "cpl_front", "cpl_rear"])
 
 
-_TARGET_CORNERS = {"front": ("FL", "FR"), "rear": ("RL", "RR"), "FL": ("FL",), "FR": ("FR",),
-                   "RL": ("RL",), "RR": ("RR",)}
 
 
 def _adjuster_range(setup, target, adjuster):
     """(lo, hi) of an adjuster from the setup's damper model, if the setup exposes it."""
-    axle = "front" if _TARGET_CORNERS[target][0] in ("FL", "FR") else "rear"
+    axle = AXLE_OF[TARGET_CORNERS[target][0]]
     for attr in (f"{axle}_model", "models"):
         m = getattr(setup, attr, None)
         if isinstance(m, dict):
@@ -781,12 +780,12 @@ def cpl_click_steps(setup, target, adjuster, clicks=None, mode="heave", **rig_kw
     -------
     CplClickSteps
     """
-    if target not in _TARGET_CORNERS:
-        raise DampvizError(f"target must be one of {list(_TARGET_CORNERS)}, got {target!r}")
+    if target not in TARGET_CORNERS:
+        raise DampvizError(f"target must be one of {list(TARGET_CORNERS)}, got {target!r}")
     adjusters = ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound")
     if adjuster not in adjusters:
         raise DampvizError(f"adjuster must be one of {list(adjusters)}, got {adjuster!r}")
-    first = setup.corner(_TARGET_CORNERS[target][0])
+    first = setup.corner(TARGET_CORNERS[target][0])
     current = None if first.clicks is None else int(first.clicks[adjuster])
     if current is None:
         raise DampvizError("cpl_click_steps needs a setup made from clicks (Setup.from_clicks); "

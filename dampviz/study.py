@@ -136,7 +136,7 @@ def _evaluate(setup, track, road, metrics):
         if "front_rule" in metrics:
             tg = HistogramTargets()
             out["front_rule_pass"] = all(histogram_verdict(h[c], tg).status == "pass"
-                                         for c in ("FL", "FR"))
+                                         for c in CORNERS if AXLE_OF[c] == "front")
     if "damper_velocity" in metrics:
         for c in CORNERS:
             v = np.asarray(log.channels[f"vel_{c}_m_s"], dtype=float)

@@ -171,7 +171,7 @@ TABLE_SETUP = "table-setup"
 SHEET_NOTES = "input-sheet-notes"
 UPLOAD_LIMIT = "upload-limit"        # hidden; data-max-bytes is read by assets/upload_limit.js
 
-# --- lap time (issue 15): the strip's on-request lap time and the lap-time view ----------------------
+# --- lap time: the strip's on-request lap time and the lap-time view ----------------------
 TAB_LAPTIME = "tab-laptime"
 BUTTON_LAPTIME = "button-laptime"              # "Lap time" beside the summary strip
 LAPTIME_STRIP = "laptime-strip"                # the lap time and its change against the baseline
@@ -192,7 +192,7 @@ LAPTIME_SWEEP_STALE = "laptime-sweep-stale"
 LAPTIME_SWEEP_RUNNING = "laptime-sweep-running"   # progress bar and its label, shown while running
 LAPTIME_SWEEP_LABEL = "laptime-sweep-label"
 
-# --- real logs: channel mapping, trimming, velocity, histogram controls (issue 10) --------------
+# --- real logs: channel mapping, trimming, velocity, histogram controls --------------
 PANEL_LOG_MAP = "panel-log-map"                 # the channel-mapping panel (shown when needed)
 BUTTON_LOG_MAP = "button-log-map"               # "Channels…": open the panel at any time
 BUTTON_APPLY_LOG_MAP = "button-apply-log-map"
@@ -241,7 +241,7 @@ def log_map(kind: str, role: str) -> dict:
     LOG_MAP_SIGN; ``role`` one of dampviz.logs.MAPPING_ROLES."""
     return {"type": kind, "role": role}
 
-# --- sessions, undo, theme, sheet exports (issue 14) -------------------------------------------
+# --- sessions, undo, theme, sheet exports -------------------------------------------
 BUTTON_NEW_SESSION = "button-new-session"
 BUTTON_SAVE_SESSION = "button-save-session"
 UPLOAD_SESSION = "upload-session"
@@ -260,7 +260,7 @@ BUTTON_PRINT = "button-print-sheet"
 STORE_BOOT = "store-boot"             # fixed; its initial call reads the tab's saved state
 STORE_RESTORED = "store-restored"     # {"ok", "source", "t"}: a restore was applied (or refused)
 
-# --- click optimiser (issue 13): its tab, and the "nearest clicks" buttons of the R and rig views -
+# --- click optimiser: its tab, and the "nearest clicks" buttons of the R and rig views -
 TAB_OPTIMISE = "tab-optimise"
 BUTTON_OPTIMISE = "button-optimise"
 BUTTON_CANCEL_OPTIMISE = "button-cancel-optimise"

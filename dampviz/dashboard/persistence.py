@@ -1,5 +1,4 @@
-"""Sessions that survive a reload, session files, undo/redo, the theme and the per-corner cards
-(issue 14).
+"""Sessions that survive a reload, session files, undo/redo, the theme and the per-corner cards.
 
 What the browser does by itself (assets/session.js, clientside callbacks: no request per move):
 

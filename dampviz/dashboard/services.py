@@ -590,7 +590,7 @@ def warm():
 
 
 # ------------------------------------------------------------------------------------------------
-# lap time with load-sensitive tyres (issue 15): small numbers memoised, never the GripLap
+# lap time with load-sensitive tyres: small numbers memoised, never the GripLap
 # ------------------------------------------------------------------------------------------------
 _LAPTIME = Memo(128, shared="laptime")  # plain dicts of a few kB (a GripLap, ~10 MB: not kept)
 MEMOS = MEMOS + (_LAPTIME,)

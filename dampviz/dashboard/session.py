@@ -55,7 +55,7 @@ SPEED_FREE_ROADS = frozenset(("thesis-script", "highway", "city"))
 #: "log_key": upload key or None, "pick": lap/segment picker value}
 DEFAULT_EQ_LOG = {"source": "lap", "log_key": None, "pick": "all"}
 #: a track road (ISO 8608 class A at the typed speed), the exact spectral R, g = 9.81 and the
-#: equivalent linear damping from the car's own damper velocities (issue 12)
+#: equivalent linear damping from the car's own damper velocities
 DEFAULT_OPTIONS = {"road": "iso8608-A", "road_speed_kmh": 150.0, "r_method": "spectral",
                    "g": 9.81, "v_rms_front_mm_s": 50.0, "v_rms_rear_mm_s": 50.0,
                    "eq_source": "motion", "eq_log": DEFAULT_EQ_LOG, "rear_targets": None}
@@ -385,7 +385,7 @@ def imported(s, setup, model_keys, vehicle_key):
 
 
 # ------------------------------------------------------------------------------------------------
-# the tab's saved state (sessionStorage) and session files (issue 14 item 1)
+# the tab's saved state (sessionStorage) and session files
 # ------------------------------------------------------------------------------------------------
 #: what a saved session holds (the browser's persisted store and a session file)
 #: the baseline slots, in the order they are drawn and listed
@@ -492,7 +492,7 @@ def upload_keys(state) -> dict:
 
 
 def content_key(key):
-    """The upload a key reads: a log read with a channel mapping (issue 10) is
+    """The upload a key reads: a log read with a channel mapping is
     ``<content key>#map=<mapping JSON>``; the mapping is validated by the core when read."""
     return key.split("#", 1)[0] if isinstance(key, str) else key
 

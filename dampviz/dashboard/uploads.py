@@ -106,7 +106,7 @@ def register(app):
                   Input(ids.UPLOAD_LOG, "contents"), State(ids.UPLOAD_LOG, "filename"),
                   State(ids.STORE_LOG_MAPS, "data"), prevent_initial_call=True)
     def upload_log(contents, filename, maps):
-        """A log upload (issue 10): read at once when its channels are sure, or remembered for
+        """A log upload: read at once when its channels are sure, or remembered for
         its header in this browser; otherwise the mapping panel opens, pre-filled, and the log
         in use stays until Apply. The name stays with the session (the cache holds content)."""
         raw = cache.decode_upload(contents, filename)

@@ -1,4 +1,4 @@
-"""Lap-time tab (thesis section 6.2, issue 15): lap time against damping, the time lost per
+"""Lap-time tab (thesis section 6.2): lap time against damping, the time lost per
 segment on the track map and the tyre efficiency per segment, from ``dv.grip_lap``.
 
 A grip-aware lap costs 0.1-0.3 s of CPU, more than a slider move may (everything a move triggers

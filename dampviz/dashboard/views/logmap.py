@@ -1,4 +1,4 @@
-"""The channel-mapping panel of the histogram tab (issue 10): which column of an uploaded log is
+"""The channel-mapping panel of the histogram tab: which column of an uploaded log is
 the time, each corner, a_lat, the vehicle speed and the lap, in which unit, position or velocity,
 and which sign is bump.
 

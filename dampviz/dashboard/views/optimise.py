@@ -1,4 +1,4 @@
-"""Optimiser tab (issue 13): ``dv.optimise_clicks`` as a background job, its top candidates and
+"""Optimiser tab: ``dv.optimise_clicks`` as a background job, its top candidates and
 "Apply"; and the "nearest clicks" helper behind the R and rig views' "Set nearest clicks to this
 optimum" buttons.
 
