@@ -829,6 +829,61 @@ def test_a_views_answer_prefetches_that_view_for_the_next_click(app, client):
         rel=1e-12)
 
 
+def test_the_next_clicks_whole_answer_is_ready_and_equals_a_fresh_one(app, client, monkeypatch):
+    """The prefetch keeps the open view's whole answer for one more click the same way: the
+    move that asks for it runs no view code; the answer is the one computed afresh (all
+    memos cleared), and a move back is answered from the memo too."""
+    s = sess.default_session()
+    hint = {"target": "rear", "adjuster": "hs_rebound", "step": -1}
+    nxt = services.next_setup(s, hint)
+    lap_key = sess.fingerprint("lap", nxt.to_dict(include_models=False))
+    for memo in services.MEMOS:
+        memo.clear()
+    values, _ = strip_request(app)
+    g = dict(values[("gate-optimise", "data")])
+    g["strip"] = g["strip"][:-2] + [hint, g["strip"][-1]]
+
+    def post(gate):
+        body = callback_request(app, "graph-frf.figure", values={("gate-frf", "data"): gate},
+                                changed=["gate-frf.data"])
+        r = client.post("/_dash-update-component", json=body)
+        assert r.status_code == 200
+        return r.get_json()["response"]
+    first = post(g)
+    t_end = time.time() + 60
+    while (services._PREFETCH["busy"] or not services._LAP.has(lap_key)) and time.time() < t_end:
+        time.sleep(0.05)
+    assert services._LAP.has(lap_key) and not services._PREFETCH["busy"]
+    calls = []
+    real_frf = services.frf
+    monkeypatch.setattr(services, "frf", lambda *a, **k: calls.append(a) or real_frf(*a, **k))
+    g_next = dict(g, setup=sess.with_setups(s, clicks=nxt))      # what the browser sends next
+    ready = post(g_next)
+    assert calls == []                                   # answered from the prefetched memo
+    assert "graph-frf" in ready and "summary-strip" in ready
+    assert post(g) == first and calls == []              # the move back: from the memo too
+    for memo in services.MEMOS:
+        memo.clear()
+    assert post(g_next) == ready and len(calls) == 1     # computed afresh: the same answer
+
+
+def test_an_answer_key_leaves_out_only_the_last_move():
+    from dampviz.dashboard.views.strip import _N_CHOICES, answer_key
+    g = {"setup": {"a": 1}, "baseline": None, "options": {},
+         "strip": [None] * _N_CHOICES + [{"target": "front", "adjuster": "ls_bump", "step": 1},
+                                         "A"]}
+    ids_ = [["gate-frf.data"], "graph-frf", [{"axle": "front"}], []]
+    k = answer_key([g, "log"], 0, ids_)
+    moved = dict(g, strip=g["strip"][:_N_CHOICES] + [None, "A"])
+    assert answer_key([moved, "log"], 0, ids_) == k                 # the hint only
+    assert answer_key([dict(g, setup={"a": 2}), "log"], 0, ids_) != k
+    assert answer_key([g, "lin"], 0, ids_) != k                     # another input value
+    assert answer_key([dict(g, strip=g["strip"][:-1] + ["B"]), "log"], 0, ids_) != k
+    assert answer_key([g, "log"], 0, [["radio-frf.value"]] + ids_[1:]) != k   # the trigger
+    assert answer_key([g, "log"], 0, ids_[:-1] + [[{"corner": "FL"}]]) != k  # the readouts
+    assert g["strip"][_N_CHOICES] is not None                       # the gate is not edited
+
+
 def test_the_prefetched_session_is_the_one_the_browser_sends():
     """The browser's slider reaction edits the click in a copy of the session; the prefetch
     builds it through the core: both must have the same fingerprint, or the memo would miss."""

@@ -12,10 +12,13 @@ session: the histogram choices (its LS shares are the histogram view's), the las
 from __future__ import annotations
 
 import functools
+import hashlib
 
 from dash import Output, State, callback_context, no_update
 
 from .. import htmltext, ids, logdata, services
+from .. import session as sess
+from ..memo import Memo
 from ..summary import (AXLE_READOUTS, CORNER_READOUTS, readouts, reference_slot,
                        summary_children)
 from . import gate_baselines, gate_strip, gate_units, read_gate, register_strip
@@ -54,22 +57,57 @@ def view_callback(app, *deps, **kwargs):
     kwargs.setdefault("prevent_initial_call", True)
 
     def deco(fn):
+        answers = Memo(ANSWERS_KEPT)      # this view's answers, by all they depend on
+        services.MEMOS = services.MEMOS + (answers,)
+
+        def answer(values, out_ids):
+            """The view's outputs and the strip's, for ``values`` (memoised)."""
+            def compute():
+                res = fn(*values)
+                res = (res,) if len(outs) == 1 else tuple(res)
+                return (*res, *strip_values(values[gate_at[0]], *out_ids[-2:]))
+            return answers.get(answer_key(values, gate_at[0], out_ids), compute)
+
         @functools.wraps(fn)
         def run(*values):
-            res = fn(*values)
-            res = (res,) if len(outs) == 1 else tuple(res)
+            out_ids = [[x["id"] for x in o] if isinstance(o, list) else o["id"]
+                       for o in callback_context.outputs_list]
+            out_ids.append(sorted(t["prop_id"] for t in callback_context.triggered or []))
+            out_ids = out_ids[-1:] + out_ids[:-1]           # the trigger first, the ids after
             g = values[gate_at[0]]
+            res = answer(values, out_ids)
 
             def view_of(s2):
-                """The same view of the next click's session (the prefetch's guess): its
-                memoised numbers are then waiting for the move (the figures are dropped)."""
+                """This view's answer for the next click's session (the prefetch's guess),
+                kept with the answers: the move that asks for it finds it ready."""
                 again = list(values)
                 again[gate_at[0]] = dict(g, setup=s2)
-                fn(*again)
-            return (*res, *strip_values(g, view_of))
+                answer(again, out_ids)
+            prefetch(g, view_of)
+            return res
         app.callback(*outs, *strip_outputs(), *others, **kwargs)(run)
         return fn
     return deco
+
+
+#: answers kept per view (each a few hundred kB at most: figures and small tables)
+ANSWERS_KEPT = 16
+
+
+def answer_key(values, gate_at, out_ids):
+    """What a view's answer depends on: its input values with the gate's last slider move left
+    out (only the prefetch reads it), the output ids (the readouts under the sliders) and the
+    trigger. A view is a pure function of these (the server keeps no user state), so an answer
+    given once is given again from the memo: a move back, an undo, a restored session."""
+    g = values[gate_at]
+    if isinstance(g, dict) and isinstance(g.get("strip"), list) and \
+            len(g["strip"]) == _N_CHOICES + 2:
+        strip = list(g["strip"])
+        strip[_N_CHOICES] = None
+        values = list(values)
+        values[gate_at] = dict(g, strip=strip)
+    text = sess.fingerprint(list(values), out_ids)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def register(app):
@@ -77,30 +115,39 @@ def register(app):
                                         State(ids.RADIO_BASELINE_REF, "value")])
 
 
-def strip_values(g, view_of=None):
+def strip_values(g, axle_ids, corner_ids):
     """(strip, axle readouts, corner readouts) for a gate's data: the current session's R, CPL
-    and front LS shares with their change from the reference baseline. The readout ids are the
-    callback's last two outputs (:func:`strip_outputs`). ``view_of(session)``, when given, is
-    the open view computed for another session: the prefetch of the next click runs it too."""
+    and front LS shares with their change from the reference baseline, and the readout line
+    under each slider of ``axle_ids`` and ``corner_ids`` (the pattern ids of the callback's last
+    two outputs, :func:`strip_outputs`)."""
     s, b, o = read_gate(g)
-    axle_ids = [x["id"] for x in callback_context.outputs_list[-2]]
-    corner_ids = [x["id"] for x in callback_context.outputs_list[-1]]
     if "strip" not in g:                    # a gate of an older page: the strip stays as it is
         return no_update, [no_update] * len(axle_ids), [no_update] * len(corner_ids)
     units = gate_units(g)
-    *choices, last_move, ref = gate_strip(g, _N_CHOICES + 2)
+    *choices, _last_move, ref = gate_strip(g, _N_CHOICES + 2)
     view = hist_view(*choices)
     m = services.metrics(s, o)
     bm = services.metrics(b, o) if b else None
     cur = logdata.histograms(s, o, view)
     base = logdata.histograms(b, o, view) if b and view["source"] == "lap" else None
     setup = services.setup_of(s)
-    # the engineer often clicks on the same way: simulate that next lap while they look
+    ref = reference_slot([p[0] for p in gate_baselines(g)], ref) if b else None
+    return (htmltext.page(summary_children(m, bm, cur, base, units, ref)),
+            readouts(setup, axle_ids, units), readouts(setup, corner_ids, units))
+
+
+def prefetch(g, view_of=None):
+    """The engineer often clicks on the same way: start the next click's lap, strip numbers and
+    (``view_of(session)``) open view in the background (:func:`services.prefetch_next`), from
+    the gate's last slider move. A gate without the strip's values starts nothing."""
+    if not isinstance(g, dict) or "strip" not in g:
+        return
+    s, _b, o = read_gate(g)
+    *choices, last_move, _ref = gate_strip(g, _N_CHOICES + 2)
+    view = hist_view(*choices)
+
     def then(s2):
         logdata.histograms(s2, o, view)
         if view_of is not None:
             view_of(s2)
     services.prefetch_next(s, o, last_move, then=then)
-    ref = reference_slot([p[0] for p in gate_baselines(g)], ref) if b else None
-    return (htmltext.page(summary_children(m, bm, cur, base, units, ref)),
-            readouts(setup, axle_ids, units), readouts(setup, corner_ids, units))
