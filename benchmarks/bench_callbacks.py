@@ -108,9 +108,10 @@ class Client:
         # the histogram view's own choices travel in its gate (views.histchoices.view_inputs),
         # and in every gate for the summary strip, with the last move and "compare with"
         from dampviz.dashboard.views.histchoices import view_inputs
+        from dampviz.dashboard.views.strip import strip_list
         choices = [self.props.get(i.component_id, {}).get(i.component_property)
                    for i in view_inputs()]
-        strip = choices + [None, self.props.get("radio-baseline-ref", {}).get("value")]
+        strip = strip_list(lambda cid, prop: self.props.get(cid, {}).get(prop))
         for view in ("frf", "criterion", "rig", "curves", "hist", "sheet", "optimise"):
             self.props.setdefault(f"gate-{view}", {"id": f"gate-{view}"})["data"] = {
                 "setup": s, "baseline": None, "baselines": [], "units": units,

@@ -123,7 +123,7 @@ def strip_request(app, values=None, **gate_keys):
     gate (the histogram choices, the last move, the "compare with" choice) is the layout's;
     ``gate_keys`` override the gate's keys."""
     from dampviz.dashboard import ids
-    from dampviz.dashboard.views.histchoices import view_inputs
+    from dampviz.dashboard.views.strip import strip_list
 
     values = values or {}
     comps = layout_values(app.layout())
@@ -133,8 +133,7 @@ def strip_request(app, values=None, **gate_keys):
             return values[(cid, prop)]
         return getattr(comps.get(cid), prop, None)
 
-    strip = [val(i.component_id, i.component_property) for i in view_inputs()]
-    strip += [None, val(ids.RADIO_BASELINE_REF, "value")]
+    strip = strip_list(val)
     b = val(ids.STORE_BASELINE, "data")
     g = {"setup": val(ids.STORE_SETUP, "data"), "baseline": b,
          "baselines": [{"slot": "A", "session": b, "label": ""}] if b else [], "units": "si", "options": val(ids.STORE_OPTIONS, "data"),

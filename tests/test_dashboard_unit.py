@@ -819,7 +819,10 @@ def test_a_views_answer_prefetches_that_view_for_the_next_click(app, client):
     g["strip"] = g["strip"][:-2] + [hint, g["strip"][-1]]
     body = callback_request(app, "graph-rig.figure", values={("gate-rig", "data"): g},
                             changed=["gate-rig.data"])
-    assert client.post("/_dash-update-component", json=body).status_code == 200
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200
+    assert not services._RIGTIME.has(key)
+    r.close()                               # the answer sent: the prefetch starts now
     t_end = time.time() + 60
     while not services._RIGTIME.has(key) and time.time() < t_end:
         time.sleep(0.05)
@@ -848,6 +851,7 @@ def test_the_next_clicks_whole_answer_is_ready_and_equals_a_fresh_one(app, clien
                                 changed=["gate-frf.data"])
         r = client.post("/_dash-update-component", json=body)
         assert r.status_code == 200
+        r.close()                           # the answer sent (a prefetch starts then)
         return r.get_json()["response"]
     first = post(g)
     t_end = time.time() + 60
@@ -857,11 +861,14 @@ def test_the_next_clicks_whole_answer_is_ready_and_equals_a_fresh_one(app, clien
     calls = []
     real_frf = services.frf
     monkeypatch.setattr(services, "frf", lambda *a, **k: calls.append(a) or real_frf(*a, **k))
-    g_next = dict(g, setup=sess.with_setups(s, clicks=nxt))      # what the browser sends next
+    # what the browser sends next (its own hint left out here: no prefetch races the counts)
+    g_next = dict(g, setup=sess.with_setups(s, clicks=nxt),
+                  strip=g["strip"][:-2] + [None, g["strip"][-1]])
     ready = post(g_next)
     assert calls == []                                   # answered from the prefetched memo
     assert "graph-frf" in ready and "summary-strip" in ready
-    assert post(g) == first and calls == []              # the move back: from the memo too
+    back = dict(g, strip=g_next["strip"])
+    assert post(back) == first and calls == []           # the move back: from the memo too
     for memo in services.MEMOS:
         memo.clear()
     assert post(g_next) == ready and len(calls) == 1     # computed afresh: the same answer

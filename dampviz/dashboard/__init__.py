@@ -76,6 +76,9 @@ def create_app(name="dampviz", warm=True) -> dash.Dash:
     if warm:
         services.warm()
     server = app.server
+    # the prefetch of the next click starts once a move's answer is sent (services.after_answer)
+    server.after_request(services.start_after_answer)
+    server.teardown_request(lambda _exc: services.start_after_answer())
     # base64 makes an upload 4/3 larger; leave room for the rest of the callback request
     server.config["MAX_CONTENT_LENGTH"] = cache.MAX_UPLOAD_BYTES * 4 // 3 + 1024 * 1024
 

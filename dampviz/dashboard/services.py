@@ -461,8 +461,9 @@ def prefetch_next(s, options, last_move, then=None):
     """Compute, in one background thread, what the next click the same way needs
     (:func:`next_setup`): its lap and damper velocities, then its :func:`metrics` under
     ``options`` and ``then(next_session)`` (the caller's own memoised views), so that the move
-    finds them in the memos. At most one runs per process; a request while it runs is dropped.
-    Never raises: it is only a hint."""
+    finds them in the memos. It starts once the move's answer is sent (:func:`after_answer`).
+    At most one runs per process (and, with the workers' shared tier, one per server); a request
+    while it runs is dropped. Never raises: it is only a hint."""
     try:
         nxt = next_setup(s, last_move)
     except (DampvizError, KeyError, TypeError, ValueError):
@@ -473,10 +474,8 @@ def prefetch_next(s, options, last_move, then=None):
     with _PREFETCH_LOCK:
         if _PREFETCH["busy"] or _LAP.has(key):
             return False
-        if not memo.claim("prefetch:" + key):     # another worker computes it (shared tier)
-            return False
-        _PREFETCH["busy"] = True
-
+    if not memo.claim("prefetch:" + key):         # another worker computes it (shared tier)
+        return False
     nxt_s = sess.with_setups(s, clicks=nxt)
 
     def run():
@@ -490,8 +489,50 @@ def prefetch_next(s, options, last_move, then=None):
         finally:
             with _PREFETCH_LOCK:
                 _PREFETCH["busy"] = False
-    threading.Thread(target=run, name="dampviz-prefetch", daemon=True).start()
+
+    def start():
+        with _PREFETCH_LOCK:
+            if _PREFETCH["busy"]:
+                return
+            _PREFETCH["busy"] = True
+        threading.Thread(target=run, name="dampviz-prefetch", daemon=True).start()
+    after_answer(start)
     return True
+
+
+#: the request's work to start once its answer is sent (:func:`after_answer`)
+AFTER_ANSWER_KEY = "dampviz_after_answer"
+
+
+def after_answer(fn):
+    """Call ``fn()`` once the answer of the request in flight has been sent, so background work
+    does not slow the answer's encoding and sending (the app registers the hooks,
+    :func:`start_after_answer`); outside a request, at once."""
+    import flask
+
+    if flask.has_request_context():
+        flask.g.setdefault(AFTER_ANSWER_KEY, []).append(fn)
+    else:
+        fn()
+
+
+def start_after_answer(response=None):
+    """Run the request's :func:`after_answer` work: with ``response``, when the server closes
+    it (the answer sent); without, at once (a request that ended in an error)."""
+    import flask
+
+    fns = flask.g.pop(AFTER_ANSWER_KEY, None) if flask.has_request_context() else None
+    if not fns:
+        return response
+
+    def go():
+        for fn in fns:
+            fn()
+    if response is None:
+        go()
+    else:
+        response.call_on_close(go)
+    return response
 
 
 def simulated_lap(s):

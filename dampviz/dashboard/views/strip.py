@@ -110,9 +110,22 @@ def answer_key(values, gate_at, out_ids):
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def strip_deps():
+    """(inputs, states) whose values every gate carries for the strip, in its "strip" list's
+    order: the histogram choices, then the last slider move and the "compare with" choice."""
+    return view_inputs(), [State(ids.STORE_LAST_MOVE, "data"),
+                           State(ids.RADIO_BASELINE_REF, "value")]
+
+
+def strip_list(value_of):
+    """A gate's "strip" list as the browser builds it, from ``value_of(component_id, prop)``
+    (tests and benchmarks that post a view's request by hand)."""
+    inputs, states = strip_deps()
+    return [value_of(d.component_id, d.component_property) for d in (*inputs, *states)]
+
+
 def register(app):
-    register_strip(app, view_inputs(), [State(ids.STORE_LAST_MOVE, "data"),
-                                        State(ids.RADIO_BASELINE_REF, "value")])
+    register_strip(app, *strip_deps())
 
 
 def strip_values(g, axle_ids, corner_ids):
