@@ -91,7 +91,7 @@ def view_callback(app, *deps, **kwargs):
 
 
 #: answers kept per view (each a few hundred kB at most: figures and small tables)
-ANSWERS_KEPT = 16
+ANSWERS_KEPT = 8
 
 
 def answer_key(values, gate_at, out_ids):
