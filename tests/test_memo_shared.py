@@ -152,23 +152,23 @@ def test_gunicorn_keeps_a_folder_the_caller_named(tmp_path, monkeypatch):
 
 
 def test_work_after_the_answer_starts_when_the_answer_is_sent():
-    """services.after_answer: in a request, the work waits for the response's close (the
+    """background.after_answer: in a request, the work waits for the response's close (the
     answer sent); a request that ends without its after_request hook runs it at teardown;
     outside a request it runs at once."""
     import flask
 
-    from dampviz.dashboard import services
+    from dampviz.dashboard import background
 
     app = flask.Flask("after-answer-test")
     done = []
 
     @app.route("/move")
     def move():
-        services.after_answer(lambda: done.append("prefetch"))
+        background.after_answer(lambda: done.append("prefetch"))
         assert done == []
         return "answer"
-    app.after_request(services.start_after_answer)
-    app.teardown_request(lambda _exc: services.start_after_answer())
+    app.after_request(background.start_after_answer)
+    app.teardown_request(lambda _exc: background.start_after_answer())
     client = app.test_client()
     r = client.get("/move")
     assert r.data == b"answer" and done == []       # sent, but not yet closed by the server
@@ -176,8 +176,8 @@ def test_work_after_the_answer_starts_when_the_answer_is_sent():
     assert done == ["prefetch"]
 
     with app.test_request_context("/"):             # no after_request hook ran: at teardown
-        services.after_answer(lambda: done.append("teardown"))
+        background.after_answer(lambda: done.append("teardown"))
         assert done == ["prefetch"]
     assert done == ["prefetch", "teardown"]
-    services.after_answer(lambda: done.append("now"))
+    background.after_answer(lambda: done.append("now"))
     assert done[-1] == "now"

@@ -25,8 +25,8 @@ from dash.exceptions import DashException
 from flask import jsonify
 from werkzeug.exceptions import HTTPException
 
-from . import (cache, controls, files, ids, messages, persistence, reactions, services, summary,
-               uploads)
+from . import (background, cache, controls, files, ids, messages, persistence, reactions,
+               services, summary, uploads)
 from . import session as sess
 from .views import criterion, curves, frf, histograms, laptime, optimise, rig, sheet, strip
 from .views import gate_store, register_router
@@ -77,8 +77,8 @@ def create_app(name="dampviz", warm=True) -> dash.Dash:
         services.warm()
     server = app.server
     # the prefetch of the next click starts once a move's answer is sent (services.after_answer)
-    server.after_request(services.start_after_answer)
-    server.teardown_request(lambda _exc: services.start_after_answer())
+    server.after_request(background.start_after_answer)
+    server.teardown_request(lambda _exc: background.start_after_answer())
     # base64 makes an upload 4/3 larger; leave room for the rest of the callback request
     server.config["MAX_CONTENT_LENGTH"] = cache.MAX_UPLOAD_BYTES * 4 // 3 + 1024 * 1024
 

@@ -25,6 +25,7 @@ from . import cache, logfiles
 from . import session as sess
 from .logfiles import LOG_CHANNELS_KEPT, load_log, reduce_log  # noqa: F401 (API)
 from . import memo
+from .background import after_answer
 from .memo import Memo
 
 F_LOG = np.geomspace(0.3, 30.0, 240)
@@ -461,7 +462,7 @@ def prefetch_next(s, options, last_move, then=None):
     """Compute, in one background thread, what the next click the same way needs
     (:func:`next_setup`): its lap and damper velocities, then its :func:`metrics` under
     ``options`` and ``then(next_session)`` (the caller's own memoised views), so that the move
-    finds them in the memos. It starts once the move's answer is sent (:func:`after_answer`).
+    finds them in the memos. It starts once the move's answer is sent (:func:`background.after_answer`).
     At most one runs per process (and, with the workers' shared tier, one per server); a request
     while it runs is dropped. Never raises: it is only a hint."""
     try:
@@ -498,41 +499,6 @@ def prefetch_next(s, options, last_move, then=None):
         threading.Thread(target=run, name="dampviz-prefetch", daemon=True).start()
     after_answer(start)
     return True
-
-
-#: the request's work to start once its answer is sent (:func:`after_answer`)
-AFTER_ANSWER_KEY = "dampviz_after_answer"
-
-
-def after_answer(fn):
-    """Call ``fn()`` once the answer of the request in flight has been sent, so background work
-    does not slow the answer's encoding and sending (the app registers the hooks,
-    :func:`start_after_answer`); outside a request, at once."""
-    import flask
-
-    if flask.has_request_context():
-        flask.g.setdefault(AFTER_ANSWER_KEY, []).append(fn)
-    else:
-        fn()
-
-
-def start_after_answer(response=None):
-    """Run the request's :func:`after_answer` work: with ``response``, when the server closes
-    it (the answer sent); without, at once (a request that ended in an error)."""
-    import flask
-
-    fns = flask.g.pop(AFTER_ANSWER_KEY, None) if flask.has_request_context() else None
-    if not fns:
-        return response
-
-    def go():
-        for fn in fns:
-            fn()
-    if response is None:
-        go()
-    else:
-        response.call_on_close(go)
-    return response
 
 
 def simulated_lap(s):
