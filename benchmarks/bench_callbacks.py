@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/bench_callbacks.py [--url http://127.0.0.1:8050] [--repeat 30]
+    python benchmarks/bench_callbacks.py [--url http://127.0.0.1:8050] [--repeat 30] [--alternate]
 
 Without ``--url`` it starts ``app.py`` on a free port in a subprocess. It reads the page layout
 (``/_dash-layout``) and the callback graph (``/_dash-dependencies``) like the browser does, then
@@ -170,6 +170,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--url", default=None)
     ap.add_argument("--repeat", type=int, default=25)
+    ap.add_argument("--alternate", action="store_true",
+                    help="alternate between two click values (a move back and forth): after "
+                         "the first two, every answer is the memoised one; the time left is "
+                         "Dash's dispatch and the answer's JSON")
     args = ap.parse_args(argv)
     proc = None
     url = args.url
@@ -190,13 +194,16 @@ def main(argv=None):
         lo, hi = 0, 30                                         # front LS bump range
         warm = [hi, hi - 1, hi - 2]
         moves = [lo + (i % (hi - lo - 2)) for i in range(args.repeat)]   # values not warmed
+        if args.alternate:
+            moves = [hi - (i % 2) for i in range(args.repeat)]
         for i, value in enumerate(warm + moves):
             client.move(value)
             for name, prefix, changed, _gate in CHAIN:
                 dt = client.post(prefix, changed)
                 if i >= 3:
                     times[name].append(dt)
-        print(f"callback round trips, {args.repeat} slider moves (front LS bump), {url}")
+        how = "alternating between two clicks" if args.alternate else "a new click every move"
+        print(f"callback round trips, {args.repeat} slider moves (front LS bump, {how}), {url}")
         print(f"{'callback':<22}{'median ms':>10}{'p95 ms':>10}{'target ms':>11}")
         for name, _, _, _ in CHAIN:
             t = sorted(times[name])
