@@ -181,3 +181,32 @@ def test_work_after_the_answer_starts_when_the_answer_is_sent():
     assert done == ["prefetch", "teardown"]
     background.after_answer(lambda: done.append("now"))
     assert done[-1] == "now"
+
+
+def test_a_views_answer_computed_by_one_worker_is_found_by_the_other(tier, monkeypatch):
+    """Two apps stand for two gunicorn workers: the FRF answer the first computed is given by
+    the second from the shared tier, without running the view's code, and is the same."""
+    from conftest import callback_request, strip_request
+
+    from dampviz.dashboard import create_app, services
+    from dampviz.dashboard import session as sess
+
+    first, second = create_app(warm=False), create_app(warm=False)
+    values, _ = strip_request(first)
+    g = dict(values[("gate-optimise", "data")])
+    setup = services.setup_of(g["setup"])
+    g["setup"] = sess.with_setups(g["setup"], clicks=setup.with_clicks("rear", "ls_rebound", 3))
+
+    def post(app):
+        body = callback_request(app, "graph-frf.figure", values={("gate-frf", "data"): g},
+                                changed=["gate-frf.data"])
+        r = app.server.test_client().post("/_dash-update-component", json=body)
+        assert r.status_code == 200, r.get_data(as_text=True)[:300]
+        assert "sideUpdate" not in r.get_json(), r.get_json()["sideUpdate"]
+        return r.get_json()["response"]
+    calls = []
+    real_frf = services.frf
+    monkeypatch.setattr(services, "frf", lambda *a, **k: calls.append(1) or real_frf(*a, **k))
+    answer = post(first)
+    assert calls == [1]
+    assert post(second) == answer and calls == [1]      # the other worker: from the tier

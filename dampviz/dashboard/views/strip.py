@@ -57,7 +57,10 @@ def view_callback(app, *deps, **kwargs):
     kwargs.setdefault("prevent_initial_call", True)
 
     def deco(fn):
-        answers = Memo(ANSWERS_KEPT)      # this view's answers, by all they depend on
+        # this view's answers, by all they depend on; under gunicorn also in the workers' shared
+        # tier (a few tens of kB each), so the next click prefetched by one worker is ready
+        # in the other
+        answers = Memo(ANSWERS_KEPT, shared=f"answer:{fn.__module__}.{fn.__name__}")
         services.MEMOS = services.MEMOS + (answers,)
 
         def answer(values, out_ids):
