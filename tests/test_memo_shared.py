@@ -27,6 +27,26 @@ def tier(tmp_path, monkeypatch):
     memo_mod.shared_store()                           # closes the store of the removed folder
 
 
+def _in_other_process(fn, timeout_s=30.0):
+    """The bytes ``fn()`` returns in a forked child (a stand-in for the other gunicorn worker);
+    b"" if it gave nothing within ``timeout_s``."""
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.write(w, fn())
+        finally:
+            os._exit(0)
+    os.close(w)
+    ready, _, _ = select.select([r], [], [], timeout_s)
+    got = os.read(r, 100) if ready else b""
+    os.close(r)
+    if not ready:
+        os.kill(pid, 9)                               # a hung child does not hang the suite
+    os.waitpid(pid, 0)
+    return got
+
+
 def _counting(calls, value):
     def compute():
         calls.append(value)
@@ -65,19 +85,11 @@ def test_without_the_environment_variable_nothing_is_shared(monkeypatch):
 def test_a_result_computed_in_another_process_is_found_without_computing(tier):
     """A forked child (the other worker) computes; the parent then finds it in the tier."""
     name = "fork-test"
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:
-        try:
-            Memo(4, shared=name).get("k", lambda: [1.0, 2.0, 3.0])
-            os.write(w, b"done")
-        finally:
-            os._exit(0)
-    os.close(w)
-    ready, _, _ = select.select([r], [], [], 30.0)
-    got = os.read(r, 10) if ready else b""
-    os.waitpid(pid, 0)
-    assert got == b"done"
+
+    def child():
+        Memo(4, shared=name).get("k", lambda: [1.0, 2.0, 3.0])
+        return b"done"
+    assert _in_other_process(child) == b"done"
     calls = []
     assert Memo(4, shared=name).get("k", _counting(calls, "parent")) == [1.0, 2.0, 3.0]
     assert calls == []
@@ -85,18 +97,8 @@ def test_a_result_computed_in_another_process_is_found_without_computing(tier):
 
 def test_a_claim_is_granted_once_across_processes(tier):
     assert memo_mod.claim("prefetch:abc")
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:
-        try:
-            os.write(w, b"1" if memo_mod.claim("prefetch:abc") else b"0")
-        finally:
-            os._exit(0)
-    os.close(w)
-    ready, _, _ = select.select([r], [], [], 30.0)
-    got = os.read(r, 1) if ready else b"?"
-    os.waitpid(pid, 0)
-    assert got == b"0"                                # the other worker is told it is taken
+    taken = _in_other_process(lambda: b"1" if memo_mod.claim("prefetch:abc") else b"0")
+    assert taken == b"0"                              # the other worker is told it is taken
     assert memo_mod.claim("prefetch:other")
 
 
