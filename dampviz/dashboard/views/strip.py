@@ -93,7 +93,7 @@ def view_callback(app, *deps, **kwargs):
     return deco
 
 
-#: answers kept per view (each a few hundred kB at most: figures and small tables)
+#: answers kept per view and process (measured 2-65 kB each: figures and small tables)
 ANSWERS_KEPT = 8
 
 
