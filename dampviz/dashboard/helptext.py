@@ -158,9 +158,9 @@ GLOSSARY = (
     GlossaryEntry(
         "baseline", "baselines A, B, C",
         "Three slots that hold a setup you pinned, to compare against. Only your own pin fills "
-        "or changes a slot; applying an optimum, a sheet or the nearest clicks asks first which "
-        "slot, if any, should keep the setup being replaced. Opening a session file restores "
-        "that session's own slots without asking (it does not go through that step yet). Pin, "
+        "or changes a slot; applying an optimum, a sheet, a session file or the nearest clicks "
+        "asks first which slot, if any, should keep the setup being replaced. A session file's "
+        "own baselines fill only the slots that are empty; the slots you pinned stay. Pin, "
         "unpin and clear can be undone like a slider move.",
         ""),
 )

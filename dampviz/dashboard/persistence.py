@@ -14,7 +14,10 @@ What the browser does by itself (assets/session.js, clientside callbacks: no req
 What the server does, once per page load (only when the tab has a saved state) and once per
 session file: :func:`restore` validates the saved state through the core
 (:func:`session.restore_plan`), says which uploads the server no longer has and asks for them,
-and sets the controls. An undo or redo of click changes is applied in the browser (no request);
+and sets the controls. A session file is read and checked in full, then waits for the one
+confirmation step of :mod:`proposal` (:func:`propose_file`; issue 26): the slots pinned now
+stay, the file's baselines fill the empty ones, and the engineer chooses the slot (or none)
+that keeps the setup on screen (:func:`apply_file`). An undo or redo of click changes is applied in the browser (no request);
 one that changes anything else (mode, model, vehicle, direct values) sends one request: the
 controls that follow from it are set by :mod:`controls`' server callback, as after an import.
 """
@@ -29,9 +32,10 @@ import time
 from dash import ALL, ClientsideFunction, Input, Output, State, dcc, html, set_props
 from dash.exceptions import PreventUpdate
 
+from dampviz.logs import display_name
 from dampviz.units import KMH_PER_MPH
 
-from . import background, cache, files, ids, messages, services
+from . import background, cache, files, ids, messages, proposal, services
 from . import session as sess
 from .style import upload_box
 from .views.histchoices import field_mm_s, field_shown
@@ -149,9 +153,10 @@ def apply_plan(plan, source, field_units="si"):
     return f"Restored {what}." if source == "file" else ""
 
 
-def restore(state, source, filename=None, field_units="si"):
-    """Validate and apply a saved state (from the tab's storage, or a session file's bytes);
-    returns the session note. Bad input raises DampvizError (nothing is changed)."""
+def _checked(state, source, filename=None):
+    """(checked state, restore plan) of a saved state (from the tab's storage, or a session
+    file's bytes). Bad input raises DampvizError; the uploads a refused file brought into the
+    cache are removed again."""
     added = []                                      # uploads new to the cache: removed again
     try:                                            # if the session is refused
         if source == "file":
@@ -167,7 +172,86 @@ def restore(state, source, filename=None, field_units="si"):
         # parsed once the answer is sent (a 35 MB log takes a second or two): the restore
         # answers in the time of its checks, and the histogram view names a bad log
         background.after_answer(functools.partial(_warm_log, plan["log"]["key"]))
-    return apply_plan(plan, source, field_units)
+    return state, plan
+
+
+def restore(state, source, filename=None, field_units="si"):
+    """Validate and apply a saved state (from the tab's storage, or a session file's bytes)
+    at once; returns the session note. Bad input raises DampvizError (nothing is changed).
+    The dashboard applies a session *file* only after its confirmation step
+    (:func:`propose_file`, :func:`apply_file`); the tab's own state comes back at once."""
+    return apply_plan(_checked(state, source, filename)[1], source, field_units)
+
+
+def propose_file(raw, filename):
+    """``store-pending`` data of a session file waiting for the engineer's "Apply" in the
+    confirmation dialog (issue 26: baselines are the engineer's): the file is read and checked
+    in full first (bad input raises DampvizError naming the file, nothing is changed), its
+    uploads go into the server cache, and the checked state rides with the proposal
+    (``"restore"``) so that :func:`apply_file` applies exactly what was shown."""
+    state, plan = _checked(raw, "file", filename)
+    name = display_name(filename, "session.json")
+    out = proposal.proposed(plan["session"], f"session file {name}")
+    out["restore"] = {"format": sess.STATE_FORMAT, "version": sess.STATE_VERSION, **state}
+    out["missing"], out["options"] = plan["missing"], plan["options"]
+    return out
+
+
+def file_pins(pins, from_file):
+    """The baseline slots after a session file: every slot pinned now stays as it is (the
+    engineer's); the file's baselines fill the empty slots only. Returns (slots, taken: the
+    file's slots used, left: the file's slots not used because the slot is pinned)."""
+    out, taken, left = {}, [], []
+    for k in sess.SLOTS:
+        mine, theirs = (pins or {}).get(k), (from_file or {}).get(k)
+        if mine and mine.get("session"):
+            out[k] = mine
+            if theirs:
+                left.append(k)
+        else:
+            out[k] = theirs
+            if theirs:
+                taken.append(k)
+    return out, taken, left
+
+
+def file_pins_text(pins, from_file) -> str:
+    """One sentence of what a session file does to the baseline slots (the dialog's)."""
+    _out, taken, left = file_pins(pins, from_file)
+    if not taken and not left:
+        return "The file has no baselines; the slots stay as they are."
+    parts = []
+    if taken:
+        parts.append("its baseline" + ("s " if len(taken) > 1 else " ") + ", ".join(taken)
+                     + " fill" + ("" if len(taken) > 1 else "s") + " the empty slot"
+                     + ("s" if len(taken) > 1 else ""))
+    if left:
+        parts.append("its baseline" + ("s " if len(left) > 1 else " ") + ", ".join(left)
+                     + " not used (pinned here: yours stay)")
+    return "From the file: " + "; ".join(parts) + "."
+
+
+def apply_file(pending, slot, old, pins, models, field_units="si"):
+    """Apply a confirmed session-file proposal (:func:`propose_file`): the file's setup,
+    options, notes, logs and view options; the slots as :func:`file_pins` says, then the setup
+    on screen (``old``) kept in ``slot`` when one was chosen. The uploads listed now stay
+    listed beside the file's (the pins kept may use them). Returns the session note."""
+    name = pending["confirm"]
+    state = sess.check_state(pending["restore"], VIEW_CONTROLS, what=name)
+    plan = sess.restore_plan(state, sess.default_session())
+    baselines = file_pins(pins, plan["baselines"])[0]
+    if slot in sess.SLOTS:
+        baselines = proposal.pin_old(baselines, slot, old, name)
+    try:
+        mine = sess.uploaded_of(models, "the uploads listed now")
+    except ValueError:
+        mine = {"vehicles": {}, "models": {}}
+    uploaded = sess.keep_recent({kind: {**mine.get(kind, {}), **plan["uploaded"][kind]}
+                                 for kind in ("vehicles", "models")})
+    note = apply_plan(dict(plan, baselines=baselines, uploaded=uploaded), "file", field_units)
+    set_props(ids.SESSION_NOTE, {"children": note})
+    set_props(ids.STORE_RESTORED, {"data": {"ok": True, "source": "file", "t": time.time()}})
+    return note
 
 
 def _warm_log(key):
@@ -237,9 +321,12 @@ def register(app, reactions):
         if (saved if source == "tab" else contents) is None:
             raise PreventUpdate
         try:
-            if source == "file":
-                note = restore(cache.decode_upload(contents, filename), "file", filename,
-                               field_units or "si")
+            if source == "file":                 # waits for the confirmation dialog
+                pending = propose_file(cache.decode_upload(contents, filename), filename)
+                set_props(ids.STORE_PENDING, {"data": pending})
+                messages.ok()
+                return (f"Read {pending['confirm']}: apply it in the dialog.",
+                        {"ok": True, "source": source, "waiting": True, "t": time.time()})
             else:
                 note = restore(saved, "tab", field_units=field_units or "si")
         except ValueError as err:                    # named in the banner; the state is kept

@@ -2,7 +2,8 @@
 
 Whatever proposes a whole new setup on the engineer's behalf (the optimiser's "Apply", a
 setup-sheet import, a session file, a "Set nearest clicks" button) writes ``store-pending``
-with a ``confirm`` text (:func:`proposed`) instead of applying it. :mod:`controls` leaves such
+with a ``confirm`` text (:func:`proposed`) instead of applying it (a session file's proposal
+also carries its checked state, ``"restore"``: :func:`persistence.apply_file` applies it). :mod:`controls` leaves such
 a proposal alone; this part shows it in a dialog with the proposed setup's histogram verdict
 (the simulated lap, section 6.3) and asks which baseline slot keeps the setup on screen (A, B,
 C or none; default none). "Apply" writes the proposal back confirmed (the controls then set
@@ -114,6 +115,16 @@ def dialog_children(pending, s, options, pins):
             html.Span("Baselines stay as they are unless you choose a slot below ("
                       + "; ".join(_slot_text(pins, k) for k in sess.SLOTS) + ").",
                       className="muted")]
+    if pending.get("restore"):                      # a session file: what else comes with it
+        from .persistence import file_pins_text
+        restore = pending["restore"]
+        text += [html.Br(), html.Span(
+            "The file also brings its road, options, notes, logs and view choices. "
+            + file_pins_text(pins, restore.get("baselines")), className="muted")]
+        for line in pending.get("missing") or ():
+            text += [html.Br(), html.Span(str(line)[:300], className="muted")]
+        options = pending.get("options") if isinstance(pending.get("options"), dict) \
+            else options                            # the verdict on the file's options
     rows = [html.Div("Histogram verdict of the proposed setup (simulated lap, section 6.3):",
                      className="unit")]
     for corner, status, line in verdict_lines(new, options):
@@ -141,13 +152,19 @@ def register(app, reactions):
                   Input(ids.BUTTON_PROPOSAL_APPLY, "n_clicks"),
                   State(ids.STORE_PENDING, "data"), State(ids.RADIO_PROPOSAL_SLOT, "value"),
                   State(ids.STORE_SETUP, "data"), State(ids.STORE_BASELINES, "data"),
+                  State(ids.STORE_MODELS, "data"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
                   prevent_initial_call=True)
-    def confirm(_n, pending, slot, s, pins):
+    def confirm(_n, pending, slot, s, pins, models=None, field_units=None):
         if not is_waiting(pending):
             raise PreventUpdate
         sess.setups_of(pending["session"])
         if slot not in (_NONE, *sess.SLOTS):
             raise dv.DampvizError(f"baseline slot must be none, A, B or C, got {slot!r}")
+        if pending.get("restore"):                  # a session file: the whole saved state
+            from .persistence import apply_file
+            apply_file(pending, slot, s, pins, models, field_units or "si")
+            messages.ok()
+            return no_update, no_update, HIDDEN
         messages.ok()
         done = dict(pending, confirmed=True, nonce=time.time())
         return (done, pin_old(pins, slot, s, pending["confirm"]) if slot != _NONE
