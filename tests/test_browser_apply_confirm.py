@@ -3,6 +3,8 @@ every other Apply of a proposed setup) opens one confirmation step with the prop
 histogram verdict and the choice of the slot that keeps the old setup; a pinned A stays unless
 the engineer asks; pin, unpin and clear are undone like slider moves. Headless Chromium."""
 
+from pathlib import Path
+
 import pytest
 from dash.testing.wait import until
 
@@ -14,6 +16,8 @@ from test_dashboard_browser import (SLOW, no_console_errors, start, text_of,  # 
 from test_browser_session import _move
 
 pytestmark = pytest.mark.browser
+ROOT_SHOTS = Path("/tmp/day2_shots")
+ROOT_SHOTS.mkdir(exist_ok=True)
 
 
 def _nearest(duo, tab="#tab-criterion", button="#button-r-nearest-clicks"):
@@ -90,5 +94,55 @@ def test_pin_unpin_clear_are_undone(dash_duo):
     assert pins_text(dash_duo) == a_label
     dash_duo.find_element("#button-undo").click()
     until(lambda: text_of(dash_duo, "#baseline-label") == "no baseline pinned", timeout=10)
+    assert not _text(dash_duo, "alert-error")
+    no_console_errors(dash_duo)
+
+
+def test_a_session_file_goes_through_the_confirmation_step(dash_duo):
+    """Pinned A, open a session file: nothing changes until "Apply"; Cancel changes nothing;
+    Apply with "none" keeps A and sets the file's setup; Apply with B keeps the old setup in B."""
+    from test_browser_session import _download
+    from test_dashboard_browser import upload
+    start(dash_duo)
+    saved_move = _move(dash_duo, "rear", "ls_bump")
+    dash_duo.find_element("#button-save-session").click()    # the file: this setup, no pins
+    path = _download(dash_duo, "dampviz_session_*.json")
+    _move(dash_duo, "rear", "ls_bump")
+    _pin(dash_duo, "A", 1)
+    a_label = pins_text(dash_duo)
+    before = _sliders(dash_duo)
+    upload(dash_duo, "upload-session", path)
+    until(lambda: dash_duo.find_element("#proposal-panel").is_displayed(), timeout=SLOW)
+    dash_duo.wait_for_contains_text("#proposal-verdict", "FL:", timeout=SLOW)
+    text = _text(dash_duo, "proposal-text")
+    assert f"Apply session file {path.name}?" in text, text
+    assert "A: baseline pinned" in text and "The file has no baselines" in text, text
+    dash_duo.driver.save_screenshot(str(ROOT_SHOTS / "session_confirm.png"))
+    assert _sliders(dash_duo) == before                      # nothing applied yet
+    # Cancel: nothing changes
+    dash_duo.find_element("#button-proposal-cancel").click()
+    until(lambda: not dash_duo.find_element("#proposal-panel").is_displayed(), timeout=10)
+    until(lambda: _idle(dash_duo.driver), timeout=SLOW)
+    assert _sliders(dash_duo) == before and pins_text(dash_duo) == a_label
+    # Apply with "none": the file's setup, A unchanged
+    upload(dash_duo, "upload-session", path)
+    confirm_proposal(dash_duo)
+    until(lambda: _sliders(dash_duo) != before, timeout=SLOW)
+    assert _sliders(dash_duo)["rear"] != before["rear"]
+    dash_duo.wait_for_contains_text("#session-note", "Restored session file", timeout=SLOW)
+    assert pins_text(dash_duo) == a_label
+    until(lambda: _readouts(dash_duo) == _sliders(dash_duo), timeout=SLOW)
+    # Apply with B: the setup on screen goes to B, A still stays
+    _move(dash_duo, "front", "ls_bump")
+    moved = _sliders(dash_duo)
+    upload(dash_duo, "upload-session", path)
+    confirm_proposal(dash_duo, "B")
+    until(lambda: "B (dotted): kept" in pins_text(dash_duo), timeout=SLOW)
+    label = pins_text(dash_duo)
+    assert label.splitlines()[0] == a_label.splitlines()[0], label
+    assert f"before session file {path.name}" in label, label
+    assert f"({'front ' + moved['front']}, rear {moved['rear']})" in label, label
+    until(lambda: _sliders(dash_duo) != moved, timeout=SLOW)
+    assert saved_move is not None
     assert not _text(dash_duo, "alert-error")
     no_console_errors(dash_duo)

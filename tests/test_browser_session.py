@@ -222,6 +222,7 @@ def test_sessionfile(dash_duo, tmp_path):
                                     timeout=SLOW)
     assert slider_value(dash_duo, "rear", "ls_bump") == w
     upload(dash_duo, "upload-session", path)
+    confirm_proposal(dash_duo)               # issue 26: a session file waits for its "Apply"
     until(lambda: slider_value(dash_duo, "rear", "ls_bump") == v, timeout=SLOW)
     dash_duo.wait_for_contains_text("#session-note", "Restored session file", timeout=SLOW)
     until(lambda: text_of(dash_duo, "#alert-error") == "", timeout=10)

@@ -320,6 +320,8 @@ def register(app, reactions):
         source = "file" if ctx.triggered_id == ids.UPLOAD_SESSION else "tab"
         if (saved if source == "tab" else contents) is None:
             raise PreventUpdate
+        if source == "file":                     # emptied: the same file opens again after
+            set_props(ids.UPLOAD_SESSION, {"contents": None})   # a Cancel (or a refusal)
         try:
             if source == "file":                 # waits for the confirmation dialog
                 pending = propose_file(cache.decode_upload(contents, filename), filename)

@@ -12,7 +12,7 @@ import os
 import time
 from pathlib import Path
 
-from dash import Input, Output, State, ctx, no_update
+from dash import Input, Output, State, ctx, no_update, set_props
 from dash.exceptions import PreventUpdate
 
 import dampviz as dv
@@ -61,7 +61,8 @@ def register(app, reactions):
     def import_csv(contents, filename, s, uploaded):
         if contents is None:
             raise PreventUpdate
-        uploaded = _uploaded(uploaded)
+        set_props(ids.UPLOAD_SETUP, {"contents": None})   # the same sheet imports again after
+        uploaded = _uploaded(uploaded)                     # a Cancel in the confirmation step
         sess.setups_of(s)
         raw = cache.decode_upload(contents, filename)
         with cache.provisional():         # a refused import leaves no vehicle on disk
