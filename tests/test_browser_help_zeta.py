@@ -14,8 +14,8 @@ from test_browser_session import _move
 
 pytestmark = pytest.mark.browser
 
-TABS = ("tab-frf", "tab-criterion", "tab-rig", "tab-curves", "tab-hist", "tab-laptime",
-        "tab-optimise", "tab-sheet", "tab-zeta")
+TABS = ("tab-frf", "tab-criterion", "tab-rig", "tab-curves", "tab-hist", "tab-spectrum",
+        "tab-laptime", "tab-optimise", "tab-sheet", "tab-zeta")
 
 
 def _cells(duo, css):
@@ -64,7 +64,8 @@ def test_help_question_marks_and_glossary(dash_duo):
     start(dash_duo)
     keys = {"tab-hist": "histograms", "tab-frf": "frf", "tab-criterion": "criterion",
             "tab-rig": "rig", "tab-curves": "curves", "tab-laptime": "laptime",
-            "tab-optimise": "optimise", "tab-sheet": "sheet", "tab-zeta": "zeta"}
+            "tab-optimise": "optimise", "tab-sheet": "sheet", "tab-zeta": "zeta",
+            "tab-spectrum": "spectrum"}
     from dampviz.dashboard import helptext
     for tab in TABS:
         open_tab(dash_duo, tab)
@@ -83,7 +84,8 @@ def test_help_question_marks_and_glossary(dash_duo):
     open_tab(dash_duo, "tab-help")
     gl = text_of(dash_duo, "#help-glossary")
     for term in ("R (evaluation criterion)", "CPL (contact patch load)", "v_zone",
-                 "20 % rule", "equivalent linear source", "clicks from closed"):
+                 "20 % rule", "equivalent linear source", "clicks from closed",
+                 "PSD (power spectral density)"):
         assert term in gl, term
     assert not text_of(dash_duo, "#alert-error")
     no_console_errors(dash_duo)

@@ -65,7 +65,7 @@ def test_every_thesis_reference_exists():
 
 def test_glossary_has_the_words_the_views_use():
     keys = {g.key for g in H.GLOSSARY}
-    assert {"r", "cpl", "v_zone", "rule_20", "eq_linear", "clicks"} <= keys
+    assert {"r", "cpl", "v_zone", "rule_20", "eq_linear", "clicks", "psd"} <= keys
     assert len(keys) == len(H.GLOSSARY)
     terms = " | ".join(g.term for g in H.GLOSSARY)
     for word in ("R (evaluation criterion)", "CPL", "v_zone", "20 % rule",
@@ -79,8 +79,8 @@ def test_glossary_has_the_words_the_views_use():
 
 
 def test_every_view_has_help():
-    for key in ("frf", "criterion", "rig", "curves", "histograms", "laptime", "optimise",
-                "sheet", "zeta"):
+    for key in ("frf", "criterion", "rig", "curves", "histograms", "spectrum", "laptime",
+                "optimise", "sheet", "zeta"):
         v = H.view_help(key)
         assert v.key == key and v.title and v.thesis and len(v.summary) > 60
         assert 2 <= len(v.reading) <= 4 and all(len(r) > 30 for r in v.reading)

@@ -156,6 +156,17 @@ GLOSSARY = (
         "follow bumps.",
         "section 1.3.2, Figure 1-2, Table 6-2"),
     GlossaryEntry(
+        "psd", "PSD (power spectral density)",
+        "How a signal's mean square is spread over frequency: the area under the PSD between "
+        "two frequencies is the signal's mean square in that band, so its units are the "
+        "signal's squared per hertz (m²/Hz for a road, mm²/Hz for damper travel). The road "
+        "PSD G(f) is the input of R; the spectrum tab estimates the PSD of damper travel or "
+        "velocity from a log or the simulated lap by Welch's method (the record cut into "
+        "overlapping windows whose spectra are averaged: a longer window resolves finer "
+        "frequencies and averages fewer windows) and predicts it from the models as "
+        "|H(f)|²·G(f).",
+        "section 4.2, eqs. 4.2-4.3 (road PSD)"),
+    GlossaryEntry(
         "baseline", "baselines A, B, C",
         "Three slots that hold a setup you pinned, to compare against. Only your own pin fills "
         "or changes a slot; applying an optimum, a sheet, a session file or the nearest clicks "
@@ -233,6 +244,24 @@ VIEW_HELP = {
          "The end bins gather everything beyond the range; the rear shows shares without a "
          "verdict."),
         ("v_zone", "rule_20", "damper_wheel")),
+    "spectrum": ViewHelp(
+        "spectrum", "Spectrum",
+        "section 4.2 (road PSD, eqs. 4.2-4.3) through the quarter-car and half-car FRFs of "
+        "sections 2.2-2.3 and 3.2 (Figures 3-1 to 3-6); the modes as in the FRF tab",
+        "The PSD of each corner's damper travel (or velocity) at the damper, from the "
+        "simulated lap or the uploaded log (with the histogram tab's mapping and trim), "
+        "against what the half-car and quarter-car models predict on the chosen road at the "
+        "current equivalent linear damping; vertical lines mark the models' damped modes and "
+        "the table lists each corner's peaks beside the quarter car's.",
+        ("Compare where the peaks are, not how tall: the body peak near 1-2 Hz and the "
+         "wheel-hop peak near 10 Hz should sit near the models' mode lines if the vehicle "
+         "file (springs, masses, tyre rate) is right.",
+         "Below about 2 Hz a lap also holds roll and pitch from cornering, braking and "
+         "downforce, which the road model leaves out: there the log and the models need not agree.",
+         "More damping flattens and widens a peak; a log peak far from every mode line points "
+         "at a wrong spring, motion ratio or mass in the vehicle file rather than at the "
+         "dampers."),
+        ("psd", "eq_linear", "damper_wheel")),
     "laptime": ViewHelp(
         "laptime", "Lap time",
         "section 6.2 (Figures 6-5, 6-6, 6-9); tyre load sensitivity, eq. 1.7",
