@@ -108,3 +108,109 @@ def test_no_browser_is_a_clear_message(setups, figures, monkeypatch):
     monkeypatch.setenv("BROWSER_PATH", "/nonexistent/chrome")
     with pytest.raises(R.ReportError, match="need Chrome or Chromium on the server"):
         R.render_figures(figures)
+
+
+# --- every title fits the image (the screen lays titles out for a window twice as wide) ----------
+def _png_pixels(data):
+    """(width, height, rows of RGB(A) bytes) of an 8-bit RGB/RGBA PNG: a small independent
+    decoder (zlib and the five PNG filters), so the test reads what the exporter drew."""
+    import struct
+    import zlib
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, w = 8, b"", None
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        chunk = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, colour = struct.unpack(">IIBB", chunk[:10])
+            assert depth == 8 and colour in (2, 6), (depth, colour)
+            bpp = 3 if colour == 2 else 4
+        elif kind == b"IDAT":
+            idat += chunk
+        pos += 12 + n
+    raw, stride, rows, prev = zlib.decompress(idat), w * bpp, [], bytearray(w * bpp)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+            if f == 1:
+                line[i] = (line[i] + a) & 255
+            elif f == 2:
+                line[i] = (line[i] + b) & 255
+            elif f == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(bytes(line))
+        prev = line
+    return w, h, bpp, rows
+
+
+def _ink_at_right_edge(png, band_px=6, top_px=None):
+    """How many pixels of the image's rightmost ``band_px`` columns (in its top ``top_px``
+    rows: the title band) are not near-white."""
+    w, h, bpp, rows = _png_pixels(png)
+    n = 0
+    for row in rows[:top_px or h]:
+        for x in range(w - band_px, w):
+            if min(row[x * bpp:x * bpp + 3]) < 200:
+                n += 1
+    return n
+
+
+def _long_titled_figures():
+    from plotly.subplots import make_subplots
+    from dampviz.dashboard.style import base_layout
+    words = ("Damper velocity histograms of the simulated lap on the Synthetic Raceway with the "
+             "default setup and every baseline pinned — c_eq front 7790 · rear 2604 N·s/m at "
+             "the wheel — c_eq from the car's own motion (section 6.3)")
+    one = base_layout(__import__("plotly.graph_objects", fromlist=["Figure"]).Figure(
+        data=[{"type": "scatter", "x": [0, 1], "y": [0, 1]}]), words,
+        subtitle="whole log (70.6 s of 70.6 s) · " * 6)
+    grid = make_subplots(rows=2, cols=2, subplot_titles=[
+        f"{c}: LS bump 19.0 % · LS reb 18.9 % · HS bump 31.2 % · HS reb 30.9 % · verdict PASS"
+        for c in ("FL", "FR", "RL", "RR")])
+    for r in (1, 2):
+        for c in (1, 2):
+            grid.add_scatter(x=[0, 1], y=[1, 0], row=r, col=c)
+    base_layout(grid, words, margin=dict(t=54))
+    return one, grid
+
+
+def test_every_title_fits_the_image():
+    """A title, a subtitle and panel titles far wider than the 720 px image: drawn as they come
+    from the screen's layout they run off the right edge (ink in the edge's columns); fitted by
+    the report (:func:`report._static_layout`) the edge stays white, nothing is lost (every word
+    is still in the title, subtitle or panel titles) and fitting twice changes nothing."""
+    one, grid = _long_titled_figures()
+    for fig in (one, grid):
+        fitted = R._static_layout(fig)
+        assert R._static_layout(fitted) == fitted
+        lay = fitted["layout"]
+        shown = " ".join([lay["title"]["text"], lay["title"].get("subtitle", {}).get("text", "")]
+                         + [a["text"] for a in lay.get("annotations", ())]).replace("<br>", " ")
+        for word in fig.layout.title.text.split():
+            assert word.strip("—") in shown, word
+    raw = [R.ReportFigure(f"raw{i}", "raw", {"data": f.to_plotly_json()["data"],
+                                               "layout": dict(f.to_plotly_json()["layout"],
+                                                              margin=dict(l=64, r=16, t=54))})
+           for i, f in enumerate((one, grid))]
+    # the raw layouts: render_figures fits them, so draw them through the exporter directly
+    import asyncio
+    import kaleido
+    import os
+
+    async def draw(figs):
+        async with kaleido.Kaleido(n=1, timeout=R.FIGURE_TIMEOUT_S, mathjax=False) as k:
+            return [await k.calc_fig(f.figure, opts={"format": "png", "width": R.IMAGE_WIDTH_PX,
+                                                      "height": 420}) for f in figs]
+    os.environ.setdefault("BROWSER_PATH", R.chrome_path() or "")
+    cut = asyncio.run(draw(raw))
+    fitted = R.render_figures([R.ReportFigure(f"fit{i}", "fit", f)
+                               for i, f in enumerate((one, grid))], fmt="png")
+    for before, after in zip(cut, fitted):
+        assert _ink_at_right_edge(before, top_px=120) > 20       # the screen layout is cut
+        assert _ink_at_right_edge(after) == 0                    # the report's fits

@@ -21,6 +21,7 @@ import asyncio
 import base64
 import html
 import os
+import re
 import shutil
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -147,15 +148,159 @@ def _check_figures(figures):
     return figures
 
 
-def _static_layout(fig):
-    """The figure as a dict, made for paper: no mode bar, no slider or button menus, no
-    animation frames, white background (a printout has no dark theme)."""
+#: the average width of a character of the dashboard's sans-serif font [em]: a little above
+#: Inter's and Arial's (about 0.55 em over mixed text), so a line estimated to fit does fit
+CHAR_EM = 0.6
+#: the image's right margin [px] without the mode bar the screen keeps room for
+STATIC_MARGIN_R_PX = 16
+_LINE_EM = 1.3                                      # line height of a wrapped title [em]
+_TAGS = re.compile(r"<[^>]+>")
+
+
+def _plain_len(text):
+    """The number of characters ``text`` shows (its tags, like ``<b>``, take no room; an
+    entity like ``&amp;`` one character)."""
+    return len(html.unescape(_TAGS.sub("", str(text or ""))))
+
+
+def _lines(text):
+    return str(text or "").split("<br>") if text else []
+
+
+def _fits(text, width_px, size_px):
+    return all(_plain_len(line) * size_px * CHAR_EM <= width_px for line in _lines(text))
+
+
+def _chars(width_px, size_px):
+    return max(12, int(width_px / (size_px * CHAR_EM)))
+
+
+def _wrap_at(text, chars, sep=" · "):
+    """``text`` in lines of at most ``chars`` characters: broken at ``sep`` where it can be
+    (a list of readings stays one reading per piece), else at spaces (:func:`style.wrap`)."""
+    from .style import wrap
+    text = str(text or "").replace("<br>", " ")
+    if _plain_len(text) <= chars:
+        return text
+    lines, line = [], ""
+    for piece in text.split(sep):
+        if line and _plain_len(line) + len(sep) + _plain_len(piece) > chars:
+            lines.append(line)
+            line = piece
+        else:
+            line = f"{line}{sep}{piece}" if line else piece
+    lines.append(line)
+    lines = [wrap(x, chars) if _plain_len(x) > chars else x for x in lines]
+    # the separator stays, at the end of the line it broke
+    return "<br>".join(x + sep.rstrip() if i < len(lines) - 1 else x
+                       for i, x in enumerate(lines))
+
+
+def _fit_title(layout, width_px):
+    """The layout's title (and subtitle) fitted to an image ``width_px`` wide: the title keeps
+    one line (plotly sets a title of several lines above its anchor), what does not fit goes
+    first into the subtitle, and the subtitle wraps. Returns the title's height [px]."""
+    from .style import split_title
+    title = layout.get("title")
+    if not isinstance(title, dict) or not title.get("text"):
+        return 0
+    title = dict(title)
+    size = float((title.get("font") or {}).get("size") or 13)
+    sub = dict(title.get("subtitle") or {})
+    sub_size = float((sub.get("font") or {}).get("size") or 11)
+    pad = title.get("pad") or {}
+    room = width_px - float(pad.get("l", 0) or 0) - STATIC_MARGIN_R_PX
+    head = str(title["text"])
+    rest = ""
+    n_sub = len(_lines(sub.get("text")))
+    if _fits(head, room, size) and _fits(sub.get("text"), room, sub_size):
+        return (float(pad.get("t", 0) or 0) + float(pad.get("b", 0) or 0)   # fits already
+                + _LINE_EM * (size + n_sub * sub_size) + (6 if n_sub else 0))
+    if not _fits(head, room, size):
+        head, rest = split_title(head.replace("<br>", " "), _chars(room, size))
+    text = " · ".join(p for p in (rest, str(sub.get("text") or "").replace("<br>", " ")) if p)
+    if text:
+        from .style import GREY
+        sub["text"] = _wrap_at(text, _chars(room, sub_size))
+        sub.setdefault("font", {"size": sub_size, "color": GREY})
+        title["subtitle"] = sub
+    title["text"] = head
+    layout["title"] = title
+    n_sub = len(_lines(sub.get("text"))) if text else 0
+    return (float(pad.get("t", 0) or 0) + float(pad.get("b", 0) or 0)
+            + _LINE_EM * (size + n_sub * sub_size) + (6 if n_sub else 0))
+
+
+def _axis_span(layout, ref):
+    """(start, end) of the paper fraction an annotation's x reference spans."""
+    if ref in (None, "paper"):
+        return 0.0, 1.0
+    name = "xaxis" + ref[1:].replace(" domain", "") if ref.startswith("x") else None
+    dom = (layout.get(name) or {}).get("domain") if name else None
+    return (float(dom[0]), float(dom[1])) if dom else (0.0, 1.0)
+
+
+def _fit_annotations(layout, width_px, plot_px):
+    """Text annotations that run wider than their room (a panel title over a column of a
+    grid) wrapped at " · " / spaces; returns the extra height [px] the top row needs."""
+    extra = 0.0
+    out = []
+    for a in layout.get("annotations") or ():
+        a = dict(a)
+        text = a.get("text")
+        if not text or a.get("showarrow") or a.get("textangle") not in (None, 0):
+            out.append(a)
+            continue
+        size = float((a.get("font") or {}).get("size") or 12)
+        lo, hi = _axis_span(layout, a.get("xref"))
+        if a.get("xref") in (None, "paper") and str(a.get("yref", "")).startswith("paper"):
+            # a panel title: the room of the column its x falls in
+            cols = [_axis_span(layout, f"x{k[5:]}") for k in layout if k.startswith("xaxis")]
+            x = float(a.get("x", 0.5))
+            lo, hi = next(((c0, c1) for c0, c1 in cols if c0 <= x <= c1), (0.0, 1.0))
+        x = float(a.get("x", 0.5)) if a.get("xref") in (None, "paper") else None
+        anchor = a.get("xanchor", "center")
+        if x is None:
+            room = (hi - lo) * plot_px
+        elif anchor == "left":
+            room = (hi - x) * plot_px
+        elif anchor == "right":
+            room = (x - lo) * plot_px
+        else:
+            room = 2 * min(x - lo, hi - x) * plot_px
+        if room > 40 and not _fits(text, room, size):
+            a["text"] = _wrap_at(text, _chars(room, size))
+            grew = (len(_lines(a["text"])) - len(_lines(text))) * _LINE_EM * size
+            if a.get("yanchor") == "bottom" and float(a.get("y", 0)) >= 0.99:
+                extra = max(extra, grew)
+        out.append(a)
+    if out:
+        layout["annotations"] = out
+    return extra
+
+
+def _static_layout(fig, width_px=None):
+    """The figure as a dict, made for paper: no mode bar (nor its margin), no slider or button
+    menus, no animation frames, white background (a printout has no dark theme), and every
+    title and panel title fitted to the image's width (``width_px``, default
+    :data:`IMAGE_WIDTH_PX`): the screen's titles are laid out for a window twice as wide, and a
+    static image cuts what runs past its edge. Applying it twice changes nothing more."""
     import plotly.graph_objects as go
+    width_px = width_px or IMAGE_WIDTH_PX
     d = fig.to_plotly_json() if isinstance(fig, go.Figure) else dict(fig)
     layout = dict(d.get("layout") or {})
     for key in ("updatemenus", "sliders"):
         layout.pop(key, None)
     layout["paper_bgcolor"] = "white"
+    margin = dict(layout.get("margin") or {})
+    margin["r"] = min(int(margin.get("r", STATIC_MARGIN_R_PX)), STATIC_MARGIN_R_PX)
+    plot_px = width_px - float(margin.get("l", 80)) - margin["r"]
+    title_px = _fit_title(layout, width_px)
+    extra = _fit_annotations(layout, width_px, plot_px)
+    if extra:                  # the panel titles of the top row grow upwards under the title
+        top = float(margin.get("t", 24))
+        margin["t"] = int(max(top, round(title_px + extra + _LINE_EM * 11 + 4)))
+    layout["margin"] = margin
     return {"data": d.get("data") or [], "layout": layout}
 
 
