@@ -9,7 +9,7 @@ a table by the control that changed, and sets the controls that follow from it.
 
 from __future__ import annotations
 
-from dash import ALL, Input, Output, State, ctx, dcc, html, no_update
+from dash import ALL, Input, Output, State, ctx, dcc, html, no_update, set_props
 from dash.exceptions import PreventUpdate
 
 import dampviz as dv
@@ -429,7 +429,8 @@ CONTROL_INPUTS = dict(
     pending=Input(ids.STORE_PENDING, "data"), s=State(ids.STORE_SETUP, "data"),
     zone_front=State(ids.HIST_ZONE_FRONT, "value"), zone_rear=State(ids.HIST_ZONE_REAR, "value"),
     field_units=State(ids.STORE_HIST_FIELD_UNITS, "data"),
-    units=Input(ids.RADIO_UNITS, "value"), panel_units=State(ids.STORE_PANEL_FIELD_UNITS, "data"))
+    units=Input(ids.RADIO_UNITS, "value"), panel_units=State(ids.STORE_PANEL_FIELD_UNITS, "data"),
+    field_si=State(ids.STORE_FIELD_SI, "data"))
 CONTROL_OUTPUTS = dict(
     session=Output(ids.STORE_SETUP, "data", allow_duplicate=True),
     axle_value=Output(AXLE_SLIDERS, "value", allow_duplicate=True),
@@ -541,9 +542,13 @@ def change_session(kw):
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
         out["atypical_flag"], out["atypical"] = atypical_children(services.setup_of(new).vehicle)
     if new["clicks"]["vehicle"] != s["clicks"]["vehicle"]:
+        memo = dict(kw.get("field_si") or {}) if isinstance(kw.get("field_si"), dict) else {}
+        before = dict(memo)                         # written rounded, the exact mm/s kept
         out["zone_front"], out["zone_rear"] = zone_fields(
             services.setup_of(s).vehicle, services.setup_of(new).vehicle, kw["zone_front"],
-            kw["zone_rear"], kw.get("field_units"))
+            kw["zone_rear"], kw.get("field_units"), memo=memo)
+        if memo != before:
+            set_props(ids.STORE_FIELD_SI, {"data": memo})
     messages.ok()
     return out
 

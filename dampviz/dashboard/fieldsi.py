@@ -18,7 +18,7 @@ import math
 
 from dampviz.units import KMH_PER_MPH, MM_PER_IN, RESOLUTION
 
-__all__ = ["field_si", "shown_rounded", "resolutions"]
+__all__ = ["field_si", "shown_rounded", "resolutions", "write"]
 
 
 def resolutions(per):
@@ -60,3 +60,21 @@ def field_si(field_id, shown, field_units, memo, per):
             and abs(float(m["shown"]) - float(shown)) <= 1e-9 * max(1.0, abs(float(shown))):
         return float(m["si"])
     return shown * per if field_units == "imperial" else shown
+
+
+def write(field_id, si, field_units, memo, per):
+    """(the number field ``field_id`` shows for the exact SI display value ``si`` [mm/s or
+    km/h] in ``field_units``, the field store ``memo`` with that pair kept): what a server
+    callback that sets such a field writes (a session restore, a vehicle change), as the
+    units flip in the browser does. ``per``: SI unit per imperial one. An empty field (None)
+    forgets its entry; anything not a number passes on unchanged."""
+    memo = dict(memo) if isinstance(memo, dict) else {}
+    if si is None or isinstance(si, bool) or not isinstance(si, (int, float)) \
+            or not math.isfinite(si):
+        memo.pop(field_id, None)
+        return si, memo
+    units = "imperial" if field_units == "imperial" else "si"
+    res = resolutions((per,))[units][0]
+    shown = shown_rounded(si / per if units == "imperial" else float(si), res)
+    memo[field_id] = {"si": float(si), "shown": shown, "units": units}
+    return shown, memo

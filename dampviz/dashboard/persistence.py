@@ -33,9 +33,9 @@ from dash import ALL, ClientsideFunction, Input, Output, State, dcc, html, set_p
 from dash.exceptions import PreventUpdate
 
 from dampviz.logs import display_name
-from dampviz.units import KMH_PER_MPH
+from dampviz.units import KMH_PER_MPH, MM_PER_IN
 
-from . import background, cache, files, ids, messages, proposal, services
+from . import background, cache, fieldsi, files, ids, messages, proposal, services
 from . import session as sess
 from .style import upload_box
 from .views.histchoices import field_mm_s, field_shown
@@ -111,10 +111,13 @@ def zone_view_values(view, field_units="si"):
     return out
 
 
-def apply_plan(plan, source, field_units="si"):
+def apply_plan(plan, source, field_units="si", field_si=None):
     """Set the controls and stores of a restore plan (:func:`session.restore_plan`) with
     ``set_props``; returns the session note. ``field_units``: the units the histogram's
-    velocity fields show now."""
+    velocity fields show now; ``field_si``: the field store (``store-field-si``): every
+    velocity or speed field the restore sets shows its value rounded to the unit's resolution
+    and keeps the exact value behind it there (:func:`fieldsi.write`), as a units flip does."""
+    memo = dict(field_si) if isinstance(field_si, dict) else {}
     uploaded = plan["uploaded"]
     opts = files.options(uploaded)
     set_props(ids.STORE_MODELS, {"data": uploaded})
@@ -126,15 +129,25 @@ def apply_plan(plan, source, field_units="si"):
     set_props(ids.STORE_BASELINES, {"data": plan["baselines"]})
     o = plan["options"]
     for key, cid in OPTION_CONTROLS.items():
-        if cid is not None and key in o:            # the RMS and speed fields: the fields' units
-            set_props(cid, {"value": field_shown(o[key], field_units) if key.startswith("v_rms")
-                            else field_shown(o[key], field_units, KMH_PER_MPH)
-                            if key == "road_speed_kmh" else o[key]})
+        if cid is None or key not in o:
+            continue
+        if key.startswith("v_rms") or key == "road_speed_kmh":   # in the fields' units, rounded
+            shown, memo = fieldsi.write(cid, o[key], field_units, memo,
+                                        KMH_PER_MPH if key == "road_speed_kmh" else MM_PER_IN)
+            set_props(cid, {"value": shown})
+        else:
+            set_props(cid, {"value": o[key]})
     rt = o["rear_targets"] or (None, None)
     set_props(ids.INPUT_REAR_TARGET_BUMP, {"value": rt[0]})
     set_props(ids.INPUT_REAR_TARGET_REBOUND, {"value": rt[1]})
     set_props(ids.SHEET_NOTES, {"value": plan["notes"]})
-    view = zone_view_values(plan["view"], field_units)
+    view = dict(plan["view"])
+    saved = view.get(ids.RADIO_UNITS) or "si"       # the zones as saved, in their saved units
+    for cid in (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR):
+        if cid in view:
+            view[cid], memo = fieldsi.write(cid, field_mm_s(view[cid], saved), field_units,
+                                            memo, MM_PER_IN)
+    set_props(ids.STORE_FIELD_SI, {"data": memo})
     log, kept = plan["log"], plan.get("log_compare")
     set_props(ids.STORE_LOG_KEY, {"data": None if log is None else log["key"]})
     set_props(ids.STORE_LOG_COMPARE, {"data": None if kept is None else {
@@ -175,12 +188,12 @@ def _checked(state, source, filename=None):
     return state, plan
 
 
-def restore(state, source, filename=None, field_units="si"):
+def restore(state, source, filename=None, field_units="si", field_si=None):
     """Validate and apply a saved state (from the tab's storage, or a session file's bytes)
     at once; returns the session note. Bad input raises DampvizError (nothing is changed).
     The dashboard applies a session *file* only after its confirmation step
     (:func:`propose_file`, :func:`apply_file`); the tab's own state comes back at once."""
-    return apply_plan(_checked(state, source, filename)[1], source, field_units)
+    return apply_plan(_checked(state, source, filename)[1], source, field_units, field_si)
 
 
 def propose_file(raw, filename):
@@ -231,7 +244,7 @@ def file_pins_text(pins, from_file) -> str:
     return "From the file: " + "; ".join(parts) + "."
 
 
-def apply_file(pending, slot, old, pins, models, field_units="si"):
+def apply_file(pending, slot, old, pins, models, field_units="si", field_si=None):
     """Apply a confirmed session-file proposal (:func:`propose_file`): the file's setup,
     options, notes, logs and view options; the slots as :func:`file_pins` says, then the setup
     on screen (``old``) kept in ``slot`` when one was chosen. The uploads listed now stay
@@ -248,7 +261,8 @@ def apply_file(pending, slot, old, pins, models, field_units="si"):
         mine = {"vehicles": {}, "models": {}}
     uploaded = sess.keep_recent({kind: {**mine.get(kind, {}), **plan["uploaded"][kind]}
                                  for kind in ("vehicles", "models")})
-    note = apply_plan(dict(plan, baselines=baselines, uploaded=uploaded), "file", field_units)
+    note = apply_plan(dict(plan, baselines=baselines, uploaded=uploaded), "file", field_units,
+                      field_si)
     set_props(ids.SESSION_NOTE, {"children": note})
     set_props(ids.STORE_RESTORED, {"data": {"ok": True, "source": "file", "t": time.time()}})
     return note
@@ -314,8 +328,9 @@ def register(app, reactions):
     @app.callback(Output(ids.SESSION_NOTE, "children"), Output(ids.STORE_RESTORED, "data"),
                   Input(ids.STORE_RESTORE, "data"), Input(ids.UPLOAD_SESSION, "contents"),
                   State(ids.UPLOAD_SESSION, "filename"),
-                  State(ids.STORE_HIST_FIELD_UNITS, "data"), prevent_initial_call=True)
-    def restore_session(saved, contents, filename, field_units=None):
+                  State(ids.STORE_HIST_FIELD_UNITS, "data"), State(ids.STORE_FIELD_SI, "data"),
+                  prevent_initial_call=True)
+    def restore_session(saved, contents, filename, field_units=None, field_si=None):
         from dash import ctx
         source = "file" if ctx.triggered_id == ids.UPLOAD_SESSION else "tab"
         if (saved if source == "tab" else contents) is None:
@@ -330,7 +345,7 @@ def register(app, reactions):
                 return (f"Read {pending['confirm']}: apply it in the dialog.",
                         {"ok": True, "source": source, "waiting": True, "t": time.time()})
             else:
-                note = restore(saved, "tab", field_units=field_units or "si")
+                note = restore(saved, "tab", field_units=field_units or "si", field_si=field_si)
         except ValueError as err:                    # named in the banner; the state is kept
             messages.handle_error(err)
             return "", {"ok": False, "source": source, "t": time.time()}

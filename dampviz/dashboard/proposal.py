@@ -153,8 +153,8 @@ def register(app, reactions):
                   State(ids.STORE_PENDING, "data"), State(ids.RADIO_PROPOSAL_SLOT, "value"),
                   State(ids.STORE_SETUP, "data"), State(ids.STORE_BASELINES, "data"),
                   State(ids.STORE_MODELS, "data"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
-                  prevent_initial_call=True)
-    def confirm(_n, pending, slot, s, pins, models=None, field_units=None):
+                  State(ids.STORE_FIELD_SI, "data"), prevent_initial_call=True)
+    def confirm(_n, pending, slot, s, pins, models=None, field_units=None, field_si=None):
         if not is_waiting(pending):
             raise PreventUpdate
         sess.setups_of(pending["session"])
@@ -162,7 +162,7 @@ def register(app, reactions):
             raise dv.DampvizError(f"baseline slot must be none, A, B or C, got {slot!r}")
         if pending.get("restore"):                  # a session file: the whole saved state
             from .persistence import apply_file
-            apply_file(pending, slot, s, pins, models, field_units or "si")
+            apply_file(pending, slot, s, pins, models, field_units or "si", field_si)
             messages.ok()
             return no_update, no_update, HIDDEN
         messages.ok()

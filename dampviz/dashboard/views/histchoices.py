@@ -80,14 +80,17 @@ def field_shown(value_mm_s, field_units=None, per=MM_PER_IN):
     return float(f"{value_mm_s / per:.10g}")
 
 
-def zone_fields(old_car, car, front, rear, field_units=None):
+def zone_fields(old_car, car, front, rear, field_units=None, memo=None):
     """New values of the typed v_zone fields [mm/s at the damper, in/s when ``field_units`` is
     "imperial"] when the vehicle changes.
 
     A field still showing the old vehicle's section 6.1 roll velocity (or empty) takes the new
     vehicle's; a field the user typed something else into keeps it. Returns (front, rear),
-    ``no_update`` where a field keeps its value."""
+    ``no_update`` where a field keeps its value. With ``memo`` (the field store's data, a
+    dict, updated in place) a new value is written rounded to the unit's resolution and its
+    exact mm/s kept in ``memo`` (:func:`fieldsi.write`), as the units flip writes it."""
     was, new = services.default_zone_mm_s(old_car), services.default_zone_mm_s(car)
+    exact = dict(new)
     if field_units == "imperial":                # compared and written as the fields show them
         was = {a: field_shown(v, "imperial") for a, v in was.items()}
         new = {a: field_shown(v, "imperial") for a, v in new.items()}
@@ -95,5 +98,13 @@ def zone_fields(old_car, car, front, rear, field_units=None):
     def follow(value, axle):
         untouched = value is None or (isinstance(value, (int, float)) and
                                       abs(float(value) - was[axle]) < 0.05)
-        return new[axle] if untouched and new[axle] != value else no_update
+        if not (untouched and new[axle] != value):
+            return no_update
+        if memo is None:
+            return new[axle]
+        cid = ids.HIST_ZONE_FRONT if axle == "front" else ids.HIST_ZONE_REAR
+        shown, got = fieldsi.write(cid, exact[axle], field_units, memo, MM_PER_IN)
+        memo.clear()
+        memo.update(got)
+        return shown if shown != value else no_update
     return follow(front, "front"), follow(rear, "rear")

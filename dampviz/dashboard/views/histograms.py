@@ -267,9 +267,12 @@ def register(app, reactions):
                   *session_state(), State(ids.HIST_SOURCE, "value"), State(ids.HIST_PICK, "value"),
                   State(ids.HIST_ZONE, "value"), State(ids.HIST_ZONE_FRONT, "value"),
                   State(ids.HIST_ZONE_REAR, "value"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
-                  prevent_initial_call=True)
-    def resimulate_clicks(_n, s, _o, source, pick, zone_kind, zone_front, zone_rear, fu=None):
-        zone_front, zone_rear = field_mm_s(zone_front, fu), field_mm_s(zone_rear, fu)
+                  State(ids.STORE_FIELD_SI, "data"), prevent_initial_call=True)
+    def resimulate_clicks(_n, s, _o, source, pick, zone_kind, zone_front, zone_rear, fu=None,
+                          memo=None):
+        # the exact SI value behind each field, not its rounded display (fieldsi.py)
+        zone_front, zone_rear = (fieldsi.field_si(i, v, fu, memo, MM_PER_IN) for i, v in (
+            (ids.HIST_ZONE_FRONT, zone_front), (ids.HIST_ZONE_REAR, zone_rear)))
         setup = services.setup_of(s)
         if setup.mode != "clicks":
             raise dv.DampvizError("click sensitivities need click mode (a damper model per axle)")
