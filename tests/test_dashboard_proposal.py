@@ -121,7 +121,8 @@ def test_a_session_file_waits_for_the_confirmation_step(app, client, s):
               "B": {"session": _harder(s, 3), "label": "file B"}, "C": None}
     ans = _open(app, client, _session_file(new, theirs))
     side = ans.get("sideUpdate") or {}
-    assert set(side) <= {ids.STORE_PENDING, ids.ALERT_ERROR}, sorted(side)   # nothing else set
+    assert set(side) <= {ids.STORE_PENDING, ids.ALERT_ERROR, ids.UPLOAD_SESSION}, sorted(side)
+    assert side[ids.UPLOAD_SESSION]["contents"] is None      # emptied: the same file again
     pending = side[ids.STORE_PENDING]["data"]
     assert proposal.is_waiting(pending) and pending["confirm"] == "session file day1.json"
     assert pending["session"] == new

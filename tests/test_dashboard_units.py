@@ -504,7 +504,9 @@ def test_a_restore_writes_the_road_speed_in_the_fields_units(app, client):
                 {("store-restore", "data"): state, ("store-hist-field-units", "data"): "imperial"},
                 ["store-restore.data"])
     shown = ans["sideUpdate"]["input-road-speed"]["value"]
-    assert shown == pytest.approx(120.0 / 1.609344, rel=1e-9)
+    assert shown == 75.0                          # rounded to 1 mph (issue 26) ...
+    memo = ans["sideUpdate"]["store-field-si"]["data"]["input-road-speed"]
+    assert memo == {"si": 120.0, "shown": 75.0, "units": "imperial"}   # ... 120 km/h behind it
 
 
 def test_the_road_in_titles_follows_the_switch():
