@@ -97,3 +97,47 @@ def test_imperial_fields_round_and_never_drift(dash_duo):
     assert _options(dash_duo)["road_speed_kmh"] == pytest.approx(94 * KMH_PER_MPH, rel=1e-8)
     assert not text_of(dash_duo, "#alert-error")
     no_console_errors(dash_duo)
+
+
+def _type(duo, cid, text):
+    e = duo.find_element(f"#{cid}")
+    e.send_keys(Keys.CONTROL, "a")
+    e.send_keys(text, Keys.TAB)
+
+
+def _suggest(duo):
+    """The re-simulated suggestion's table and verdicts (its timing left out)."""
+    duo.driver.execute_script("var e = document.getElementById('hist-resim');"
+                              "if (e) { e.textContent = ''; }")
+    duo.find_element("#button-hist-resim").click()
+    until(lambda: "Δ LS bump" in text_of(duo, "#hist-resim"), timeout=SLOW)
+    text = text_of(duo, "#hist-resim")
+    return text.split("ms)", 1)[1] if "ms)" in text else text
+
+
+def test_suggest_is_the_same_in_both_unit_systems(dash_duo):
+    """Typed v_zone 15.3 / 24.1 mm/s, "Suggest" in SI; flip to imperial (the fields show 0.6 /
+    0.95 in/s, i.e. 15.24 / 24.13 mm/s if read as shown): "Suggest" gives the same answer (it
+    re-simulates with the SI value behind the fields), and back in SI the fields read 15.3 /
+    24.1 again."""
+    start(dash_duo)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    dash_duo.driver.find_element("css selector", "#radio-hist-zone input[value='value']").click()
+    _type(dash_duo, "input-hist-zone-front", "15.3")
+    _type(dash_duo, "input-hist-zone-rear", "24.1")
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    si = _suggest(dash_duo)
+    _units(dash_duo, "imperial")
+    zones = ("input-hist-zone-front", "input-hist-zone-rear")
+    until(lambda: [v[0] for v in _fields(dash_duo, zones).values()] == ["0.6", "0.95"],
+          timeout=10)
+    assert _suggest(dash_duo) == si
+    _units(dash_duo, "si")
+    until(lambda: [v[0] for v in _fields(dash_duo, zones).values()] == ["15.3", "24.1"],
+          timeout=10)
+    _units(dash_duo, "imperial")
+    _units(dash_duo, "si")
+    assert [v[0] for v in _fields(dash_duo, zones).values()] == ["15.3", "24.1"]
+    assert _suggest(dash_duo) == si
+    assert not text_of(dash_duo, "#alert-error")
+    no_console_errors(dash_duo)
