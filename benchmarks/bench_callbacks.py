@@ -107,7 +107,7 @@ class Client:
         units = self.props.get("radio-units", {}).get("value", "si")
         # the histogram view's own choices travel in its gate (views.histchoices.view_inputs),
         # and in every gate for the summary strip, with the last move and "compare with"
-        from dampviz.dashboard.views.histchoices import view_inputs
+        from dampviz.dashboard.histchoices import view_inputs
         from dampviz.dashboard.views.strip import strip_list
         choices = [self.props.get(i.component_id, {}).get(i.component_property)
                    for i in view_inputs()]

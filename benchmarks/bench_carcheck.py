@@ -73,7 +73,8 @@ def dashboard(big, repeat):
     from dampviz.dashboard import cache, carcheck, create_app, ids
     from dampviz.dashboard import session as sess
     from dampviz.dashboard.framework import Gate
-    from dampviz.dashboard.views import histchoices, histlaps, histtravel, spectrum
+    from dampviz.dashboard import histchoices
+    from dampviz.dashboard.views import histlaps, histtravel, spectrum
 
     create_app(warm=False)
     s, o = sess.default_session(), dict(sess.DEFAULT_OPTIONS)

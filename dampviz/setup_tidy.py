@@ -50,8 +50,9 @@ _ZETA_DECIMALS = 3
 
 
 def _check_setup(s, what):
-    from .setup import Setup        # setup.py imports this module's neighbours; no cycle here
-    if not isinstance(s, Setup):
+    # what the table reads of a setup (dampviz.Setup has it); checked by shape rather than by
+    # importing Setup, so that setup.py -> setup_tidy.py stays a one-way arrow
+    if not all(hasattr(s, name) for name in ("corners", "readout", "with_clicks", "dampers_at_wheel")):
         raise DampvizError(f"{what} must be a Setup, got {type(s).__name__}")
     return s
 

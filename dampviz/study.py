@@ -639,14 +639,6 @@ def study_from_file(path, client=None, **kwargs) -> pd.DataFrame:
     return study(**read_study_file(path), client=client, **kwargs)
 
 
-def main(argv=None):
-    """Command line: ``python -m dampviz.study STUDY.json [--scheduler tcp://HOST:8786]
-    [--workers N] [--serial] --out results.csv`` (:func:`dampviz.study_cli.main`)."""
-    from .study_cli import main as cli_main
-
-    return cli_main(argv)
-
-
 class _CallableModule(types.ModuleType):
     """``import dampviz.study`` binds the package attribute ``dampviz.study`` to this module
     (the import system does that after the module runs), hiding the function of the same
@@ -660,7 +652,8 @@ sys.modules[__name__].__class__ = _CallableModule
 
 
 if __name__ == "__main__":  # pragma: no cover - exercised through subprocess in the tests
-    # run the imported module's main, so that worker processes find its functions by the name
-    # dampviz.study (not __main__)
+    # ``python -m dampviz.study STUDY.json ...`` is the command line of dampviz.study_cli (which
+    # imports this module as dampviz.study, so that worker processes find its functions by that
+    # name, not __main__); imported by name so that this module never imports its own CLI
     import importlib
-    sys.exit(importlib.import_module("dampviz.study").main())
+    sys.exit(importlib.import_module("dampviz.study_cli").main())

@@ -147,7 +147,7 @@ def hist_summary(s, o, pick="all", zone="roll", source="lap", log_key=None):
     for a lap/segment ``pick`` and a ``zone`` ("roll", "a_lat", "knee" or {"front": m/s,
     "rear": m/s} at the damper), the other choices at the view's defaults."""
     from dampviz.dashboard import logdata
-    from dampviz.dashboard.views.histchoices import hist_view
+    from dampviz.dashboard.histchoices import hist_view
 
     if isinstance(zone, dict):
         kind, zf, zr = "value", zone["front"] * 1000.0, zone["rear"] * 1000.0

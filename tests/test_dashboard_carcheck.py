@@ -19,7 +19,8 @@ import dampviz as dv
 from dampviz.dashboard import cache, controls, create_app, ids, newvehicle, services
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.framework import Gate
-from dampviz.dashboard.views import histchoices, histlaps, histograms, histtravel, spectrum
+from dampviz.dashboard import histchoices
+from dampviz.dashboard.views import histlaps, histograms, histtravel, spectrum
 
 F_BODY, F_WHEEL = 2.5, 12.0
 A_BODY, A_WHEEL = 0.006, 0.0008

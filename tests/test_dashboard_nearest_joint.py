@@ -10,7 +10,7 @@ import dampviz as dv
 from dampviz.dashboard import ids, proposal, services
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import criterion
-from dampviz.dashboard.views import optimise as op
+from dampviz.dashboard import nearest
 
 from conftest import callback_request
 
@@ -58,7 +58,7 @@ def test_the_button_proposes_the_joint_optimums_clicks_for_confirmation(app, cli
     assert "joint optimum" in note and "nothing pinned" in note
     # its clicks are the nearest to the joint optimum, not to the held-axle optima
     j = criterion.r_joint_optimum(s, o)
-    want, _, _ = op.nearest_clicks_session(s, j, "x")
+    want, _, _ = nearest.nearest_clicks_session(s, j, "x")
     assert sess.clicks_of(pending["session"]) == sess.clicks_of(want)
     lines = proposal.verdict_lines(pending["session"], o)
     assert {c for c, _st, _t in lines} >= {"FL", "FR"}

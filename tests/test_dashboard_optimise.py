@@ -13,6 +13,7 @@ from conftest import callback_request
 from dampviz.dashboard import ids
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import criterion, rig
+from dampviz.dashboard import nearest
 from dampviz.dashboard.views import optimise as op
 
 ALL4 = list(dv.ADJUSTERS)
@@ -219,15 +220,15 @@ def test_nearest_click_is_the_nearest_coefficient_at_the_wheel():
     model, c = _log_model()
     mr = 0.63
     for k in (0, 7, 30):                                   # exactly a click's coefficient
-        assert op.nearest_click(model, "ls_bump", mr, c[k] * mr ** 2) == (k, pytest.approx(
+        assert nearest.nearest_click(model, "ls_bump", mr, c[k] * mr ** 2) == (k, pytest.approx(
             c[k] * mr ** 2, rel=1e-12), True)
     # between clicks 11 and 12 (c falls with the click): 1 % of the gap from 12 -> 12, from 11 -> 11
     lo, hi = c[12] * mr ** 2, c[11] * mr ** 2
-    assert op.nearest_click(model, "hs_bump", mr, lo + 0.01 * (hi - lo))[0] == 12
-    assert op.nearest_click(model, "hs_bump", mr, hi - 0.01 * (hi - lo))[0] == 11
+    assert nearest.nearest_click(model, "hs_bump", mr, lo + 0.01 * (hi - lo))[0] == 12
+    assert nearest.nearest_click(model, "hs_bump", mr, hi - 0.01 * (hi - lo))[0] == 11
     # outside the range: the nearest end, flagged
-    assert op.nearest_click(model, "ls_rebound", mr, 1e6)[::2] == (0, False)
-    assert op.nearest_click(model, "ls_rebound", mr, 1.0)[::2] == (30, False)
+    assert nearest.nearest_click(model, "ls_rebound", mr, 1e6)[::2] == (0, False)
+    assert nearest.nearest_click(model, "ls_rebound", mr, 1.0)[::2] == (30, False)
 
 
 def test_nearest_clicks_session_sets_both_corners_of_each_axle_and_warns_outside(s):
@@ -235,7 +236,7 @@ def test_nearest_clicks_session_sets_both_corners_of_each_axle_and_warns_outside
     mr = {a: setup.vehicle.mr(a) for a in dv.AXLES}
     target = {"front": setup.model("front").coefficient("ls_bump", 12) * mr["front"] ** 2,
               "rear": setup.model("rear").coefficient("hs_rebound", 7) * mr["rear"] ** 2}
-    new, note, warning = op.nearest_clicks_session(s, target, "test")
+    new, note, warning = nearest.nearest_clicks_session(s, target, "test")
     c = sess.clicks_of(new)
     assert c["FL"] == c["FR"] and c["RL"] == c["RR"]
     assert c["FL"]["ls_bump"] == 12 and c["RL"]["hs_rebound"] == 7
@@ -249,10 +250,10 @@ def test_nearest_clicks_session_sets_both_corners_of_each_axle_and_warns_outside
             assert err[k - lo] == min(err)
     assert warning == "" and "nothing pinned" in note
     assert new["mode"] == "clicks"
-    _, _, warning = op.nearest_clicks_session(s, {"front": 50000.0, "rear": 3000.0}, "test")
+    _, _, warning = nearest.nearest_clicks_session(s, {"front": 50000.0, "rear": 3000.0}, "test")
     assert "outside the click range of front LS bump" in warning and "rear" not in warning
     with pytest.raises(dv.DampvizError, match="damper mode is direct"):
-        op.nearest_clicks_session(sess.set_mode(s, "direct"), target, "test")
+        nearest.nearest_clicks_session(sess.set_mode(s, "direct"), target, "test")
 
 
 def test_the_views_linear_optima_are_their_sweeps_minima(s, o):

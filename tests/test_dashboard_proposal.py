@@ -9,7 +9,7 @@ from dash.exceptions import PreventUpdate
 from dampviz.dashboard import controls, logdata, proposal
 from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import optimise as op
-from dampviz.dashboard.views.histchoices import hist_view
+from dampviz.dashboard.histchoices import hist_view
 
 
 @pytest.fixture()

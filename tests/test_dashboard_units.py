@@ -427,14 +427,14 @@ def test_a_units_flip_does_not_mark_the_click_suggestion_stale(client_data):
 
 
 def test_nearest_click_notes_in_imperial():
-    from dampviz.dashboard.views import optimise as op
+    from dampviz.dashboard import nearest
     from dampviz.units import NS_M_PER_LBF_S_IN
     s = sess.default_session()
-    _, note, warning = op.nearest_clicks_session(s, {"front": 50000.0, "rear": 3000.0}, "t",
+    _, note, warning = nearest.nearest_clicks_session(s, {"front": 50000.0, "rear": 3000.0}, "t",
                                                  "imperial")
     assert f"front {50000.0 / NS_M_PER_LBF_S_IN:.1f} lbf·s/in → clicks" in note
     assert "N·s/m" not in note + warning and "lbf·s/in at the wheel" in warning
-    assert "front 50000 N·s/m → clicks" in op.nearest_clicks_session(
+    assert "front 50000 N·s/m → clicks" in nearest.nearest_clicks_session(
         s, {"front": 50000.0, "rear": 3000.0}, "t")[1]
 
 

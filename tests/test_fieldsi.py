@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from dampviz.dashboard import fieldsi, ids, panelunits
-from dampviz.dashboard.views.histchoices import hist_view
+from dampviz.dashboard.histchoices import hist_view
 from dampviz.units import KMH_PER_MPH, MM_PER_IN, round_display
 
 

@@ -135,8 +135,9 @@ def test_cli_reports_a_bad_study_file(tmp_path, capsys):
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"dampviz_study": 1, "setups": [{"name": "x",
                                                                 "front": {"ls_bump": 99}}]}))
-    cli = importlib.import_module("dampviz.study")        # dv.study is the function
-    assert callable(cli)                                  # and the module calls it too
+    mod = importlib.import_module("dampviz.study")        # dv.study is the function
+    assert callable(mod)                                  # and the module calls it too
+    cli = importlib.import_module("dampviz.study_cli")    # python -m dampviz.study runs this
     assert cli.main([str(bad), "--serial", "--out", str(tmp_path / "o.csv")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "setups[0]" in err and "ls_bump" in err and "99" in err

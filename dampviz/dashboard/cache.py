@@ -70,12 +70,8 @@ _TMP_AGE_S = 60.0                                 # a temporary file older than 
 _SUFFIX = {"upload": ".csv", "model": ".csv", "vehicle": ".json"}
 
 
-def cache_dir() -> Path:
-    """Directory of the disk cache: ``$DAMPVIZ_CACHE_DIR`` or ``<tmp>/dampviz-cache-<uid>`` (one
-    per user, so two users' servers on one host never meet)."""
-    env = os.environ.get(storage.CACHE_ENV)
-    return Path(env) if env else \
-        Path(tempfile.gettempdir()) / f"dampviz-cache-{os.geteuid()}"
+#: the cache folder's path (:func:`storage.cache_dir`)
+cache_dir = storage.cache_dir
 
 
 def root() -> Path:

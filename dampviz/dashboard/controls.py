@@ -23,7 +23,7 @@ from .panelunits import VEHICLE_PANEL_FIELDS, VEHICLE_PANEL_NULLABLE, VEHICLE_PA
 from . import session as sess
 from .session import SLOTS
 from .style import SLOT_DASH_NAMES, upload_box
-from .views.histchoices import zone_fields
+from .histchoices import zone_fields
 
 AXLE_SLIDERS = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
 CORNER_SLIDERS = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}

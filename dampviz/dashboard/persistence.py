@@ -34,7 +34,7 @@ from dampviz.units import KMH_PER_MPH
 from . import background, cache, files, ids, messages, services
 from . import session as sess
 from .style import upload_box
-from .views.histchoices import field_mm_s, field_shown
+from .histchoices import field_mm_s, field_shown
 
 #: view options kept with the session: control id -> property "value"
 VIEW_CONTROLS = (ids.TABS, ids.FRF_DOFS, ids.FRF_XSCALE, ids.RIG_MODE, ids.CURVES_AT,

@@ -45,7 +45,7 @@ def is_waiting(pending) -> bool:
 def _lap_view():
     """The histogram choices of the verdict: the simulated lap, the roll-velocity v_zone,
     the view's default bins."""
-    from .views.histchoices import hist_view
+    from .histchoices import hist_view
     return hist_view("lap", None, "all", "roll", None, None)
 
 

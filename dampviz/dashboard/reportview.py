@@ -73,7 +73,7 @@ def _title_of(fig):
 
 
 def _verdict_caption(s, o, hist_values):
-    from .views.histchoices import hist_view
+    from .histchoices import hist_view
     cur = logdata.histograms(s, o, hist_view(*hist_values))
     if "corners" not in cur:
         return cur.get("message", "")

@@ -397,6 +397,14 @@ def open_cache(path, env: str | None = None, private: bool = False,
 
 # ------------------------------------------------------------------------------------------------
 # start-up
+def cache_dir() -> Path:
+    """Directory of the disk cache: ``$DAMPVIZ_CACHE_DIR`` or ``<tmp>/dampviz-cache-<uid>`` (one
+    per user, so two users' servers on one host never meet)."""
+    env = os.environ.get(CACHE_ENV)
+    return Path(env) if env else \
+        Path(tempfile.gettempdir()) / f"dampviz-cache-{os.geteuid()}"
+
+
 # ------------------------------------------------------------------------------------------------
 def check_start() -> None:
     """What the server checks before it serves (``python app.py``, each gunicorn worker, and
@@ -409,8 +417,6 @@ def check_start() -> None:
         With the folder's path and the fix.
     """
     server_key()
-    from .cache import cache_dir
-
     env = CACHE_ENV if os.environ.get(CACHE_ENV) else None
     check_folder(cache_dir(), env)
     shared = os.environ.get(SHARED_ENV)

@@ -10,7 +10,7 @@ import pytest
 import dampviz as dv
 from dampviz.dashboard import services
 from dampviz.dashboard import session as sess
-from dampviz.dashboard.views import histchoices
+from dampviz.dashboard import histchoices
 
 from conftest import callback_request, component_texts as _texts, strip_request  # noqa: F401
 

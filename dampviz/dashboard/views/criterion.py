@@ -13,14 +13,13 @@ from dash import Input, Output, Patch, State, dcc, html, no_update
 
 import dampviz as dv
 
-from .. import ids, services
+from .. import ids, nearest, services
 from .. import session as sess
 from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, LEGEND_INSIDE, REAR, axis, base_layout, baseline_series, compact,
                      graph, new_figure, slot_legend, slot_of)
 from ..framework import View
 from . import session_state
-from . import optimise
 
 NAME = "criterion"
 TAB = ids.TAB_CRITERION
@@ -148,7 +147,7 @@ def nearest_joint_outputs(s, o, units="si"):
     dialog (:mod:`dampviz.dashboard.proposal`, which shows their histogram verdict before
     anything is applied)."""
     opt = r_joint_optimum(s, o)
-    pend, note = optimise.nearest_outputs(s, opt, "nearest clicks to the R optimum", units)
+    pend, note = nearest.nearest_outputs(s, opt, "nearest clicks to the R optimum", units)
     return pend, (note + f"; both axles solved together: the R map's joint optimum (R front + "
                   f"rear {opt['r_sum']:.4f}), not each axle with the other held")
 

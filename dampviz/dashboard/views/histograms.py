@@ -18,7 +18,7 @@ from ..style import empty_figure, graph, upload_box
 from ..framework import View
 from ..reactions import client_state, clientside
 from . import gate_input, histband, histcompare, histlaps, histtravel, logmap, session_state
-from .histchoices import (field_mm_s, field_shown, hist_view, view_inputs,  # noqa: F401
+from ..histchoices import (field_mm_s, field_shown, hist_view, view_inputs,  # noqa: F401
                           view_states)
 from .histfigures import histogram_figure, time_strip_figure  # noqa: F401 (the view's API)
 

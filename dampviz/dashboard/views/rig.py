@@ -18,14 +18,13 @@ import dampviz as dv
 from dampviz.errors import DampvizError
 from dampviz.units import display
 
-from .. import htmltext, ids, services
+from .. import htmltext, ids, nearest, services
 from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, SLOT_MARKER, axis, base_layout,
                      baseline_series, compact, graph, new_figure, slot_legend, slot_of)
 from ..framework import View
 from ..reactions import clientside
 from . import gate_input
-from . import optimise
 
 NAME = "rig"
 TAB = ids.TAB_RIG
@@ -132,7 +131,7 @@ def register(app, reactions):
                   State(ids.STORE_OPTIONS, "data"), State(ids.RIG_MODE, "value"),
                   State(ids.RADIO_UNITS, "value"), prevent_initial_call=True)
     def set_nearest_clicks(_n, s, o, mode, units="si"):
-        return optimise.nearest_outputs(s, cpl_optimum(s, o, check_mode(mode)),
+        return nearest.nearest_outputs(s, cpl_optimum(s, o, check_mode(mode)),
                                         f"nearest clicks to the {mode} CPL optimum", units)
 
     @app.callback(Output(ids.STORE_RIG_ITERATION, "data"), Output(ids.RIG_ITER_TABLE, "children"),

@@ -20,7 +20,7 @@ from ..summary import (AXLE_READOUTS, CORNER_READOUTS, readouts, reference_slot,
                        summary_children)
 from . import gate_baselines, gate_strip, gate_units, read_gate
 from . import zeta as zeta_view
-from .histchoices import hist_view, view_inputs
+from ..histchoices import hist_view, view_inputs
 
 #: what the strip reads beside the gate's session: the histogram choices (its LS shares are
 #: the histogram view's), then, as states, the last slider move (the prefetch's hint) and

@@ -11,7 +11,7 @@ from dash import Input, State, no_update
 import dampviz as dv
 from dampviz.units import KMH_PER_MPH, MM_PER_IN
 
-from .. import fieldsi, ids, logdata, services
+from . import fieldsi, ids, logdata, services
 
 
 def view_inputs():
