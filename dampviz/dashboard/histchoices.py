@@ -6,10 +6,11 @@ read the same choices (:func:`hist_view`), and they must not import the whole vi
 
 from __future__ import annotations
 
+import numpy as np
 from dash import Input, State, no_update
 
 import dampviz as dv
-from dampviz.units import KMH_PER_MPH, MM_PER_IN
+from dampviz.units import KMH_PER_MPH, MM_PER_IN, display
 
 from . import fieldsi, ids, logdata, services
 
@@ -97,3 +98,26 @@ def zone_fields(old_car, car, front, rear, field_units=None):
                                       abs(float(value) - was[axle]) < 0.05)
         return new[axle] if untouched and new[axle] != value else no_update
     return follow(front, "front"), follow(rear, "rear")
+
+
+def zone_text(zones, units="si"):
+    """v_zone per axle, or per corner where left and right differ; "bump / rebound" where they
+    differ. ``zones``: {corner: [v_rebound, v_bump]} [m/s at the damper]; shown in mm/s or in/s
+    (``units``)."""
+    vs, vu = display("velocity", units)
+    fmt = ".1f" if units == "si" else ".3f"
+
+    def one(v):
+        if abs(v[0] - v[1]) < 5e-5:
+            return f"{v[1] * vs:{fmt}}"
+        return f"bump {v[1] * vs:{fmt}} / rebound {v[0] * vs:{fmt}}"
+    parts = []
+    for axle, (left, right) in (("front", ("FL", "FR")), ("rear", ("RL", "RR"))):
+        zl, zr = zones.get(left), zones.get(right)
+        if zl is None or zr is None:
+            continue
+        if np.allclose(zl, zr, rtol=0, atol=5e-5):
+            parts.append(f"{axle} {one(zl)}")
+        else:
+            parts.append(f"{left} {one(zl)}, {right} {one(zr)}")
+    return ", ".join(parts) + f" {vu}"

@@ -122,3 +122,25 @@ def summary_children(m, bm, lap, blap, units="si", ref=None):
                   f"R {m.c_eq['rear'] * cs:.{0 if units == 'si' else 1}f} {cu}",
                   className="val")]))
     return items
+
+
+#: ζ verdict -> (mark after the number, CSS class, words for the title)
+ZETA_MARK = {"in range": ("", "zeta-ok", "inside Nowlan's range"),
+         "low": (" ↓", "zeta-low", "below Nowlan's range"),
+         "high": (" ↑", "zeta-high", "above Nowlan's range"),
+         None: ("", "zeta-none", "no published range for the rear")}
+
+
+def zeta_item(dr):
+    """The summary strip's damping-ratio entry (``dr``: :func:`dampviz.damping_ratios`' result): the front ζ per zone (marked where outside Nowlan's range)
+    and the body modes, e.g. "ζ front 0.87/0.37/1.05↑/0.46↑ · heave 0.35, pitch od, roll
+    0.46"; the title spells it out."""
+    fl = dr.corner("FL")
+    zones = "/".join(f"{fl.zeta[a]:.2f}{ZETA_MARK[fl.verdict(a)][0].strip()}" for a in dv.ADJUSTERS)
+    body = ", ".join(f"{b.motion} {'od' if b.overdamped else f'{b.zeta:.2f}'}" for b in dr.body)
+    title = ("front ζ LS bump / HS bump / LS rebound / HS rebound (eq. 1.3; ↑ above, ↓ below "
+             "Nowlan's range); body modes' ζ, od = overdamped (no oscillation): "
+             + "; ".join(b.text() for b in dr.body))
+    return html.Div(className="sum-item front zeta-item", title=title, children=[
+        html.Span("ζ front", className="lab"), html.Span(zones, className="val"),
+        html.Span(f" · {body}", className="val small")])

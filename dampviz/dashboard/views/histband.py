@@ -95,7 +95,8 @@ def schedule(s) -> bool:
         try:
             _BANDS.get(key, lambda: _compute(setup))
         except Exception as err:  # noqa: BLE001 - the poll shows why and stops
-            _BANDS.get(key, lambda: {"error": str(err) or type(err).__name__})
+            failed = {"error": str(err) or type(err).__name__}
+            _BANDS.get(key, lambda: failed)
         finally:
             with _LOCK:
                 _BUSY["key"] = None

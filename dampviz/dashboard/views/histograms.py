@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
@@ -18,7 +17,7 @@ from ..style import empty_figure, graph, upload_box
 from ..framework import View
 from ..reactions import client_state, clientside
 from . import gate_input, histband, histcompare, histlaps, histtravel, logmap, session_state
-from ..histchoices import (field_mm_s, field_shown, hist_view, view_inputs,  # noqa: F401
+from ..histchoices import (field_mm_s, field_shown, hist_view, view_inputs, zone_text,  # noqa: F401
                           view_states)
 from .histfigures import histogram_figure, time_strip_figure  # noqa: F401 (the view's API)
 
@@ -485,29 +484,6 @@ def resim_children(setup, pick="all", zone="roll"):
                                 html.Th("Δ LS rebound [% pts]"), html.Th("Δ skewness [-]")])),
             html.Tbody(rows)]),
         html.Div(className="verdict-row", children=verdicts)])
-
-
-def zone_text(zones, units="si"):
-    """v_zone per axle, or per corner where left and right differ; "bump / rebound" where they
-    differ. ``zones``: {corner: [v_rebound, v_bump]} [m/s at the damper]; shown in mm/s or in/s
-    (``units``)."""
-    vs, vu = display("velocity", units)
-    fmt = ".1f" if units == "si" else ".3f"
-
-    def one(v):
-        if abs(v[0] - v[1]) < 5e-5:
-            return f"{v[1] * vs:{fmt}}"
-        return f"bump {v[1] * vs:{fmt}} / rebound {v[0] * vs:{fmt}}"
-    parts = []
-    for axle, (left, right) in (("front", ("FL", "FR")), ("rear", ("RL", "RR"))):
-        zl, zr = zones.get(left), zones.get(right)
-        if zl is None or zr is None:
-            continue
-        if np.allclose(zl, zr, rtol=0, atol=5e-5):
-            parts.append(f"{axle} {one(zl)}")
-        else:
-            parts.append(f"{left} {one(zl)}, {right} {one(zr)}")
-    return ", ".join(parts) + f" {vu}"
 
 
 def hist_info_text(lap, units="si"):

@@ -20,8 +20,7 @@ from ..session import DAMPER_PARAMS, SLOTS
 from ..framework import View
 from ..reactions import clientside
 from . import session_state
-from ..histchoices import hist_view, view_states
-from .histograms import zone_text
+from ..histchoices import hist_view, view_states, zone_text
 
 NAME = "sheet"
 TAB = ids.TAB_SHEET

@@ -17,9 +17,8 @@ from dash import Output, State, no_update
 from .. import htmltext, ids, logdata, services
 from ..framework import Join
 from ..summary import (AXLE_READOUTS, CORNER_READOUTS, readouts, reference_slot,
-                       summary_children)
+                       summary_children, zeta_item)
 from . import gate_baselines, gate_strip, gate_units, read_gate
-from . import zeta as zeta_view
 from ..histchoices import hist_view, view_inputs
 
 #: what the strip reads beside the gate's session: the histogram choices (its LS shares are
@@ -67,7 +66,7 @@ def strip_values(g, axle_ids, corner_ids):
     base = logdata.histograms(b, o, view) if b and view["source"] == "lap" else None
     setup = services.setup_of(s)
     ref = reference_slot([p[0] for p in gate_baselines(g)], ref) if b else None
-    zeta = zeta_view.strip_item(services.damping_ratios(s, o))      # issue 26: ζ at a glance
+    zeta = zeta_item(services.damping_ratios(s, o))          # ζ at a glance
     return (htmltext.page([*summary_children(m, bm, cur, base, units, ref), zeta]),
             readouts(setup, axle_ids, units), readouts(setup, corner_ids, units))
 

@@ -12,6 +12,7 @@ from dash import Output, dcc, html
 import dampviz as dv
 
 from .. import helpbox, htmltext, ids, services
+from ..summary import ZETA_MARK as _MARK
 from ..framework import View
 
 NAME, TAB = "zeta", ids.TAB_ZETA
@@ -19,13 +20,6 @@ NAME, TAB = "zeta", ids.TAB_ZETA
 _ZONE = {"ls_bump": "LS bump", "hs_bump": "HS bump", "ls_rebound": "LS rebound",
          "hs_rebound": "HS rebound"}
 _SHORT = {"ls_bump": "LSB", "hs_bump": "HSB", "ls_rebound": "LSR", "hs_rebound": "HSR"}
-#: verdict -> (mark after the number, CSS class, words for the title)
-_MARK = {"in range": ("", "zeta-ok", "inside Nowlan's range"),
-         "low": (" ↓", "zeta-low", "below Nowlan's range"),
-         "high": (" ↑", "zeta-high", "above Nowlan's range"),
-         None: ("", "zeta-none", "no published range for the rear")}
-
-
 def _range_text(lo_hi):
     return f"{lo_hi[0]:g}–{lo_hi[1]:g}"
 
@@ -99,21 +93,6 @@ def zeta_panel(dr, units="si"):
         html.Div(className="zeta-source", children=(
             f"c_eq at the wheel: front {c['FL'] * cs:.{d}f}, rear {c['RL'] * cs:.{d}f} {cu}"
             + (f" — {dr.eq_label}" if dr.eq_label else "")))])
-
-
-def strip_item(dr):
-    """The summary strip's entry: the front ζ per zone (marked where outside Nowlan's range)
-    and the body modes, e.g. "ζ front 0.87/0.37/1.05↑/0.46↑ · heave 0.35, pitch od, roll
-    0.46"; the title spells it out."""
-    fl = dr.corner("FL")
-    zones = "/".join(f"{fl.zeta[a]:.2f}{_MARK[fl.verdict(a)][0].strip()}" for a in dv.ADJUSTERS)
-    body = ", ".join(f"{b.motion} {'od' if b.overdamped else f'{b.zeta:.2f}'}" for b in dr.body)
-    title = ("front ζ LS bump / HS bump / LS rebound / HS rebound (eq. 1.3; ↑ above, ↓ below "
-             "Nowlan's range); body modes' ζ, od = overdamped (no oscillation): "
-             + "; ".join(b.text() for b in dr.body))
-    return html.Div(className="sum-item front zeta-item", title=title, children=[
-        html.Span("ζ front", className="lab"), html.Span(zones, className="val"),
-        html.Span(f" · {body}", className="val small")])
 
 
 def layout():
