@@ -365,6 +365,16 @@
 
     D.hide = function () { return {display: "none"}; };
 
+    /* the buttons that start kernel work (warmup.KERNEL_BUTTONS): disabled while the kernels
+       are prepared ("store-kernels" false), enabled once they are ready; one value per output */
+    D.whilePreparing = function (ready) {
+        var ctx = window.dash_clientside.callback_context || {};
+        var n = (ctx.outputs_list || []).length;
+        var out = [];
+        for (var i = 0; i < n; i++) { out.push(!ready); }
+        return out;
+    };
+
     /* a mapped corner's units follow its kind (position: mm, m, in; velocity: mm/s, m/s, in/s) */
     D.mapUnits = function (kind, unit) {
         var R = K(arguments).ROLE_UNITS, u = kind === "velocity" ? R.velocity : R.position;

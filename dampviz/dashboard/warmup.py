@@ -18,16 +18,25 @@ import sys
 import threading
 import time
 
-from dash import Input, Output, dcc
+from dash import ClientsideFunction, Input, Output, dcc
 from dash.exceptions import PreventUpdate
+
+from dampviz.errors import DampvizError
 
 from . import ids
 
-__all__ = ["PREPARING", "ready", "start", "mark_ready", "layout", "register"]
+__all__ = ["PREPARING", "KERNEL_BUTTONS", "ready", "refuse", "start", "mark_ready", "layout", "register"]
 
 #: what a view shows while the kernels are prepared
 PREPARING = ("preparing: the numeric kernels are being loaded (compiled on the first start "
              "after an install: about a minute); this view draws as soon as they are ready")
+
+#: the buttons that start work on the kernels (a lap, the sweep, the optimiser, the report and
+#: the print view): disabled while the kernels are prepared, so a press never starts a job that
+#: compiles them a second time in a worker. The rig's "CPL per click" button has its own
+#: enabled state (the rig view's reaction); its callback refuses while preparing (:func:`refuse`)
+KERNEL_BUTTONS = (ids.BUTTON_LAPTIME, ids.LAPTIME_SWEEP_BUTTON, ids.BUTTON_OPTIMISE,
+                  ids.BUTTON_REPORT, ids.BUTTON_PRINT)
 
 _READY = threading.Event()
 _STATE = {"thread": None, "error": None}
@@ -49,6 +58,13 @@ if hasattr(os, "register_at_fork"):
 def ready() -> bool:
     """True once the kernels are loaded (or no warm-up was asked for)."""
     return _READY.is_set()
+
+
+def refuse(what):
+    """Raise the "preparing" message for ``what`` (a button's work) while the kernels load: the
+    banner shows it and nothing starts."""
+    if not ready():
+        raise DampvizError(f"{what}: {PREPARING}; press again then")
 
 
 def mark_ready():
@@ -107,3 +123,10 @@ def register(app, reactions):
         if not ready():
             raise PreventUpdate
         return True, True
+
+    # in the browser (no request): at page load and when the flag flips; the buttons' own
+    # "running" states write the same property while a job runs
+    app.clientside_callback(
+        ClientsideFunction("dampviz", "whilePreparing"),
+        [Output(b, "disabled", allow_duplicate=True) for b in KERNEL_BUTTONS],
+        Input(ids.STORE_KERNELS, "data"), prevent_initial_call="initial_duplicate")

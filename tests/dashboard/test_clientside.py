@@ -176,3 +176,12 @@ def test_the_band_poll_stops_once_per_new_setup(client):
                                      [{"setup": moved}], [None])
     assert first == [True] and again == ["NU"] and other == [True]
     assert none == ["NU"]
+
+
+def test_kernel_buttons_are_off_while_preparing(client):
+    from dampviz.dashboard import warmup
+    ctx = {"outputs_list": [{"id": b, "property": "disabled"} for b in warmup.KERNEL_BUTTONS]}
+    preparing, ready = call("whilePreparing", [False], [True], client=client, ctx=ctx)
+    n = len(warmup.KERNEL_BUTTONS)
+    assert n >= 5
+    assert preparing == [True] * n and ready == [False] * n

@@ -99,3 +99,25 @@ def test_a_forked_child_never_waits_for_a_warm_up_it_does_not_have(fresh):
     assert os.read(r, 1) == b"1"
     go.set()
     assert warmup.wait(30)
+
+
+def test_the_kernel_buttons_follow_the_flag_in_the_browser():
+    app = create_app(warm=False)
+    cb = next(c for c in app._callback_list
+              if (c.get("clientside_function") or {}).get("function_name") == "whilePreparing")
+    outs = [o.split("@")[0] for o in cb["output"].strip(".").split("...")]
+    assert [o.rsplit(".", 1) for o in outs] == [[b, "disabled"] for b in warmup.KERNEL_BUTTONS]
+    assert [i["id"] for i in cb["inputs"]] == [ids.STORE_KERNELS]
+    assert cb["prevent_initial_call"] is False or cb["prevent_initial_call"] == "initial_duplicate"
+    # every button named is on the page
+    comps = layout_values(app.layout())
+    assert all(b in comps for b in warmup.KERNEL_BUTTONS)
+
+
+def test_the_rig_click_steps_refuse_while_preparing(fresh):
+    from dampviz.errors import DampvizError
+    with pytest.raises(DampvizError, match="CPL per click: preparing"):
+        warmup.refuse("CPL per click")
+    warmup.mark_ready()
+    warmup.refuse("CPL per click")                  # ready: nothing raised
+

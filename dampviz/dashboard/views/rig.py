@@ -18,7 +18,7 @@ import dampviz as dv
 from dampviz.errors import DampvizError
 from dampviz.units import display
 
-from .. import htmltext, ids, nearest, services
+from .. import htmltext, ids, nearest, services, warmup
 from ..figunits import factor, in_units, num, relabel
 from ..style import (FRONT, HZ_HOVER_TITLE, LEGEND_INSIDE, REAR, SLOT_MARKER, axis, base_layout,
                      baseline_series, compact, graph, new_figure, slot_legend, slot_of)
@@ -121,6 +121,7 @@ def register(app, reactions):
                   State(ids.RIG_MODE, "value"), State(ids.RADIO_UNITS, "value"),
                   prevent_initial_call=True)
     def run_click_steps(_n, s, mode, units="si"):
+        warmup.refuse("CPL per click")
         setup = services.setup_of(s)
         data = compute_click_steps(setup, check_mode(mode))
         return {"clicks": s["clicks"], "rig_mode": mode}, click_steps_table(data, units or "si")
