@@ -46,6 +46,7 @@ import numpy as np
 import pandas as pd
 from scipy.special import ndtr
 
+from .cornermap import CornerMapping
 from .damper import ADJUSTER_LABELS, ADJUSTERS, AXLE_OF
 from .errors import DampvizError
 from .logs import CORNERS
@@ -647,7 +648,7 @@ class CornerHistogram:
 
 
 @dataclass(frozen=True, eq=False)
-class HistogramSet(Mapping):
+class HistogramSet(CornerMapping):
     """Mapping corner -> :class:`CornerHistogram` with the settings used."""
 
     corners: dict
@@ -671,18 +672,6 @@ class HistogramSet(Mapping):
         """corner -> (bin width, range) [m/s at the damper]."""
         return {c: (float(h.edges_m_s[1] - h.edges_m_s[0]), float(-h.centres_m_s[0]))
                 for c, h in self.corners.items()}
-
-    def __getitem__(self, key):
-        try:
-            return self.corners[key]
-        except KeyError:
-            raise KeyError(f"no corner {key!r}; have {list(self.corners)}") from None
-
-    def __iter__(self):
-        return iter(self.corners)
-
-    def __len__(self):
-        return len(self.corners)
 
 
 def histogram_bins(bin_m_s=0.004, range_m_s=0.290):
@@ -1126,21 +1115,12 @@ class CornerComparison:
 
 
 @dataclass(frozen=True, eq=False)
-class HistogramComparison(Mapping):
+class HistogramComparison(CornerMapping):
     """Mapping corner -> :class:`CornerComparison` with the two labels."""
 
     corners: dict
     label_a: str
     label_b: str
-
-    def __getitem__(self, key):
-        return self.corners[key]
-
-    def __iter__(self):
-        return iter(self.corners)
-
-    def __len__(self):
-        return len(self.corners)
 
 
 def compare_histograms(a, b, label_a="A", label_b="B"):

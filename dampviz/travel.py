@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .cornermap import CornerMapping
 from .damper import AXLE_OF, CORNERS
 from .errors import DampvizError
 from .histogram import _window_weights
@@ -134,7 +135,7 @@ class CornerTravel:
 
 
 @dataclass(frozen=True, eq=False)
-class TravelHistogramSet(Mapping):
+class TravelHistogramSet(CornerMapping):
     """Mapping corner -> :class:`CornerTravel`, with the settings used.
 
     ``bin_m`` [m], the common ``edges_m`` of every corner [m], the selection's ``windows``
@@ -157,18 +158,6 @@ class TravelHistogramSet(Mapping):
     def included_text(self):
         """What the histograms include, e.g. "41.2 s of 75.0 s"."""
         return f"{self.included_s:.1f} s of {self.total_s:.1f} s"
-
-    def __getitem__(self, key):
-        try:
-            return self.corners[key]
-        except KeyError:
-            raise KeyError(f"no corner {key!r}; have {list(self.corners)}") from None
-
-    def __iter__(self):
-        return iter(self.corners)
-
-    def __len__(self):
-        return len(self.corners)
 
 
 def _per_corner(value, corner, what, unit="m"):

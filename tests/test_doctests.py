@@ -11,7 +11,7 @@ import pytest
 #: the core modules whose public functions carry examples (the dashboard has none)
 MODULES = ("dampviz.conversions", "dampviz.units", "dampviz.frf", "dampviz.damper",
            "dampviz.criterion", "dampviz.rig", "dampviz.presets", "dampviz.spectrum",
-           "dampviz.travel")
+           "dampviz.travel", "dampviz.cornermap")
 
 
 @pytest.mark.parametrize("name", MODULES)
