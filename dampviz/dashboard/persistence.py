@@ -38,7 +38,7 @@ from dampviz.units import KMH_PER_MPH, MM_PER_IN
 from . import background, cache, fieldsi, files, ids, messages, proposal, services
 from . import session as sess
 from .style import upload_box
-from .views.histchoices import field_mm_s, field_shown
+from .histchoices import field_mm_s, field_shown
 
 #: view options kept with the session: control id -> property "value"
 VIEW_CONTROLS = (ids.TABS, ids.FRF_DOFS, ids.FRF_XSCALE, ids.RIG_MODE, ids.CURVES_AT,
