@@ -146,7 +146,7 @@ def test_a_new_vehicle_writes_its_zone_rounded_with_the_exact_value():
     from dash import no_update
     from dampviz.dashboard import services
     from dampviz.dashboard import session as sess
-    from dampviz.dashboard.views.histchoices import field_shown, zone_fields
+    from dampviz.dashboard.histchoices import field_shown, zone_fields
     car = services.setup_of(sess.default_session()).vehicle
     moved = car.replace(mr_front=0.8, mr_rear=0.9)
     was, new = services.default_zone_mm_s(car), services.default_zone_mm_s(moved)
