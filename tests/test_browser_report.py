@@ -23,8 +23,10 @@ VIEWS = ("frf:graph-frf", "criterion:graph-criterion", "rig:graph-rig", "rig:gra
 _IMAGES_JS = """
 return Array.from(document.querySelectorAll('figure')).map(function (f) {
     var i = f.querySelector('img'), r = f.getBoundingClientRect();
-    return [f.getAttribute('data-view'), f.querySelector('h3').textContent,
-            !!(i && i.complete && i.naturalWidth > 100), r.width, r.height];
+    var h = f.querySelector('h3');
+    return [f.getAttribute('data-view'), i ? i.getAttribute('alt') : '',
+            !!(i && i.complete && i.naturalWidth > 100), r.width, r.height,
+            h ? h.textContent : ''];
 });
 """
 
@@ -59,9 +61,14 @@ def test_report_download_and_print_view(dash_duo, tmp_path):
     figs = drv.execute_script(_IMAGES_JS)
     keys = [f[0] for f in figs]
     assert set(VIEWS) <= set(keys) and len(keys) == n_figs, keys
-    for key, title, ok, w, h in figs:
+    seen = set()
+    for key, title, ok, w, h, heading in figs:
         assert ok and w > 300 and h > 200, (key, w, h)
         assert re.search(r"\[[^\]]+\]", title) or " — " in title, title
+        view = key.split(":")[0]                   # the view's name heads its first figure only
+        assert bool(heading) == (view not in seen) and (not heading or title.startswith(
+            heading)), (key, heading, title)
+        seen.add(view)
     height = drv.execute_script("return document.documentElement.scrollHeight;")
     drv.set_window_size(794, min(height + 140, 16000))
     drv.save_screenshot(str(tmp_path / "report_print.png"))

@@ -153,7 +153,7 @@ def test_summary_strip_and_readouts_in_imperial():
     s, o = sess.default_session(), dict(sess.DEFAULT_OPTIONS)
     m = services.metrics(s, o)
     text = " ".join(_texts(summary.summary_children(m, m, None, None, "imperial")))
-    assert f"{m.cpl['front'] / N_PER_LBF:.1f} lbf" in text and " N" not in text.replace(
+    assert f"{m.cpl['front'] / N_PER_LBF:.0f} lbf" in text and " N" not in text.replace(
         "N·", "")
     assert f"F {m.c_eq['front'] / NS_M_PER_LBF_S_IN:.1f} · " in text and "lbf·s/in" in text
     setup = services.setup_of(s)

@@ -70,6 +70,10 @@ class ReportFigure:
         Text under the image (the equivalent linear source, the verdicts, ...).
     height_px : int
         The figure's height [px]; its width is :data:`IMAGE_WIDTH_PX`.
+    heading : str, optional
+        The heading above the image where it differs from ``title`` (the image carries its own
+        title: a view's section name, or "" for no heading under the first figure of a view);
+        None shows ``title``. ``title`` stays the image's alternative text.
     """
 
     key: str
@@ -77,6 +81,7 @@ class ReportFigure:
     figure: object
     caption: str = ""
     height_px: int = IMAGE_HEIGHT_PX
+    heading: object = None
 
 
 @dataclass(frozen=True)
@@ -488,7 +493,9 @@ def report_html(content, images, fmt="svg"):
         parts.append("<h2>Views</h2>")
     for f, data in zip(figures, images):
         cap = f"<figcaption>{_E(f.caption)}</figcaption>" if f.caption else ""
-        parts.append(f'<figure data-view="{_E(f.key)}"><h3>{_E(f.title)}</h3>'
+        head = f.title if f.heading is None else f.heading
+        head = f"<h3>{_E(head)}</h3>" if head else ""
+        parts.append(f'<figure data-view="{_E(f.key)}">{head}'
                      f"{_img(data, fmt, f.title)}{cap}</figure>")
     if content.left_out:
         parts.append('<h2>Not in this report</h2><ul class="left-out">' + "".join(

@@ -89,7 +89,7 @@ def _metrics(s, o, units):
     dc = 0 if units == "si" else 1
     out = [("R method", m.r["method"])]
     out += [(f"R {a}", f"{m.r[a]:.4f}") for a in dv.AXLES]
-    out += [(f"CPL {a} (linear, heave)", f"{m.cpl[a] * fs:.{0 if units == 'si' else 1}f} {fu}")
+    out += [(f"CPL {a} (linear, heave)", f"{m.cpl[a] * fs:.0f} {fu}")      # N or lbf to 1
             for a in dv.AXLES]
     out.append(("c_eq at wheel", f"F {m.c_eq['front'] * cs:.{dc}f} · R {m.c_eq['rear'] * cs:.{dc}f}"
                                  f" {cu}"))
@@ -133,9 +133,11 @@ def report_content(views, s, o, pins=None, units="si", notes="", hist_values=Non
                 caption = _verdict_caption(s, o, gate_vals)
             elif v.name in ("frf", "criterion", "rig"):
                 caption = f"equivalent linear source: {services.eq_text(m, units)}"
+            # the image carries its own title: the view's name heads its first figure only
             figures.append(report.ReportFigure(
                 key=f"{v.name}:{out.component_id}", title=f"{_TITLES[v.name]} — {title}",
-                figure=value, caption=caption, height_px=_HEIGHT.get(v.name, 420)))
+                figure=value, caption=caption, height_px=_HEIGHT.get(v.name, 420),
+                heading=_TITLES[v.name] if got == 1 else ""))
         if not got:
             left_out.append(f"{_TITLES[v.name]}: not computed for this setup (its button on the "
                             f"{helptext.view_help('histograms' if v.name == 'hist' else v.name).title}"

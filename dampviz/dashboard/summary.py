@@ -101,7 +101,7 @@ def summary_children(m, bm, lap, blap, units="si", ref=None):
         item(f"R {axle}", m.r[axle], bm.r[axle] if bm else None, ".4f", "", axle)
     for axle in dv.AXLES:
         item(f"CPL {axle} (linear, heave)", m.cpl[axle] * fs,
-             bm.cpl[axle] * fs if bm else None, ".0f" if units == "si" else ".1f", f" {fu}", axle)
+             bm.cpl[axle] * fs if bm else None, ".0f", f" {fu}", axle)   # N or lbf to 1
     if lap and "corners" in lap:
         # an uploaded log does not move with the sliders: say that its shares are the log's
         src = " (log)" if str(lap.get("source", "")).startswith("uploaded log") else ""
