@@ -12,7 +12,7 @@ pytestmark = pytest.mark.browser
 
 MAIN_PLOTS = {"tab-frf": "graph-frf", "tab-criterion": "graph-criterion",
               "tab-rig": "graph-rig", "tab-curves": "graph-damper-curves",
-              "tab-hist": "graph-histogram"}
+              "tab-hist": "graph-histogram", "tab-spectrum": "graph-spectrum"}
 
 _GEOMETRY_JS = """
 var g = document.getElementById(arguments[0]), main = document.querySelector('.main-area');

@@ -91,12 +91,16 @@ def test_zone_fields_follow_the_vehicle_in_imperial():
 
 def test_restored_zone_values_come_in_the_units_the_fields_show():
     view = {ids.HIST_ZONE_FRONT: 1.0, ids.HIST_ZONE_REAR: 2.0, ids.RADIO_UNITS: "imperial"}
-    out = persistence.zone_view_values(view, "si")
+    out, memo = persistence.zone_view_values(view, "si")
     assert out[ids.HIST_ZONE_FRONT] == pytest.approx(25.4) and out[ids.RADIO_UNITS] == "imperial"
-    assert persistence.zone_view_values(view, "imperial") == view
+    assert memo[ids.HIST_ZONE_FRONT]["si"] == pytest.approx(25.4)
+    assert persistence.zone_view_values(view, "imperial")[0] == view
     old = {ids.HIST_ZONE_FRONT: 25.4, ids.HIST_ZONE_REAR: None}          # saved before units
-    assert persistence.zone_view_values(old, "imperial")[ids.HIST_ZONE_FRONT] == 1.0
-    assert persistence.zone_view_values(old, "si") == old
+    assert persistence.zone_view_values(old, "imperial")[0][ids.HIST_ZONE_FRONT] == 1.0
+    assert persistence.zone_view_values(old, "si")[0] == old
+    # rounded to the field's resolution, the exact value kept behind it
+    out, memo = persistence.zone_view_values({ids.HIST_ZONE_FRONT: 15.3}, "imperial")
+    assert out[ids.HIST_ZONE_FRONT] == 0.6 and memo[ids.HIST_ZONE_FRONT]["si"] == 15.3
 
 
 def test_histogram_csv_in_imperial_has_rms_in_in_s():

@@ -38,7 +38,7 @@ from dampviz.units import KMH_PER_MPH, MM_PER_IN
 from . import background, cache, fieldsi, files, ids, messages, proposal, services
 from . import session as sess
 from .style import upload_box
-from .histchoices import field_mm_s, field_shown
+from .histchoices import field_mm_s
 
 #: view options kept with the session: control id -> property "value"
 VIEW_CONTROLS = (ids.TABS, ids.FRF_DOFS, ids.FRF_XSCALE, ids.RIG_MODE, ids.CURVES_AT,
@@ -97,18 +97,19 @@ def bar():
 # ------------------------------------------------------------------------------------------------
 # the server side of a restore
 # ------------------------------------------------------------------------------------------------
-def zone_view_values(view, field_units="si"):
-    """The saved view options with the typed v_zone values (saved in the units of the saved
-    ``radio-units``, SI when it is absent) in the units the page's fields show now
-    (``field_units``): the units switch, set with them, converts every field itself."""
+def zone_view_values(view, field_units="si", memo=None):
+    """(the saved view options with the typed v_zone values in the units the page's fields
+    show now (``field_units``), the field store with their exact mm/s): the values are saved in
+    the units of the saved ``radio-units`` (SI when it is absent); each is written rounded to
+    its unit's resolution and its exact value kept in ``memo`` (:func:`fieldsi.write`), so the
+    units switch, set with them, converts each field from its exact value."""
     saved = view.get(ids.RADIO_UNITS) or "si"
-    out = dict(view)
+    out, memo = dict(view), dict(memo) if isinstance(memo, dict) else {}
     for cid in (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR):
-        if cid in out and saved != (field_units or "si"):
-            v = field_mm_s(out[cid], saved)
-            out[cid] = field_shown(v, "imperial") if field_units == "imperial" else (
-                float(f"{v:.10g}") if isinstance(v, float) else v)
-    return out
+        if cid in out:
+            out[cid], memo = fieldsi.write(cid, field_mm_s(out[cid], saved), field_units,
+                                           memo, MM_PER_IN)
+    return out, memo
 
 
 def apply_plan(plan, source, field_units="si", field_si=None):
@@ -141,12 +142,7 @@ def apply_plan(plan, source, field_units="si", field_si=None):
     set_props(ids.INPUT_REAR_TARGET_BUMP, {"value": rt[0]})
     set_props(ids.INPUT_REAR_TARGET_REBOUND, {"value": rt[1]})
     set_props(ids.SHEET_NOTES, {"value": plan["notes"]})
-    view = dict(plan["view"])
-    saved = view.get(ids.RADIO_UNITS) or "si"       # the zones as saved, in their saved units
-    for cid in (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR):
-        if cid in view:
-            view[cid], memo = fieldsi.write(cid, field_mm_s(view[cid], saved), field_units,
-                                            memo, MM_PER_IN)
+    view, memo = zone_view_values(plan["view"], field_units, memo)
     set_props(ids.STORE_FIELD_SI, {"data": memo})
     log, kept = plan["log"], plan.get("log_compare")
     set_props(ids.STORE_LOG_KEY, {"data": None if log is None else log["key"]})
