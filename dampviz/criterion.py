@@ -116,6 +116,54 @@ def _trapz_weights(f):
 
 
 # --- compiled kernel --------------------------------------------------------------------------
+@numba.njit(cache=True, fastmath=False)
+def _pair_sums(cf, cr, w, road_r, band_w, spec_w, p, spectral):  # pragma: no cover - compiled
+    """The thesis band terms and the spectral integrand of both tyres for one damping pair
+    (cf, cr at the wheel [N*s/m]): (thesis front, thesis rear, spectral front, spectral rear).
+    p as :func:`_half_car_r_sums`."""
+    tf_ = 0.0
+    tr_ = 0.0
+    sf_ = 0.0
+    sr_ = 0.0
+    m_uf, m_ur, m_s, inertia, lf, lr, ksf, ksr, ktf, ktr, ctf, ctr = (
+        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11])
+    for k in range(w.size):
+        wk = w[k]
+        w2 = wk * wk
+        s_f = complex(ksf, wk * cf)
+        s_r = complex(ksr, wk * cr)
+        t_f = complex(ktf, wk * ctf)
+        t_r = complex(ktr, wk * ctr)
+        u_f = 1.0 / (t_f + s_f - m_uf * w2)
+        u_r = 1.0 / (t_r + s_r - m_ur * w2)
+        p_f = s_f * s_f * u_f
+        p_r = s_r * s_r * u_r
+        b11 = s_f + s_r - p_f - p_r - m_s * w2
+        b12 = (p_f - s_f) * lf + (s_r - p_r) * lr
+        b22 = (s_f - p_f) * lf * lf + (s_r - p_r) * lr * lr - inertia * w2
+        rr = road_r[k]
+        q_f = s_f * u_f * t_f
+        q_r = s_r * u_r * t_r * rr
+        r1 = q_f + q_r
+        r2 = lr * q_r - lf * q_f
+        inv_det = 1.0 / (b11 * b22 - b12 * b12)
+        heave = (r1 * b22 - b12 * r2) * inv_det
+        pitch = (b11 * r2 - b12 * r1) * inv_det
+        z_f = u_f * (t_f + s_f * (heave - lf * pitch))
+        z_r = u_r * (t_r * rr + s_r * (heave + lr * pitch))
+        if spectral:
+            d_f = t_f * (1.0 - z_f)
+            d_r = t_r * (rr - z_r)
+            sf_ += spec_w[k] * (d_f.real * d_f.real + d_f.imag * d_f.imag)
+            sr_ += spec_w[k] * (d_r.real * d_r.real + d_r.imag * d_r.imag)
+        else:
+            a_f = 1.0 - abs(z_f)
+            a_r = 1.0 - abs(z_r)
+            tf_ += band_w[k] * a_f * a_f
+            tr_ += band_w[k] * a_r * a_r
+    return tf_, tr_, sf_, sr_
+
+
 @numba.njit(cache=True, fastmath=False, parallel=True)
 def _half_car_r_sums(cf, cr, w, road_r, band_w, spec_w, p, spectral):  # pragma: no cover - compiled
     """For each damping pair, sum the thesis band terms and the spectral integrand for both tyres.
@@ -125,52 +173,27 @@ def _half_car_r_sums(cf, cr, w, road_r, band_w, spec_w, p, spectral):  # pragma:
     """
     n = cf.size
     out = np.zeros((n, 4))
-    m_uf, m_ur, m_s, inertia, lf, lr, ksf, ksr, ktf, ktr, ctf, ctr = (
-        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11])
     for i in numba.prange(n):
-        tf_ = 0.0
-        tr_ = 0.0
-        sf_ = 0.0
-        sr_ = 0.0
-        for k in range(w.size):
-            wk = w[k]
-            w2 = wk * wk
-            s_f = complex(ksf, wk * cf[i])
-            s_r = complex(ksr, wk * cr[i])
-            t_f = complex(ktf, wk * ctf)
-            t_r = complex(ktr, wk * ctr)
-            u_f = 1.0 / (t_f + s_f - m_uf * w2)
-            u_r = 1.0 / (t_r + s_r - m_ur * w2)
-            p_f = s_f * s_f * u_f
-            p_r = s_r * s_r * u_r
-            b11 = s_f + s_r - p_f - p_r - m_s * w2
-            b12 = (p_f - s_f) * lf + (s_r - p_r) * lr
-            b22 = (s_f - p_f) * lf * lf + (s_r - p_r) * lr * lr - inertia * w2
-            rr = road_r[k]
-            q_f = s_f * u_f * t_f
-            q_r = s_r * u_r * t_r * rr
-            r1 = q_f + q_r
-            r2 = lr * q_r - lf * q_f
-            inv_det = 1.0 / (b11 * b22 - b12 * b12)
-            heave = (r1 * b22 - b12 * r2) * inv_det
-            pitch = (b11 * r2 - b12 * r1) * inv_det
-            z_f = u_f * (t_f + s_f * (heave - lf * pitch))
-            z_r = u_r * (t_r * rr + s_r * (heave + lr * pitch))
-            if spectral:
-                d_f = t_f * (1.0 - z_f)
-                d_r = t_r * (rr - z_r)
-                sf_ += spec_w[k] * (d_f.real * d_f.real + d_f.imag * d_f.imag)
-                sr_ += spec_w[k] * (d_r.real * d_r.real + d_r.imag * d_r.imag)
-            else:
-                a_f = 1.0 - abs(z_f)
-                a_r = 1.0 - abs(z_r)
-                tf_ += band_w[k] * a_f * a_f
-                tr_ += band_w[k] * a_r * a_r
-        out[i, 0] = tf_
-        out[i, 1] = tr_
-        out[i, 2] = sf_
-        out[i, 3] = sr_
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = _pair_sums(
+            cf[i], cr[i], w, road_r, band_w, spec_w, p, spectral)
     return out
+
+
+@numba.njit(cache=True, fastmath=False)
+def _half_car_r_sums_few(cf, cr, w, road_r, band_w, spec_w, p, spectral):  # pragma: no cover
+    """:func:`_half_car_r_sums` in one thread, for a few pairs: the same arithmetic (one
+    :func:`_pair_sums` per pair) without starting the parallel loop's threads, which costs
+    about 15 ms per call on a busy 2-core machine against 0.3 ms for one pair's sums."""
+    n = cf.size
+    out = np.zeros((n, 4))
+    for i in range(n):
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = _pair_sums(
+            cf[i], cr[i], w, road_r, band_w, spec_w, p, spectral)
+    return out
+
+
+#: Fewer damping pairs than this are summed in one thread (:func:`_half_car_r_sums_few`).
+PARALLEL_MIN_PAIRS = 16
 
 
 def _params(car):
@@ -277,7 +300,8 @@ def evaluation_criterion(car, c_front_wheel, c_rear_wheel, road=None, method="th
               else np.exp(-1j * w * car.wheelbase_m / speed_m_s))
     band_w = _band_weights(f, road) if method == "thesis" else np.zeros_like(f)
     spec_w = _trapz_weights(f) * road.psd(f) if method == "spectral" else np.zeros_like(f)
-    sums = _half_car_r_sums(np.ascontiguousarray(cf_b.ravel()),
+    kernel = _half_car_r_sums if cf_b.size >= PARALLEL_MIN_PAIRS else _half_car_r_sums_few
+    sums = kernel(np.ascontiguousarray(cf_b.ravel()),
                             np.ascontiguousarray(cr_b.ravel()), w, road_r, band_w, spec_w,
                             _params(car), method == "spectral")
     if method == "thesis":
