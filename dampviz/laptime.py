@@ -59,6 +59,7 @@ import pandas as pd
 
 from .damper import ADJUSTERS, AXLE_CORNERS, AXLE_OF
 from .errors import DampvizError
+from .histogram import damper_histogram
 from .grip_transient import RELAXATION_LENGTH_M, rebuilt_traction_n
 from .fullcar import damper_params_at_wheel, full_car_model, simulate_full_car
 from .lap import (CORNERS, LapParameters, PointMassLap, _car_and_dampers, _lap_log,
@@ -70,7 +71,7 @@ from .vehicle import Vehicle
 
 __all__ = ["GripLap", "LapTimeSweep", "grip_lap", "simulate_lap", "lap_time_sweep",
            "wheel_hop_period_s", "quasi_static_tyre_loads", "clear_lap_memo",
-           "SWEEP_SCALE_FIG_6_5", "LAP_MODES", "RUNS_KEPT"]
+           "SWEEP_SCALE_FIG_6_5", "LAP_MODES", "RUNS_KEPT", "simulated_lap_histogram"]
 
 #: Figure 6-5's abscissa: damping from -50 % to +100 % of the CPL optimum, as factors.
 SWEEP_SCALE_FIG_6_5 = tuple(float(x) for x in np.linspace(0.5, 2.0, 13))
@@ -478,16 +479,41 @@ def _context(setup, track, tyre, params, vehicle, seed, sample_rate_hz, road_sca
                                           2.0, " m"))
 
 
-@dataclass(frozen=True, eq=False)
 class _Run1:
-    """One full-car run on a speed profile and the grip factors of its tyre loads."""
+    """One full-car run on a speed profile and the grip factors of its tyre loads (computed
+    on first use: the histograms of the live lap do not need them)."""
 
-    inp: object
-    res: pd.DataFrame
-    fz: np.ndarray
-    f_all: np.ndarray          # grip factors on the nodes, before relaxation
-    f_rear: np.ndarray
-    f_t: np.ndarray            # windowed grip factor at the samples
+    def __init__(self, ctx: "_Context", inp, res: pd.DataFrame, fz: np.ndarray):
+        self.inp, self.res, self.fz = inp, res, fz
+        self._ctx = ctx
+        self._factors = None
+
+    def _grip(self):
+        f = self._factors
+        if f is None:                   # two threads may both compute it: the same numbers
+            ctx, inp = self._ctx, self.inp
+            n0 = inp.n_run_in
+            f = _grip_factors(ctx.tyre, self.fz, inp.distance_m[n0:], ctx.window_n,
+                              ctx.reference.point_mass.s_m[:-1], ctx.track.length_m,
+                              inp.speed_m_s[n0:] * inp.dt_s, ctx.sigma_m)
+            f[2].setflags(write=False)
+            self._factors = f
+        return f
+
+    @property
+    def f_all(self) -> np.ndarray:
+        """Grip factors on the nodes, before relaxation [-]."""
+        return self._grip()[0]
+
+    @property
+    def f_rear(self) -> np.ndarray:
+        """The driven axle's grip factors on the nodes, before relaxation [-]."""
+        return self._grip()[1]
+
+    @property
+    def f_t(self) -> np.ndarray:
+        """Windowed grip factor at the samples [-]."""
+        return self._grip()[2]
 
 
 @dataclass(frozen=True, eq=False)
@@ -503,18 +529,19 @@ class _Pass:
 
 
 def _full_car_run(ctx: _Context, inp) -> _Run1:
-    """The full car on the inputs ``inp`` and the grip factors of its tyre loads."""
-    s_nodes = ctx.reference.point_mass.s_m[:-1]
+    """The full car on the inputs ``inp`` (the grip factors of its tyre loads on first use)."""
     res = simulate_full_car(ctx.car, ctx.dampers, inp.posts_m, inp.dt_s, loads=inp.loads,
                             max_step_s=ctx.max_step_s)
     n0 = inp.n_run_in
     fz = np.column_stack([res[f"tyre_load_{c}_n"].to_numpy()[n0:] for c in CORNERS])
     ctx.tyre.check_load_range(float(fz.max()), "the simulated lap")
-    f_all, f_rear, f_t = _grip_factors(ctx.tyre, fz, inp.distance_m[n0:], ctx.window_n,
-                                       s_nodes, ctx.track.length_m,
-                                       inp.speed_m_s[n0:] * inp.dt_s, ctx.sigma_m)
-    f_t.setflags(write=False)
-    return _Run1(inp=inp, res=res, fz=fz, f_all=f_all, f_rear=f_rear, f_t=f_t)
+    # the grip factors' own check, at once (they are computed on first use): some tyre on the
+    # ground in every averaging window
+    if not np.all(_moving_average_periodic((fz > 0.0).any(axis=1).astype(float),
+                                           ctx.window_n) > 0.0):
+        raise DampvizError("grip factor not finite and positive: the car is off the ground for "
+                           "longer than the averaging window")
+    return _Run1(ctx, inp, res, fz)
 
 
 def _next_profile(ctx: _Context, run: _Run1, seg, f_prev, f_prev_rear) -> _Pass:
@@ -629,6 +656,7 @@ class _Run:
         self._first = None
         self._full = None
         self._live_log = None
+        self._hists = {}
 
     def first(self) -> _Run1:
         with self._lock:
@@ -650,6 +678,29 @@ class _Run:
                 self._live_log = _pass_log(_log_parts(self.ctx, first), first.f_t,
                                            self.ctx.tyre, converged=False)
             return self._live_log
+
+
+    def histograms(self, mode: str, corners: tuple):
+        """:func:`dampviz.damper_histogram` of this lap's log (``mode`` as
+        :func:`simulate_lap`) with its defaults, ``corners``, the setup's car and no targets,
+        memoised; from the damper positions alone (the only channels the histogram reads), so
+        the live mode needs neither the log's other channels nor the grip factors."""
+        key = (mode, tuple(corners))
+        with self._lock:
+            hit = self._hists.get(key)
+        if hit is not None:
+            return hit
+        parts = self.full().log_parts if mode == "full" else _log_parts(self.ctx, self.first())
+        _setup, car, track, inp, res, *_ = parts
+        n0 = inp.n_run_in
+        pos = pd.DataFrame({c: np.asarray(res[f"damper_pos_{c}_m"], dtype=float)[n0:]
+                            for c in CORNERS})
+        log = DamperLog(time_s=inp.time_s[n0:], position_m=pos,
+                        source=f"simulated lap: {track.name}")   # as lap._lap_log names it
+        h = damper_histogram(log, corners=corners, car=car, targets=None)
+        with self._lock:
+            self._hists[key] = h
+        return h
 
 
 #: Simulated laps kept per process (each holds a full-car run, about 10 MB).
@@ -773,6 +824,47 @@ def grip_lap(setup, track: Track | None = None, *, tyre: Tyre | None = None,
 
 #: How :func:`simulate_lap` runs the lap: the converged grip-aware lap, or its first pass.
 LAP_MODES = ("full", "live")
+
+
+def simulated_lap_histogram(setup, track: Track | None = None, sample_rate_hz: float = 500.0,
+                            seed: int = 0, *, mode: str = "full", corners=CORNERS):
+    """``damper_histogram(simulate_lap(setup, track, sample_rate_hz, seed, mode=mode),
+    corners=corners, car=<the setup's vehicle>, targets=None)``, the same numbers at less cost.
+
+    The histogram reads only the damper positions of the log, so they alone are taken from
+    the memoised run (in the live mode the log's other channels and the grip factors are then
+    never built: about half the cost of a live lap's verdict); the result is memoised with the
+    run. Used by the click optimiser, whose verdicts need a histogram set per candidate and
+    road seed.
+
+    Parameters
+    ----------
+    setup : Setup
+        Clicks or direct; its vehicle is the histogram's ``car`` (the section 6.1 zone).
+    track : Track, optional
+        Default :func:`default_track`.
+    sample_rate_hz : float
+        [Hz].
+    seed : int
+        Road seed.
+    mode : {"full", "live"}
+        As :func:`simulate_lap`.
+    corners : sequence of str
+        Corners of the histogram set.
+
+    Returns
+    -------
+    dampviz.histogram.HistogramSet
+        Without verdict targets (``targets=None``).
+    """
+    if mode not in LAP_MODES:
+        raise DampvizError(f"mode must be one of {list(LAP_MODES)}, got {mode!r}")
+    bad = [c for c in corners if c not in CORNERS]
+    if bad:
+        raise DampvizError(f"corners must be among {CORNERS}, got {bad}")
+    ctx = _context(setup, track, None, None, None, seed, sample_rate_hz, 1.0, True, None, 5,
+                   2e-3, 2.0, 0.9, 2e-3)
+    return _run_of(ctx).histograms(mode, tuple(corners))
 
 
 def simulate_lap(setup, track: Track | None = None, sample_rate_hz: float = 500.0,

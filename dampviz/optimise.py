@@ -78,9 +78,9 @@ import pandas as pd
 from .criterion import METHODS as R_METHODS, evaluation_criterion
 from .damper import ADJUSTER_LABELS, ADJUSTERS
 from .errors import DampvizError
-from .histogram import (Band, HistogramTargets, band_of, damper_histogram, histogram_band,
+from .histogram import (Band, HistogramTargets, band_of, histogram_band,
                         histogram_verdict)
-from .laptime import LAP_MODES, grip_lap, simulate_lap
+from .laptime import LAP_MODES, grip_lap, simulated_lap_histogram
 from .realisations import DEFAULT_SEEDS, check_seeds, paired_band
 from .rig import RIG_MODES, seven_post_cpl
 from .road import RoadPSD, road_psd
@@ -605,10 +605,9 @@ class _Evaluator:
         corners = self.obj.constrained_corners
         if not corners:
             return {}, {}
-        def one(k):
-            log = simulate_lap(setup, self.track, sample_rate_hz=self.obj.sample_rate_hz,
-                               seed=k, mode=self.obj.lap_mode)
-            return damper_histogram(log, corners=corners, car=setup.vehicle, targets=None)
+        def one(k):        # damper_histogram of simulate_lap's log, from its positions alone
+            return simulated_lap_histogram(setup, self.track, self.obj.sample_rate_hz, seed=k,
+                                           mode=self.obj.lap_mode, corners=corners)
 
         seeds = self.obj.seeds
         if self.threads > 1 and len(seeds) > 1:        # the kernel releases the GIL

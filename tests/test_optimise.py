@@ -51,7 +51,7 @@ R_ONLY = dict(cpl_weight=0.0, r_weight=1.0, front_targets=None, eq_source="gauss
 def no_work(monkeypatch):
     def boom(*a, **k):
         raise AssertionError("a simulation ran before the input was checked")
-    monkeypatch.setattr(opt, "simulate_lap", boom)
+    monkeypatch.setattr(opt, "simulated_lap_histogram", boom)
     monkeypatch.setattr(opt, "seven_post_cpl", boom)
     monkeypatch.setattr(opt, "evaluation_criterion", boom)
 
