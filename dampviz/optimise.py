@@ -752,6 +752,26 @@ def _joint_moves(x0, v0, grads, free, ranges, full_cache, radius=2, n_vars=5, n_
     return out
 
 
+def _crossing(e_in, e_out, k_in, k_out):
+    """The last click in (k_in, k_out) predicted feasible on a line whose click ``k_in`` is
+    feasible (``e_in``) and ``k_out`` is not (``e_out``): every check that fails at ``k_out``
+    interpolated linearly between the two, the earliest crossing of a limit rounded down;
+    None when a value is not finite or no failing check crosses a limit in between."""
+    v_in, lo, hi, _ = _check_values(e_in)
+    v_out = _check_values(e_out)[0]
+    if not (np.all(np.isfinite(v_in)) and np.all(np.isfinite(v_out))):
+        return None
+    t = []
+    for a, b, l, h in zip(v_in, v_out, lo, hi):
+        limit = l if b < l else h if b > h else None
+        if limit is not None and a != b and l <= a <= h:
+            t.append((limit - a) / (b - a))
+    if not t:
+        return None
+    k = k_in + int(math.floor(min(t) * (k_out - k_in)))
+    return min(max(k, k_in + 1), k_out - 1)
+
+
 def _sort_key(e):
     """Ranking: feasible first, then objective; infeasible by violation, then objective."""
     if e.feasible:
@@ -795,9 +815,15 @@ class _Search:
         return tuple(int(setup.corner(_first_corner(t)).clicks[a]) for t, a in self.free)
 
     def setup_of(self, x):
-        s = self.setup
-        for (t, a), k in zip(self.free, x):
-            s = s.with_clicks(t, a, k)
+        """The setup of click vector ``x``, from the evaluated one nearest to it (a setup is a
+        function of its clicks alone, so the path does not matter; fewer dampers to build)."""
+        near, s = self.x0, self.setup
+        for y, hit in list(self.obj_cache.items()):
+            if sum(a != b for a, b in zip(y, x)) < sum(a != b for a, b in zip(near, x)):
+                near, s = y, hit[0]
+        for (t, a), k, k0 in zip(self.free, x, near):
+            if k != k0:
+                s = s.with_clicks(t, a, k)
         return s
 
     def _terms(self, x):
@@ -950,16 +976,36 @@ class _Search:
         return k_good
 
     def _farthest_feasible(self, base, j, d, k_good):
-        """The farthest feasible point up to ``k_good`` (click 1 is feasible): laps by
-        bisection (the shares move monotonically along a line)."""
+        """The farthest feasible point up to ``k_good`` (click 1 is feasible): the boundary
+        between the last feasible and the first infeasible click, bracketed by laps (the
+        shares move monotonically along a line, so there is one boundary and any bracketing
+        finds it). Each step aims at the click where the checks, interpolated linearly
+        between the bracket's ends, cross their limits (:func:`_crossing`; the checks are
+        nearly linear in the clicks, so this usually lands on the boundary at once) and
+        simulates that click and the next (the next in a worker thread); a step that does
+        not halve the bracket is followed by a bisection, so it never takes more steps than
+        bisection's twice."""
         if k_good > 1 and not self.full(self._along(base, j, d, k_good)).feasible:
             k_in, k_out = 1, k_good
+            bisect = False
             while k_out - k_in > 1 and not self.cancelled:
-                k = (k_in + k_out) // 2
+                width = k_out - k_in
+                k = None if bisect else _crossing(self.full_cache[self._along(base, j, d, k_in)],
+                                                  self.full_cache[self._along(base, j, d, k_out)],
+                                                  k_in, k_out)
+                k = (k_in + k_out) // 2 if k is None else k
+                if k + 1 < k_out:
+                    self.prefetch(self._along(base, j, d, k + 1), lap=True)
                 if self.full(self._along(base, j, d, k)).feasible:
                     k_in = k
+                    if k + 1 < k_out and not self.cancelled:
+                        if self.full(self._along(base, j, d, k + 1)).feasible:
+                            k_in = k + 1
+                        else:
+                            k_out = k + 1
                 else:
                     k_out = k
+                bisect = not bisect and 2 * (k_out - k_in) > width
             k_good = k_in
         return k_good
 
@@ -1244,32 +1290,40 @@ def _stop_text(at_stop, search) -> str:
             + ", ".join(parts))
 
 
-def _lap_summary(setup, objective, track):
-    """Per seed: lap time [s] and the front and rear tyre-load fluctuation about the
-    quasi-static load, mean of the axle's tyres [% of the static load]."""
-    rows = []
-    for k in objective.seeds:
-        lap = grip_lap(setup, track, seed=k, sample_rate_hz=objective.sample_rate_hz)
-        log = lap.log
-        row = {"lap_time_s": lap.lap_time_s}
-        for axle in ("front", "rear"):
-            static = setup.vehicle.static_corner_load_n(axle)
-            vals = []
-            for c in (("FL", "FR") if axle == "front" else ("RL", "RR")):
-                d = np.asarray(log.channels[f"tyre_load_{c}_n"]) - np.asarray(
-                    log.channels[f"tyre_load_qs_{c}_n"])
-                vals.append(100.0 * math.sqrt(float(np.mean(d * d))) / static)
-            row[f"{axle}_tyre_load_rms_pct"] = float(np.mean(vals))
-        rows.append(row)
-    return rows
+def _lap_row(setup, objective, track, k):
+    """On road seed ``k``: lap time [s] and the front and rear tyre-load fluctuation about
+    the quasi-static load, mean of the axle's tyres [% of the static load]."""
+    lap = grip_lap(setup, track, seed=k, sample_rate_hz=objective.sample_rate_hz)
+    log = lap.log
+    row = {"lap_time_s": lap.lap_time_s}
+    for axle in ("front", "rear"):
+        static = setup.vehicle.static_corner_load_n(axle)
+        vals = []
+        for c in (("FL", "FR") if axle == "front" else ("RL", "RR")):
+            d = np.asarray(log.channels[f"tyre_load_{c}_n"]) - np.asarray(
+                log.channels[f"tyre_load_qs_{c}_n"])
+            vals.append(100.0 * math.sqrt(float(np.mean(d * d))) / static)
+        row[f"{axle}_tyre_load_rms_pct"] = float(np.mean(vals))
+    return row
 
 
 def _lap_changes(search, best_setup):
-    """Best minus start on the grip-aware lap over the objective's seeds, paired by seed."""
+    """Best minus start on the grip-aware lap over the objective's seeds, paired by seed (the
+    laps in the search's threads: the result does not depend on them)."""
     if search.best_x == search.x0:
         return {}
-    a = _lap_summary(search.setup, search.obj, search.ev.track)
-    b = _lap_summary(best_setup, search.obj, search.ev.track)
+    seeds = search.obj.seeds
+    jobs = [(s, k) for s in (search.setup, best_setup) for k in seeds]
+
+    def row(job):
+        return _lap_row(job[0], search.obj, search.ev.track, job[1])
+
+    if search.ev.threads > 1:
+        with concurrent.futures.ThreadPoolExecutor(search.ev.threads) as pool:
+            rows = list(pool.map(row, jobs))
+    else:
+        rows = [row(j) for j in jobs]
+    a, b = rows[:len(seeds)], rows[len(seeds):]
     return {k: paired_band([r[k] for r in a], [r[k] for r in b]) for k in a[0]}
 
 
