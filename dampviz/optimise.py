@@ -938,12 +938,19 @@ class _Search:
         # case at an active constraint); a smaller gain only once the line is worth it
         if o1 < best.objective - self.tol and not self.full(self._along(base, j, d, 1)).feasible:
             return None
-        k_good = self._gallop(base, j, d, k_max)
+        # where click 1's laps are known, the objective's line search stops at the click the
+        # checks, extrapolated from the best and click 1, leave their band (the constraint
+        # then decides the line), and goes on only if that click is feasible after all
+        cap = self._predicted_exit(base, j, d, k_max)
+        k_good, k_in = self._gallop(base, j, d, k_max if cap is None else cap), 1
+        if cap is not None and k_good == cap < k_max and \
+                self.full(self._along(base, j, d, cap)).feasible:
+            k_good, k_in = self._gallop(base, j, d, k_max, k_from=cap), cap
         if not self.objective_of(self._along(base, j, d, k_good)) < best.objective - self.tol:
             return None
         if not self.full(self._along(base, j, d, 1)).feasible:
             return None
-        k_good = self._farthest_feasible(base, j, d, k_good)
+        k_good = self._farthest_feasible(base, j, d, k_good, k_in)
         e = self.full_cache[self._along(base, j, d, k_good)]
         return self._along(base, j, d, k_good) if _beats(e, best, self.tol) else None
 
@@ -957,9 +964,29 @@ class _Search:
         e = self.full_cache.get(self._along(base, j, d, k))
         return self._along(base, j, d, k) if k and _beats(e, best, self.tol) else None
 
-    def _gallop(self, base, j, d, k_max):
-        """Objective only: gallop 1, 2, 4, ... and bisect to the line's lowest objective."""
-        k_good, k_bad, step = 1, None, 1
+    def _predicted_exit(self, base, j, d, k_max):
+        """The first click along the line predicted infeasible (in 2..k_max): every check
+        extrapolated linearly from the best and its (feasible) click 1 to its band's limit;
+        None when click 1's laps are not known or no check is predicted to leave its band."""
+        e0, e1 = self.full_cache[base], self.full_cache.get(self._along(base, j, d, 1))
+        if e1 is None or not e1.feasible or not e0.verdicts or k_max < 2:
+            return None
+        v0 = _check_values(e0)[0]
+        v1, lo, hi, _ = _check_values(e1)
+        if not (np.all(np.isfinite(v0)) and np.all(np.isfinite(v1))):
+            return None
+        steps = [((hi_ - b) if b > a else (lo_ - b)) / (b - a)
+                 for a, b, lo_, hi_ in zip(v0, v1, lo, hi) if b != a]
+        if not steps:
+            return None
+        k = 1 + int(math.floor(min(steps))) + 1
+        return min(max(k, 2), k_max)
+
+    def _gallop(self, base, j, d, k_max, k_from=1):
+        """Objective only: gallop k_from + 1, 2, 4, ... and bisect to the line's lowest
+        objective (``k_from`` is a point of the line already known to be better than its
+        start)."""
+        k_good, k_bad, step = k_from, None, 1
         obj = self.objective_of
         while k_bad is None and k_good < k_max and not self.stop():
             k = min(k_good + step, k_max)
@@ -975,8 +1002,8 @@ class _Search:
                 k_bad = k
         return k_good
 
-    def _farthest_feasible(self, base, j, d, k_good):
-        """The farthest feasible point up to ``k_good`` (click 1 is feasible): the boundary
+    def _farthest_feasible(self, base, j, d, k_good, k_in=1):
+        """The farthest feasible point up to ``k_good`` (click ``k_in`` is feasible): the boundary
         between the last feasible and the first infeasible click, bracketed by laps (the
         shares move monotonically along a line, so there is one boundary and any bracketing
         finds it). Each step aims at the click where the checks, interpolated linearly
@@ -985,8 +1012,8 @@ class _Search:
         simulates that click and the next (the next in a worker thread); a step that does
         not halve the bracket is followed by a bisection, so it never takes more steps than
         bisection's twice."""
-        if k_good > 1 and not self.full(self._along(base, j, d, k_good)).feasible:
-            k_in, k_out = 1, k_good
+        if k_good > k_in and not self.full(self._along(base, j, d, k_good)).feasible:
+            k_out = k_good
             bisect = False
             while k_out - k_in > 1 and not self.cancelled:
                 width = k_out - k_in
