@@ -985,11 +985,14 @@ class _Search:
     def _gallop(self, base, j, d, k_max, k_from=1):
         """Objective only: gallop k_from + 1, 2, 4, ... and bisect to the line's lowest
         objective (``k_from`` is a point of the line already known to be better than its
-        start)."""
+        start). While one probe runs, the probe after it (should this one be better) runs in
+        a worker thread."""
         k_good, k_bad, step = k_from, None, 1
         obj = self.objective_of
         while k_bad is None and k_good < k_max and not self.stop():
             k = min(k_good + step, k_max)
+            if k + 2 * step <= k_max:     # the next probe if this one is better, in a thread
+                self.prefetch(self._along(base, j, d, k + 2 * step))
             if obj(self._along(base, j, d, k)) < obj(self._along(base, j, d, k_good)):
                 k_good, step = k, 2 * step
             else:

@@ -42,6 +42,7 @@ not equal Table 5-1's.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -431,9 +432,30 @@ def _linear_cpl(car, c_corners, mode, f_min, f_max, v, a, df_f, df_r, n_f, symme
     return f, amp, cpl, static - amp_max, air, static
 
 
-def _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz):
-    """Amplitude of the chirp's fundamental in each frequency window: least-squares fit of
-    a*cos(phase) + b*sin(phase) to the load deviation (lock-in), sqrt(a^2 + b^2) [N]."""
+@functools.lru_cache(maxsize=8)
+def _chirp(mode, f_min, f_max, v, a, duration_s, dt_s):
+    """:func:`rig_posts` kept per sweep, as read-only arrays (every run of the time-domain rig
+    on the same sweep drives the same posts)."""
+    t, f_inst, posts = rig_posts(mode, f_min, f_max, v, a, duration_s, dt_s)
+    for x in (t, f_inst, posts):
+        x.setflags(write=False)
+    return t, f_inst, posts
+
+
+@functools.lru_cache(maxsize=8)
+def _sweep_lock_in(f_min, f_max, v, a, duration_s, dt_s, window_hz):
+    """:func:`_lock_in_terms` of a sweep, kept (they do not depend on the load history)."""
+    t, f_inst, _ = _chirp("heave", f_min, f_max, v, a, duration_s, dt_s)
+    out = _lock_in_terms(t, f_inst, f_min, f_max, duration_s, window_hz)
+    for x in out[1:]:
+        x.setflags(write=False)
+    return out
+
+
+def _lock_in_terms(t, f_inst, f_min, f_max, duration_s, window_hz):
+    """What :func:`_windowed_amplitude` needs of the sweep alone: the number of windows, their
+    edges, each sample's window, cos and sin of the phase, the windows' sums of c*c, s*s and
+    c*s and the determinant of the 2x2 normal equations (NaN where singular)."""
     n_win = max(1, int(round((f_max - f_min) / window_hz)))
     edges = np.linspace(f_min, f_max, n_win + 1)
     idx = np.clip(np.searchsorted(edges, f_inst, side="right") - 1, 0, n_win - 1)
@@ -444,6 +466,16 @@ def _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz):
     scs = np.bincount(idx, c * s, n_win)
     det = scc * sss - scs * scs
     det = np.where(np.abs(det) > 1e-12 * np.maximum(scc * sss, 1e-300), det, np.nan)
+    return n_win, edges, idx, c, s, scc, sss, scs, det
+
+
+def _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz, terms=None):
+    """Amplitude of the chirp's fundamental in each frequency window: least-squares fit of
+    a*cos(phase) + b*sin(phase) to the load deviation (lock-in), sqrt(a^2 + b^2) [N].
+    ``terms``: the sweep's :func:`_lock_in_terms` when already known."""
+    if terms is None:
+        terms = _lock_in_terms(t, f_inst, f_min, f_max, duration_s, window_hz)
+    n_win, edges, idx, c, s, scc, sss, scs, det = terms
     amp = np.empty((n_win, dev.shape[1]))
     for i in range(dev.shape[1]):
         scy = np.bincount(idx, c * dev[:, i], n_win)
@@ -456,7 +488,8 @@ def _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz):
 
 def _time_cpl(car, dp, mode, f_min, f_max, v, a, df_f, df_r, duration_s, dt_s, keep_history,
               window_hz=0.25):
-    t, f_inst, posts = rig_posts(mode, f_min, f_max, v, a, duration_s, dt_s)
+    sweep = (f_min, f_max, v, a, float(duration_s), float(dt_s))
+    t, f_inst, posts = _chirp(mode, *sweep)
     model = full_car_model(car)
     raw = _run(car, dp, posts, float(dt_s), None, df_f, df_r, model=model)
     dev = raw.load - raw.static_load_n
@@ -469,12 +502,13 @@ def _time_cpl(car, dp, mode, f_min, f_max, v, a, df_f, df_r, duration_s, dt_s, k
     p_mean = posts.mean(axis=0)
     q_qs = np.linalg.solve(model.k_matrix, model.j_tyre.T @ (model.k_tyre_n_m * p_mean))
     jack = raw.pos.mean(axis=0) - raw.static_pos_m - model.mr * (model.j_susp @ q_qs)
-    f_c, amp = _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz)
+    f_c, amp = _windowed_amplitude(t, f_inst, dev, f_min, f_max, duration_s, window_hz,
+                                   _sweep_lock_in(*sweep, float(window_hz)))
     history = None
     if keep_history:
-        cols = _history_columns(raw, posts)
-        cols["f_inst_hz"] = f_inst
-        history = pd.DataFrame(cols, index=pd.Index(t, name="time_s"))
+        cols = _history_columns(raw, posts.copy())          # the cached sweep is read-only
+        cols["f_inst_hz"] = f_inst.copy()
+        history = pd.DataFrame(cols, index=pd.Index(t.copy(), name="time_s"))
     return f_c, amp, cpl, mins, air, jack, raw.static_load_n, history
 
 
