@@ -6,7 +6,9 @@ Target: dv.optimise_clicks from the default setup (the example models' defaults:
 Table 6-5 rear), all 8 adjusters per axle free, the default ClickObjective (the dashboard's ISO
 8608 road, the 20 % rule on the mean of three road seeds): <= 10 s on an idle machine, with
 progress. Prints the candidates, the laps, the wall and CPU time and the objective before and
-after; also the same from Table 6-5's front (infeasible start).
+after, and per step of the search (start, restore feasibility, compass, pick best, lap summary)
+its candidates, lap sets, laps, rig runs and time; also the same from Table 6-5's front
+(infeasible start).
 The numba kernels and the lap's cached inputs are warmed first (their cold cost is printed). A
 third run holds the 20 % rule without the skewness check, from which the default setup starts
 feasible.
@@ -46,6 +48,11 @@ def run(setup, label, repeat, objective=None):
           f"feasible start {bool(res.start.feasible)}, best {res.feasible}")
     print(f"  front {b('FL').clicks}, rear {b('RL').clicks}; at a stop: {res.at_stop or 'none'}")
     print(f"  {res.message}")
+    for name, ph in res.phases.items():
+        extra = f", {ph['grip_laps']} converged grip laps" if "grip_laps" in ph else ""
+        print(f"  step {name!r}: {ph['candidates']} candidates, {ph['lap_sets']} lap sets, "
+              f"{ph['laps']} laps, {ph['rig_runs']} rig runs{extra}; {ph['wall_s']:.2f} s wall, "
+              f"{ph['cpu_s']:.2f} s CPU")
 
 
 def main(argv=None):
@@ -59,7 +66,8 @@ def main(argv=None):
     t0 = time.perf_counter()
     dv.simulate_lap(setup)
     dv.seven_post_cpl(car, setup=setup, method="time", keep_history=False)
-    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (the wall times "
+          f"below hold only on an idle machine; the CPU seconds, laps and rig runs less so)")
     print(f"warm-up (numba cache, point-mass lap, road, loads): "
           f"{time.perf_counter() - t0:.2f} s")
     one = {}

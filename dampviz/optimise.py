@@ -63,6 +63,7 @@ paired by seed).
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import importlib.util
 import math
@@ -483,7 +484,15 @@ class OptimiseResult:
     tol : float
         The search's tolerance [-].
     lap_runs : int
-        Laps simulated for the verdicts (``evaluations`` times the seeds).
+        Laps simulated for the verdicts: ``evaluations`` times the seeds, plus any a worker
+        thread ran ahead for a candidate the search then did not need.
+    phases : dict
+        Step of the search ("start", "restore feasibility", "compass", "pick best", "lap
+        summary") -> what it cost: ``candidates`` (new click vectors), ``lap_sets``
+        (candidates whose laps it read), ``laps`` (live laps simulated for verdicts),
+        ``rig_runs`` (time-domain rig runs), ``wall_s`` and ``cpu_s`` (this process, all
+        threads) [s]; "lap summary" also ``grip_laps`` (converged grip-aware laps of the start
+        and the best for :attr:`lap_changes`).
     """
 
     setup: Setup
@@ -508,6 +517,7 @@ class OptimiseResult:
     within_noise: bool = False
     tol: float = math.nan
     lap_runs: int = 0
+    phases: dict = field(default_factory=dict)
 
     @property
     def gain(self) -> float:
@@ -555,6 +565,7 @@ class _Evaluator:
         self.threads = threads
         self._ceq = {}
         self.laps = 0
+        self.rigs = 0
         self._lock = threading.Lock()
 
     def _c_eq_wheel(self, corner_setup):
@@ -579,6 +590,8 @@ class _Evaluator:
             rig = seven_post_cpl(self.car, setup=setup, mode=o.rig_mode, method="time",
                                  duration_s=o.rig_duration_s, dt_s=o.rig_dt_s,
                                  keep_history=False)
+            with self._lock:
+                self.rigs += 1
             cpl = np.asarray(rig.cpl_per_tyre_n, dtype=float)
             static = np.asarray(rig.static_load_n, dtype=float)
             terms["cpl"] = float(np.mean(cpl / static))
@@ -717,6 +730,27 @@ def _jacobian(x0, free, full_cache):
     return np.array(grads)
 
 
+def _objective_gradient(x0, free, full_cache):
+    """Change of the objective per click of each free adjuster at ``x0`` from its evaluated
+    single-click neighbours (central or one-sided differences; 0 where none) [-/click]."""
+    o0 = full_cache[x0].objective
+    g = np.zeros(len(free))
+    for j in range(len(free)):
+        pts = {}
+        for d in (-1, 1):
+            x = list(x0)
+            x[j] += d
+            e = full_cache.get(tuple(x))
+            if e is not None:
+                pts[d] = e.objective
+        if len(pts) == 2:
+            g[j] = 0.5 * (pts[1] - pts[-1])
+        elif len(pts) == 1:
+            (d, o), = pts.items()
+            g[j] = d * (o - o0)
+    return g
+
+
 def _joint_moves(x0, v0, grads, free, ranges, full_cache, radius=2, n_vars=5, n_tries=3,
                  margin=0.5):
     """Candidate joint moves from an infeasible ``x0``: with the checks linearised
@@ -809,6 +843,9 @@ class _Search:
         self.lap_sets = 0
         self.pool = concurrent.futures.ThreadPoolExecutor(threads) if threads > 1 else None
         self.pending_terms, self.pending_laps = {}, {}
+        self.phases = {}
+        self.start_laps = {}       # seed -> future of the start's _lap_row
+        self.background = None     # one worker thread for the start's lap summary
 
     # --- candidates ----------------------------------------------------------------------
     def _x_of(self, setup):
@@ -878,7 +915,30 @@ class _Search:
                 self.report()
         return self.full_cache[x]
 
+    def prefetch_start_laps(self):
+        """The start's converged grip laps of the result's lap summary (:func:`_lap_changes`)
+        in a worker thread, where the search leaves a core free; they continue the start's
+        live laps, and a memoised lap is the same lap whenever it is computed."""
+        if self.pool is not None:
+            self.background = concurrent.futures.ThreadPoolExecutor(1)
+            for k in self.obj.seeds:
+                self.start_laps[k] = self.background.submit(_lap_row, self.setup, self.obj,
+                                                            self.ev.track, k)
+
     # --- bookkeeping ---------------------------------------------------------------------
+    @contextlib.contextmanager
+    def phase(self, name):
+        """Count what the step ``name`` costs (:attr:`OptimiseResult.phases`)."""
+        n0, s0, l0, r0 = len(self.order), self.lap_sets, self.ev.laps, self.ev.rigs
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            yield
+        finally:
+            self.phases[name] = {
+                "candidates": len(self.order) - n0, "lap_sets": self.lap_sets - s0,
+                "laps": self.ev.laps - l0, "rig_runs": self.ev.rigs - r0,
+                "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0}
+
     def report(self):
         if self.progress is None or self.cancelled or self.best_x not in self.full_cache:
             return
@@ -907,6 +967,8 @@ class _Search:
     def close(self):
         if self.pool is not None:
             self.pool.shutdown(wait=True, cancel_futures=True)
+        if self.background is not None:         # the result may still read its laps
+            self.background.shutdown(wait=self.cancelled, cancel_futures=self.cancelled)
 
     # --- moves ---------------------------------------------------------------------------
     def ok(self, x, than):
@@ -1098,7 +1160,10 @@ class _Search:
 
     def compass(self):
         """Rounds of line searches over the free adjusters until a round finds nothing."""
-        last_dir = [-1] * len(self.free)
+        # the first line along each adjuster goes the way its objective fell between the
+        # start and its single-click neighbours where they were simulated (harder otherwise)
+        g = _objective_gradient(self.x0, self.free, self.full_cache)
+        last_dir = [1 if gj < 0 else -1 for gj in g]
         improved = True
         while improved and not self.stop():
             improved = False
@@ -1287,11 +1352,16 @@ def optimise_clicks(setup, objective=None, track=None, per_corner=False, locked=
     search = _Search(setup, objective, track, free, ranges, progress, max_candidates, threads,
                      tol)
     try:
-        search.full(search.x0)
-        search.report()
-        search.restore_feasibility()
-        search.compass()
-        search.pick_best()
+        with search.phase("start"):
+            search.full(search.x0)
+            search.report()
+            search.prefetch_start_laps()
+        with search.phase("restore feasibility"):
+            search.restore_feasibility()
+        with search.phase("compass"):
+            search.compass()
+        with search.phase("pick best"):
+            search.pick_best()
     finally:
         search.close()
     return _result(search, targets)
@@ -1346,11 +1416,15 @@ def _lap_changes(search, best_setup):
     jobs = [(s, k) for s in (search.setup, best_setup) for k in seeds]
 
     def row(job):
+        fut = search.start_laps.get(job[1]) if job[0] is search.setup else None
+        if fut is not None and not fut.cancelled():
+            return fut.result()
         return _lap_row(job[0], search.obj, search.ev.track, job[1])
 
     if search.ev.threads > 1:
         with concurrent.futures.ThreadPoolExecutor(search.ev.threads) as pool:
-            rows = list(pool.map(row, jobs))
+            rows = list(pool.map(row, jobs[len(seeds):])) + [row(j) for j in jobs[:len(seeds)]]
+        rows = rows[len(seeds):] + rows[:len(seeds)]
     else:
         rows = [row(j) for j in jobs]
     a, b = rows[:len(seeds)], rows[len(seeds):]
@@ -1378,7 +1452,9 @@ def _result(search, targets) -> OptimiseResult:
     best_setup = search.obj_cache[best_x][0]
     n = len(search.obj.seeds)
     gain_band = paired_band(best.objective_per_seed(n), start.objective_per_seed(n))
-    changes = {} if search.cancelled else _lap_changes(search, best_setup)
+    with search.phase("lap summary"):
+        changes = {} if search.cancelled else _lap_changes(search, best_setup)
+    search.phases["lap summary"]["grip_laps"] = 0 if not changes else 2 * n
     if search.obj.seed_dependent:
         within_noise = gain_band.covers(0.0)
     else:
@@ -1413,7 +1489,7 @@ def _result(search, targets) -> OptimiseResult:
         candidates=len(search.order), cancelled=search.cancelled, message=message,
         elapsed_s=time.perf_counter() - search.t0, objective_used=search.obj, at_stop=at_stop,
         gain_band=gain_band, lap_changes=changes, within_noise=within_noise, tol=search.tol,
-        lap_runs=search.ev.laps)
+        lap_runs=search.ev.laps, phases=dict(search.phases))
 
 
 def _path_rows(search):
