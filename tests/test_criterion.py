@@ -208,3 +208,19 @@ def test_sweep_refine_step_finds_the_fine_optimum_of_a_coarse_grid():
         np.testing.assert_allclose(got.rear, ref.rear, rtol=1e-12)
     with pytest.raises(ValueError, match="refine_step must be > 0"):
         dv.criterion_sweep(car, coarse, refine_step=0.0)
+
+
+@pytest.mark.parametrize("method", ["thesis", "spectral"])
+def test_few_pairs_in_one_thread_equal_the_parallel_kernel(method):
+    # fewer than PARALLEL_MIN_PAIRS pairs are summed by the one-thread twin; the same arithmetic
+    from dampviz import criterion
+    n = 2 * criterion.PARALLEL_MIN_PAIRS
+    cf = np.linspace(1500.0, 9000.0, n)
+    cr = np.linspace(6000.0, 1200.0, n)
+    many = dv.evaluation_criterion(CAR, cf, cr, road=ROAD, method=method, speed_m_s=40.0)
+    few = dv.evaluation_criterion(CAR, cf[:3], cr[:3], road=ROAD, method=method, speed_m_s=40.0)
+    one = [dv.evaluation_criterion(CAR, a, b, road=ROAD, method=method, speed_m_s=40.0)
+           for a, b in zip(cf[-2:], cr[-2:])]
+    assert np.array_equal(few.front, many.front[:3]) and np.array_equal(few.rear, many.rear[:3])
+    assert [r.front for r in one] == list(many.front[-2:])
+    assert [r.rear for r in one] == list(many.rear[-2:])

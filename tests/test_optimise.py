@@ -390,3 +390,79 @@ def test_default_run_reports_gain_band_noise_and_lap_changes(setup_6_9):
         assert res.within_noise == all(b.covers(0.0) for b in res.lap_changes.values())
         assert "on the simulated lap over seeds 0, 1, 2" in res.message
         assert ("within noise" in res.message) == res.within_noise
+
+
+# ------------------------------------------------------------------------------------------
+# the search's shortcuts find what the plain search finds
+# ------------------------------------------------------------------------------------------
+def _histogram_of_the_whole_log(setup, track, sample_rate_hz, seed, mode, corners):
+    log = dv.simulate_lap(setup, track, sample_rate_hz, seed=seed, mode=mode)
+    return dv.damper_histogram(log, corners=corners, car=setup.vehicle, targets=None)
+
+
+def _plain_bisection(self, base, j, d, k_good, k_in=1):
+    # the boundary by plain bisection between click 1 and k_good (the search before the
+    # interpolated bracket)
+    if k_good > 1 and not self.full(self._along(base, j, d, k_good)).feasible:
+        k_in, k_out = 1, k_good
+        while k_out - k_in > 1 and not self.cancelled:
+            k = (k_in + k_out) // 2
+            if self.full(self._along(base, j, d, k)).feasible:
+                k_in = k
+            else:
+                k_out = k
+        k_good = k_in
+    return k_good
+
+
+def test_the_fast_search_finds_what_the_plain_search_finds(setup_6_9, monkeypatch):
+    """From the default setup, which fails the bell-shape check on the mean of three seeds (so
+    the corrective phase runs): the shortcuts (verdicts from the damper positions alone, the
+    line's feasibility boundary bracketed at the interpolated crossing, the objective's
+    gallop stopped where the checks are predicted to leave their band, the first direction
+    from the start's neighbours, worker threads) find the same optimum as the plain search
+    (every verdict from simulate_lap's whole log, plain bisection, the gallop to the line's
+    lowest objective, harder first, one thread). With the default 30 s rig the benchmark
+    (benchmarks/bench_optimise.py) finds 1.9610 at front 4/27/5/14, rear 6/3/2/10 both
+    ways, from 164 candidates and 222 laps down to 121 and 168."""
+    objective = dv.ClickObjective(rig_duration_s=10.0)
+    fast = dv.optimise_clicks(setup_6_9, objective)
+    with monkeypatch.context() as m:
+        m.setattr(opt, "simulated_lap_histogram", _histogram_of_the_whole_log)
+        m.setattr(opt._Search, "_farthest_feasible", _plain_bisection)
+        m.setattr(opt._Search, "_predicted_exit", lambda self, *a: None)
+        m.setattr(opt, "_objective_gradient", lambda x0, free, cache: np.zeros(len(free)))
+        plain = dv.optimise_clicks(setup_6_9, objective, threads=1)
+    assert not fast.start.feasible and not plain.start.feasible
+    assert fast.phases["restore feasibility"]["lap_sets"] > 0
+    assert fast.feasible and plain.feasible
+    for c in dv.CORNERS:
+        assert fast.setup.corner(c).clicks == plain.setup.corner(c).clicks
+    assert fast.objective == plain.objective
+    assert fast.objective_parts == plain.objective_parts
+    assert {c: v.status for c, v in fast.verdict_bands.items()} == \
+        {c: v.status for c, v in plain.verdict_bands.items()}
+    assert fast.at_stop == plain.at_stop and fast.within_noise == plain.within_noise
+    for k, band in fast.lap_changes.items():
+        assert band.mean == plain.lap_changes[k].mean
+    # the cost per step adds up to the totals
+    assert sum(p["candidates"] for p in fast.phases.values()) == fast.candidates
+    assert sum(p["lap_sets"] for p in fast.phases.values()) == fast.evaluations
+    assert sum(p["laps"] for p in fast.phases.values()) == fast.lap_runs
+
+
+def test_the_optimisers_histogram_is_the_simulated_logs(setup_6_9):
+    from dampviz.laptime import simulated_lap_histogram
+    for mode in ("live", "full"):
+        a = simulated_lap_histogram(setup_6_9, seed=1, mode=mode, corners=("FL", "FR"))
+        b = _histogram_of_the_whole_log(setup_6_9, None, 500.0, 1, mode, ("FL", "FR"))
+        assert a.source == b.source and a.included_s == b.included_s
+        for c in ("FL", "FR"):
+            for m in ("ls_bump_pct", "ls_rebound_pct", "hs_bump_pct", "hs_rebound_pct",
+                      "skewness"):
+                assert getattr(a[c], m) == getattr(b[c], m), (mode, c, m)
+            assert np.array_equal(a[c].percent, b[c].percent)
+    with pytest.raises(ValueError, match="mode must be one of"):
+        simulated_lap_histogram(setup_6_9, mode="fast")
+    with pytest.raises(ValueError, match="corners must be among"):
+        simulated_lap_histogram(setup_6_9, corners=("XX",))

@@ -271,3 +271,20 @@ def test_bad_arguments():
         dv.cpl_sweep(CAR, [3000.0], hold="rear")
     with pytest.raises(ValueError, match="direct mode"):
         dv.cpl_click_steps(setup, "front", "ls_bump", clicks=[1, 2])
+
+
+def test_the_kept_sweep_changes_no_number():
+    # the time-domain rig keeps its sweep's posts and lock-in terms (read-only) across runs
+    from dampviz import rig
+    car = dv.Vehicle.v8_supercar()
+    t, f_inst, posts = rig.rig_posts(duration_s=5.0)
+    dev = np.sin(np.outer(t, [1.0, 2.0, 3.0, 4.0]))
+    kept = rig._sweep_lock_in(0.5, 16.0, 0.25, 0.025, 5.0, 1e-3, 0.25)
+    a = rig._windowed_amplitude(t, f_inst, dev, 0.5, 16.0, 5.0, 0.25)
+    b = rig._windowed_amplitude(t, f_inst, dev, 0.5, 16.0, 5.0, 0.25, kept)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1], equal_nan=True)
+    r1 = dv.seven_post_cpl(car, 4000.0, 3000.0, method="time", duration_s=5.0)
+    r2 = dv.seven_post_cpl(car, 4000.0, 3000.0, method="time", duration_s=5.0)
+    assert np.array_equal(r1.cpl_per_tyre_n, r2.cpl_per_tyre_n)
+    r1.history.iloc[0, 0] = 1.0                 # a result's history is its own to change
+    assert not rig._chirp("heave", 0.5, 16.0, 0.25, 0.025, 5.0, 1e-3)[2].flags.writeable
