@@ -46,10 +46,16 @@ verdicts).
   first; then every candidate needs its laps, and the first single-click move that lowers the
   violation is taken and continued along its line.
 * While the best is feasible, each free adjuster in turn is moved one click (first in the
-  direction that last helped it) and, while the objective keeps falling, further along that
-  line: objective only. Of the points that beat the best by more than ``tol``, the farthest
-  feasible one is found by simulating the farthest point's laps and, if it fails, bisecting the
-  line (the histogram shares move monotonically along a line, and its start is feasible).
+  direction that last helped it; at first the one its objective fell in at the start's
+  simulated neighbours) and, while the objective keeps falling, further along that line:
+  objective only, up to the click where the histogram checks, extrapolated from the best and
+  its first click, are predicted to leave their band (further only if that click's laps
+  pass). Of the points that beat the best by more than ``tol``, the farthest feasible one is
+  found by simulating the farthest point's laps and, if it fails, bracketing the boundary on
+  the line (the histogram shares move monotonically along a line, and its start is feasible):
+  each step simulates the click where the checks, interpolated between the bracket's ends,
+  cross their limits and the click after it, with a bisection after a step that does not
+  halve the bracket.
 
 The search ends when a whole round over the free adjusters finds no better point (a local
 optimum of the lattice for single-click moves), or after ``max_candidates`` click vectors.
@@ -1178,10 +1184,14 @@ class _Search:
     def _round_step(self, j, last_dir):
         lo, hi = self.ranges[self.free[j]]
         if self.best().feasible:
-            x = list(self.best_x)
-            x[j] -= last_dir[j]
-            if lo <= x[j] <= hi:
-                self.prefetch(tuple(x))             # the other direction's first click
+            for jj, d in ((j, -last_dir[j]), (j + 1, None)):
+                # the other direction's first click, and the next adjuster's (needed unless
+                # this step moves the best: always in the round that ends the search)
+                if jj < len(self.free):
+                    x = list(self.best_x)
+                    x[jj] += last_dir[jj] if d is None else d
+                    if self.ranges[self.free[jj]][0] <= x[jj] <= self.ranges[self.free[jj]][1]:
+                        self.prefetch(tuple(x))
         for d in (last_dir[j], -last_dir[j]):
             if self.stop():
                 break
