@@ -46,10 +46,16 @@ verdicts).
   first; then every candidate needs its laps, and the first single-click move that lowers the
   violation is taken and continued along its line.
 * While the best is feasible, each free adjuster in turn is moved one click (first in the
-  direction that last helped it) and, while the objective keeps falling, further along that
-  line: objective only. Of the points that beat the best by more than ``tol``, the farthest
-  feasible one is found by simulating the farthest point's laps and, if it fails, bisecting the
-  line (the histogram shares move monotonically along a line, and its start is feasible).
+  direction that last helped it; at first the one its objective fell in at the start's
+  simulated neighbours) and, while the objective keeps falling, further along that line:
+  objective only, up to the click where the histogram checks, extrapolated from the best and
+  its first click, are predicted to leave their band (further only if that click's laps
+  pass). Of the points that beat the best by more than ``tol``, the farthest feasible one is
+  found by simulating the farthest point's laps and, if it fails, bracketing the boundary on
+  the line (the histogram shares move monotonically along a line, and its start is feasible):
+  each step simulates the click where the checks, interpolated between the bracket's ends,
+  cross their limits and the click after it, with a bisection after a step that does not
+  halve the bracket.
 
 The search ends when a whole round over the free adjusters finds no better point (a local
 optimum of the lattice for single-click moves), or after ``max_candidates`` click vectors.
@@ -63,6 +69,7 @@ paired by seed).
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import importlib.util
 import math
@@ -78,9 +85,9 @@ import pandas as pd
 from .criterion import METHODS as R_METHODS, evaluation_criterion
 from .damper import ADJUSTER_LABELS, ADJUSTERS
 from .errors import DampvizError
-from .histogram import (Band, HistogramTargets, band_of, damper_histogram, histogram_band,
+from .histogram import (Band, HistogramTargets, band_of, histogram_band,
                         histogram_verdict)
-from .laptime import LAP_MODES, grip_lap, simulate_lap
+from .laptime import LAP_MODES, grip_lap, simulated_lap_histogram
 from .realisations import DEFAULT_SEEDS, check_seeds, paired_band
 from .rig import RIG_MODES, seven_post_cpl
 from .road import RoadPSD, road_psd
@@ -483,7 +490,15 @@ class OptimiseResult:
     tol : float
         The search's tolerance [-].
     lap_runs : int
-        Laps simulated for the verdicts (``evaluations`` times the seeds).
+        Laps simulated for the verdicts: ``evaluations`` times the seeds, plus any a worker
+        thread ran ahead for a candidate the search then did not need.
+    phases : dict
+        Step of the search ("start", "restore feasibility", "compass", "pick best", "lap
+        summary") -> what it cost: ``candidates`` (new click vectors), ``lap_sets``
+        (candidates whose laps it read), ``laps`` (live laps simulated for verdicts),
+        ``rig_runs`` (time-domain rig runs), ``wall_s`` and ``cpu_s`` (this process, all
+        threads) [s]; "lap summary" also ``grip_laps`` (converged grip-aware laps of the start
+        and the best for :attr:`lap_changes`).
     """
 
     setup: Setup
@@ -508,6 +523,7 @@ class OptimiseResult:
     within_noise: bool = False
     tol: float = math.nan
     lap_runs: int = 0
+    phases: dict = field(default_factory=dict)
 
     @property
     def gain(self) -> float:
@@ -555,6 +571,7 @@ class _Evaluator:
         self.threads = threads
         self._ceq = {}
         self.laps = 0
+        self.rigs = 0
         self._lock = threading.Lock()
 
     def _c_eq_wheel(self, corner_setup):
@@ -579,6 +596,8 @@ class _Evaluator:
             rig = seven_post_cpl(self.car, setup=setup, mode=o.rig_mode, method="time",
                                  duration_s=o.rig_duration_s, dt_s=o.rig_dt_s,
                                  keep_history=False)
+            with self._lock:
+                self.rigs += 1
             cpl = np.asarray(rig.cpl_per_tyre_n, dtype=float)
             static = np.asarray(rig.static_load_n, dtype=float)
             terms["cpl"] = float(np.mean(cpl / static))
@@ -605,10 +624,9 @@ class _Evaluator:
         corners = self.obj.constrained_corners
         if not corners:
             return {}, {}
-        def one(k):
-            log = simulate_lap(setup, self.track, sample_rate_hz=self.obj.sample_rate_hz,
-                               seed=k, mode=self.obj.lap_mode)
-            return damper_histogram(log, corners=corners, car=setup.vehicle, targets=None)
+        def one(k):        # damper_histogram of simulate_lap's log, from its positions alone
+            return simulated_lap_histogram(setup, self.track, self.obj.sample_rate_hz, seed=k,
+                                           mode=self.obj.lap_mode, corners=corners)
 
         seeds = self.obj.seeds
         if self.threads > 1 and len(seeds) > 1:        # the kernel releases the GIL
@@ -718,6 +736,27 @@ def _jacobian(x0, free, full_cache):
     return np.array(grads)
 
 
+def _objective_gradient(x0, free, full_cache):
+    """Change of the objective per click of each free adjuster at ``x0`` from its evaluated
+    single-click neighbours (central or one-sided differences; 0 where none) [-/click]."""
+    o0 = full_cache[x0].objective
+    g = np.zeros(len(free))
+    for j in range(len(free)):
+        pts = {}
+        for d in (-1, 1):
+            x = list(x0)
+            x[j] += d
+            e = full_cache.get(tuple(x))
+            if e is not None:
+                pts[d] = e.objective
+        if len(pts) == 2:
+            g[j] = 0.5 * (pts[1] - pts[-1])
+        elif len(pts) == 1:
+            (d, o), = pts.items()
+            g[j] = d * (o - o0)
+    return g
+
+
 def _joint_moves(x0, v0, grads, free, ranges, full_cache, radius=2, n_vars=5, n_tries=3,
                  margin=0.5):
     """Candidate joint moves from an infeasible ``x0``: with the checks linearised
@@ -751,6 +790,26 @@ def _joint_moves(x0, v0, grads, free, ranges, full_cache, radius=2, n_vars=5, n_
             x[j] += int(dj)
         out.append(tuple(x))
     return out
+
+
+def _crossing(e_in, e_out, k_in, k_out):
+    """The last click in (k_in, k_out) predicted feasible on a line whose click ``k_in`` is
+    feasible (``e_in``) and ``k_out`` is not (``e_out``): every check that fails at ``k_out``
+    interpolated linearly between the two, the earliest crossing of a limit rounded down;
+    None when a value is not finite or no failing check crosses a limit in between."""
+    v_in, lo, hi, _ = _check_values(e_in)
+    v_out = _check_values(e_out)[0]
+    if not (np.all(np.isfinite(v_in)) and np.all(np.isfinite(v_out))):
+        return None
+    t = []
+    for a, b, l, h in zip(v_in, v_out, lo, hi):
+        limit = l if b < l else h if b > h else None
+        if limit is not None and a != b and l <= a <= h:
+            t.append((limit - a) / (b - a))
+    if not t:
+        return None
+    k = k_in + int(math.floor(min(t) * (k_out - k_in)))
+    return min(max(k, k_in + 1), k_out - 1)
 
 
 def _sort_key(e):
@@ -790,15 +849,24 @@ class _Search:
         self.lap_sets = 0
         self.pool = concurrent.futures.ThreadPoolExecutor(threads) if threads > 1 else None
         self.pending_terms, self.pending_laps = {}, {}
+        self.phases = {}
+        self.start_laps = {}       # seed -> future of the start's _lap_row
+        self.background = None     # one worker thread for the start's lap summary
 
     # --- candidates ----------------------------------------------------------------------
     def _x_of(self, setup):
         return tuple(int(setup.corner(_first_corner(t)).clicks[a]) for t, a in self.free)
 
     def setup_of(self, x):
-        s = self.setup
-        for (t, a), k in zip(self.free, x):
-            s = s.with_clicks(t, a, k)
+        """The setup of click vector ``x``, from the evaluated one nearest to it (a setup is a
+        function of its clicks alone, so the path does not matter; fewer dampers to build)."""
+        near, s = self.x0, self.setup
+        for y, hit in list(self.obj_cache.items()):
+            if sum(a != b for a, b in zip(y, x)) < sum(a != b for a, b in zip(near, x)):
+                near, s = y, hit[0]
+        for (t, a), k, k0 in zip(self.free, x, near):
+            if k != k0:
+                s = s.with_clicks(t, a, k)
         return s
 
     def _terms(self, x):
@@ -853,7 +921,30 @@ class _Search:
                 self.report()
         return self.full_cache[x]
 
+    def prefetch_start_laps(self):
+        """The start's converged grip laps of the result's lap summary (:func:`_lap_changes`)
+        in a worker thread, where the search leaves a core free; they continue the start's
+        live laps, and a memoised lap is the same lap whenever it is computed."""
+        if self.pool is not None:
+            self.background = concurrent.futures.ThreadPoolExecutor(1)
+            for k in self.obj.seeds:
+                self.start_laps[k] = self.background.submit(_lap_row, self.setup, self.obj,
+                                                            self.ev.track, k)
+
     # --- bookkeeping ---------------------------------------------------------------------
+    @contextlib.contextmanager
+    def phase(self, name):
+        """Count what the step ``name`` costs (:attr:`OptimiseResult.phases`)."""
+        n0, s0, l0, r0 = len(self.order), self.lap_sets, self.ev.laps, self.ev.rigs
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            yield
+        finally:
+            self.phases[name] = {
+                "candidates": len(self.order) - n0, "lap_sets": self.lap_sets - s0,
+                "laps": self.ev.laps - l0, "rig_runs": self.ev.rigs - r0,
+                "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0}
+
     def report(self):
         if self.progress is None or self.cancelled or self.best_x not in self.full_cache:
             return
@@ -882,6 +973,8 @@ class _Search:
     def close(self):
         if self.pool is not None:
             self.pool.shutdown(wait=True, cancel_futures=True)
+        if self.background is not None:         # the result may still read its laps
+            self.background.shutdown(wait=self.cancelled, cancel_futures=self.cancelled)
 
     # --- moves ---------------------------------------------------------------------------
     def ok(self, x, than):
@@ -913,12 +1006,19 @@ class _Search:
         # case at an active constraint); a smaller gain only once the line is worth it
         if o1 < best.objective - self.tol and not self.full(self._along(base, j, d, 1)).feasible:
             return None
-        k_good = self._gallop(base, j, d, k_max)
+        # where click 1's laps are known, the objective's line search stops at the click the
+        # checks, extrapolated from the best and click 1, leave their band (the constraint
+        # then decides the line), and goes on only if that click is feasible after all
+        cap = self._predicted_exit(base, j, d, k_max)
+        k_good, k_in = self._gallop(base, j, d, k_max if cap is None else cap), 1
+        if cap is not None and k_good == cap < k_max and \
+                self.full(self._along(base, j, d, cap)).feasible:
+            k_good, k_in = self._gallop(base, j, d, k_max, k_from=cap), cap
         if not self.objective_of(self._along(base, j, d, k_good)) < best.objective - self.tol:
             return None
         if not self.full(self._along(base, j, d, 1)).feasible:
             return None
-        k_good = self._farthest_feasible(base, j, d, k_good)
+        k_good = self._farthest_feasible(base, j, d, k_good, k_in)
         e = self.full_cache[self._along(base, j, d, k_good)]
         return self._along(base, j, d, k_good) if _beats(e, best, self.tol) else None
 
@@ -932,12 +1032,35 @@ class _Search:
         e = self.full_cache.get(self._along(base, j, d, k))
         return self._along(base, j, d, k) if k and _beats(e, best, self.tol) else None
 
-    def _gallop(self, base, j, d, k_max):
-        """Objective only: gallop 1, 2, 4, ... and bisect to the line's lowest objective."""
-        k_good, k_bad, step = 1, None, 1
+    def _predicted_exit(self, base, j, d, k_max):
+        """The first click along the line predicted infeasible (in 2..k_max): every check
+        extrapolated linearly from the best and its (feasible) click 1 to its band's limit;
+        None when click 1's laps are not known or no check is predicted to leave its band."""
+        e0, e1 = self.full_cache[base], self.full_cache.get(self._along(base, j, d, 1))
+        if e1 is None or not e1.feasible or not e0.verdicts or k_max < 2:
+            return None
+        v0 = _check_values(e0)[0]
+        v1, lo, hi, _ = _check_values(e1)
+        if not (np.all(np.isfinite(v0)) and np.all(np.isfinite(v1))):
+            return None
+        steps = [((hi_ - b) if b > a else (lo_ - b)) / (b - a)
+                 for a, b, lo_, hi_ in zip(v0, v1, lo, hi) if b != a]
+        if not steps:
+            return None
+        k = 1 + int(math.floor(min(steps))) + 1
+        return min(max(k, 2), k_max)
+
+    def _gallop(self, base, j, d, k_max, k_from=1):
+        """Objective only: gallop k_from + 1, 2, 4, ... and bisect to the line's lowest
+        objective (``k_from`` is a point of the line already known to be better than its
+        start). While one probe runs, the probe after it (should this one be better) runs in
+        a worker thread."""
+        k_good, k_bad, step = k_from, None, 1
         obj = self.objective_of
         while k_bad is None and k_good < k_max and not self.stop():
             k = min(k_good + step, k_max)
+            if k + 2 * step <= k_max:     # the next probe if this one is better, in a thread
+                self.prefetch(self._along(base, j, d, k + 2 * step))
             if obj(self._along(base, j, d, k)) < obj(self._along(base, j, d, k_good)):
                 k_good, step = k, 2 * step
             else:
@@ -950,17 +1073,37 @@ class _Search:
                 k_bad = k
         return k_good
 
-    def _farthest_feasible(self, base, j, d, k_good):
-        """The farthest feasible point up to ``k_good`` (click 1 is feasible): laps by
-        bisection (the shares move monotonically along a line)."""
-        if k_good > 1 and not self.full(self._along(base, j, d, k_good)).feasible:
-            k_in, k_out = 1, k_good
+    def _farthest_feasible(self, base, j, d, k_good, k_in=1):
+        """The farthest feasible point up to ``k_good`` (click ``k_in`` is feasible): the boundary
+        between the last feasible and the first infeasible click, bracketed by laps (the
+        shares move monotonically along a line, so there is one boundary and any bracketing
+        finds it). Each step aims at the click where the checks, interpolated linearly
+        between the bracket's ends, cross their limits (:func:`_crossing`; the checks are
+        nearly linear in the clicks, so this usually lands on the boundary at once) and
+        simulates that click and the next (the next in a worker thread); a step that does
+        not halve the bracket is followed by a bisection, so it never takes more steps than
+        bisection's twice."""
+        if k_good > k_in and not self.full(self._along(base, j, d, k_good)).feasible:
+            k_out = k_good
+            bisect = False
             while k_out - k_in > 1 and not self.cancelled:
-                k = (k_in + k_out) // 2
+                width = k_out - k_in
+                k = None if bisect else _crossing(self.full_cache[self._along(base, j, d, k_in)],
+                                                  self.full_cache[self._along(base, j, d, k_out)],
+                                                  k_in, k_out)
+                k = (k_in + k_out) // 2 if k is None else k
+                if k + 1 < k_out:
+                    self.prefetch(self._along(base, j, d, k + 1), lap=True)
                 if self.full(self._along(base, j, d, k)).feasible:
                     k_in = k
+                    if k + 1 < k_out and not self.cancelled:
+                        if self.full(self._along(base, j, d, k + 1)).feasible:
+                            k_in = k + 1
+                        else:
+                            k_out = k + 1
                 else:
                     k_out = k
+                bisect = not bisect and 2 * (k_out - k_in) > width
             k_good = k_in
         return k_good
 
@@ -1023,7 +1166,10 @@ class _Search:
 
     def compass(self):
         """Rounds of line searches over the free adjusters until a round finds nothing."""
-        last_dir = [-1] * len(self.free)
+        # the first line along each adjuster goes the way its objective fell between the
+        # start and its single-click neighbours where they were simulated (harder otherwise)
+        g = _objective_gradient(self.x0, self.free, self.full_cache)
+        last_dir = [1 if gj < 0 else -1 for gj in g]
         improved = True
         while improved and not self.stop():
             improved = False
@@ -1038,10 +1184,14 @@ class _Search:
     def _round_step(self, j, last_dir):
         lo, hi = self.ranges[self.free[j]]
         if self.best().feasible:
-            x = list(self.best_x)
-            x[j] -= last_dir[j]
-            if lo <= x[j] <= hi:
-                self.prefetch(tuple(x))             # the other direction's first click
+            for jj, d in ((j, -last_dir[j]), (j + 1, None)):
+                # the other direction's first click, and the next adjuster's (needed unless
+                # this step moves the best: always in the round that ends the search)
+                if jj < len(self.free):
+                    x = list(self.best_x)
+                    x[jj] += last_dir[jj] if d is None else d
+                    if self.ranges[self.free[jj]][0] <= x[jj] <= self.ranges[self.free[jj]][1]:
+                        self.prefetch(tuple(x))
         for d in (last_dir[j], -last_dir[j]):
             if self.stop():
                 break
@@ -1212,11 +1362,16 @@ def optimise_clicks(setup, objective=None, track=None, per_corner=False, locked=
     search = _Search(setup, objective, track, free, ranges, progress, max_candidates, threads,
                      tol)
     try:
-        search.full(search.x0)
-        search.report()
-        search.restore_feasibility()
-        search.compass()
-        search.pick_best()
+        with search.phase("start"):
+            search.full(search.x0)
+            search.report()
+            search.prefetch_start_laps()
+        with search.phase("restore feasibility"):
+            search.restore_feasibility()
+        with search.phase("compass"):
+            search.compass()
+        with search.phase("pick best"):
+            search.pick_best()
     finally:
         search.close()
     return _result(search, targets)
@@ -1245,32 +1400,44 @@ def _stop_text(at_stop, search) -> str:
             + ", ".join(parts))
 
 
-def _lap_summary(setup, objective, track):
-    """Per seed: lap time [s] and the front and rear tyre-load fluctuation about the
-    quasi-static load, mean of the axle's tyres [% of the static load]."""
-    rows = []
-    for k in objective.seeds:
-        lap = grip_lap(setup, track, seed=k, sample_rate_hz=objective.sample_rate_hz)
-        log = lap.log
-        row = {"lap_time_s": lap.lap_time_s}
-        for axle in ("front", "rear"):
-            static = setup.vehicle.static_corner_load_n(axle)
-            vals = []
-            for c in (("FL", "FR") if axle == "front" else ("RL", "RR")):
-                d = np.asarray(log.channels[f"tyre_load_{c}_n"]) - np.asarray(
-                    log.channels[f"tyre_load_qs_{c}_n"])
-                vals.append(100.0 * math.sqrt(float(np.mean(d * d))) / static)
-            row[f"{axle}_tyre_load_rms_pct"] = float(np.mean(vals))
-        rows.append(row)
-    return rows
+def _lap_row(setup, objective, track, k):
+    """On road seed ``k``: lap time [s] and the front and rear tyre-load fluctuation about
+    the quasi-static load, mean of the axle's tyres [% of the static load]."""
+    lap = grip_lap(setup, track, seed=k, sample_rate_hz=objective.sample_rate_hz)
+    log = lap.log
+    row = {"lap_time_s": lap.lap_time_s}
+    for axle in ("front", "rear"):
+        static = setup.vehicle.static_corner_load_n(axle)
+        vals = []
+        for c in (("FL", "FR") if axle == "front" else ("RL", "RR")):
+            d = np.asarray(log.channels[f"tyre_load_{c}_n"]) - np.asarray(
+                log.channels[f"tyre_load_qs_{c}_n"])
+            vals.append(100.0 * math.sqrt(float(np.mean(d * d))) / static)
+        row[f"{axle}_tyre_load_rms_pct"] = float(np.mean(vals))
+    return row
 
 
 def _lap_changes(search, best_setup):
-    """Best minus start on the grip-aware lap over the objective's seeds, paired by seed."""
+    """Best minus start on the grip-aware lap over the objective's seeds, paired by seed (the
+    laps in the search's threads: the result does not depend on them)."""
     if search.best_x == search.x0:
         return {}
-    a = _lap_summary(search.setup, search.obj, search.ev.track)
-    b = _lap_summary(best_setup, search.obj, search.ev.track)
+    seeds = search.obj.seeds
+    jobs = [(s, k) for s in (search.setup, best_setup) for k in seeds]
+
+    def row(job):
+        fut = search.start_laps.get(job[1]) if job[0] is search.setup else None
+        if fut is not None and not fut.cancelled():
+            return fut.result()
+        return _lap_row(job[0], search.obj, search.ev.track, job[1])
+
+    if search.ev.threads > 1:
+        with concurrent.futures.ThreadPoolExecutor(search.ev.threads) as pool:
+            rows = list(pool.map(row, jobs[len(seeds):])) + [row(j) for j in jobs[:len(seeds)]]
+        rows = rows[len(seeds):] + rows[:len(seeds)]
+    else:
+        rows = [row(j) for j in jobs]
+    a, b = rows[:len(seeds)], rows[len(seeds):]
     return {k: paired_band([r[k] for r in a], [r[k] for r in b]) for k in a[0]}
 
 
@@ -1295,7 +1462,9 @@ def _result(search, targets) -> OptimiseResult:
     best_setup = search.obj_cache[best_x][0]
     n = len(search.obj.seeds)
     gain_band = paired_band(best.objective_per_seed(n), start.objective_per_seed(n))
-    changes = {} if search.cancelled else _lap_changes(search, best_setup)
+    with search.phase("lap summary"):
+        changes = {} if search.cancelled else _lap_changes(search, best_setup)
+    search.phases["lap summary"]["grip_laps"] = 0 if not changes else 2 * n
     if search.obj.seed_dependent:
         within_noise = gain_band.covers(0.0)
     else:
@@ -1330,7 +1499,7 @@ def _result(search, targets) -> OptimiseResult:
         candidates=len(search.order), cancelled=search.cancelled, message=message,
         elapsed_s=time.perf_counter() - search.t0, objective_used=search.obj, at_stop=at_stop,
         gain_band=gain_band, lap_changes=changes, within_noise=within_noise, tol=search.tol,
-        lap_runs=search.ev.laps)
+        lap_runs=search.ev.laps, phases=dict(search.phases))
 
 
 def _path_rows(search):
