@@ -442,10 +442,11 @@
     };
 
     /* MoTeC's customary 25 mm/s as a typed v_zone, in the units the fields show */
-    D.motecZone = function (n, fu) {
-        var M = K(arguments).MOTEC_ZONE;
-        var v = fu === "imperial" ? M.imperial : M.si;
-        return ["value", v, v];
+    D.motecZone = function (n, fu, memo) {
+        var M = K(arguments).MOTEC_ZONE, u = fu === "imperial" ? "imperial" : "si";
+        var v = M[u], m = Object.assign({}, memo || {});   /* shown rounded, 25 mm/s behind it */
+        M.ids.forEach(function (id) { m[id] = {si: M.si, shown: v, units: u}; });
+        return ["value", v, v, m];
     };
 
     /* the velocity and speed fields in the switch's units: a flip writes each field rounded to

@@ -156,3 +156,20 @@ def test_a_new_vehicle_writes_its_zone_rounded_with_the_exact_value():
     assert f == fieldsi.shown_rounded(new["front"] / MM_PER_IN, 0.01) and r is no_update
     assert memo[ids.HIST_ZONE_FRONT] == {"si": new["front"], "shown": f, "units": "imperial"}
     assert field_shown(new["front"], "imperial") != f                # not the 10-digit value
+
+
+def test_the_motec_button_writes_a_rounded_zone_with_its_exact_25_mm_s():
+    """The MoTeC 25 mm/s button (assets/dampviz.js motecZone, in Node) in imperial: 0.98 in/s
+    in both fields, the exact 25 mm/s behind them (so the histogram and Suggest use 25)."""
+    from clientside import NODE, call, client_of
+    if not NODE:
+        pytest.skip("no node")
+    from dampviz.dashboard import create_app
+    client = client_of(create_app(warm=False))
+    memo = {ids.INPUT_ROAD_SPEED: {"si": 150.0, "shown": 93.0, "units": "imperial"}}
+    (imp,), (si,) = (call("motecZone", [1, u, memo], client=client) for u in ("imperial", "si"))
+    assert imp[:3] == ["value", 0.98, 0.98] and si[:3] == ["value", 25.0, 25.0]
+    for cid in (ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR):
+        assert imp[3][cid] == {"si": 25.0, "shown": 0.98, "units": "imperial"}
+        assert fieldsi.field_si(cid, 0.98, "imperial", imp[3], MM_PER_IN) == 25.0
+    assert imp[3][ids.INPUT_ROAD_SPEED] == memo[ids.INPUT_ROAD_SPEED]       # the others stay

@@ -356,14 +356,18 @@ def _register_field_units(app, reactions):
     """The velocity fields' browser reactions: the MoTeC preset and the units switch's
     conversion (no request)."""
     # MoTeC's 25 mm/s as a typed value, one click (in the units the fields show)
-    reactions.const("MOTEC_ZONE", {"imperial": field_shown(logdata.MOTEC_ZONE_MM_S, "imperial"),
-                                   "si": float(logdata.MOTEC_ZONE_MM_S)})
+    # (written rounded to the field's resolution, the exact 25 mm/s kept behind it, fieldsi.py)
+    reactions.const("MOTEC_ZONE", {
+        "imperial": fieldsi.write(ids.HIST_ZONE_FRONT, float(logdata.MOTEC_ZONE_MM_S),
+                                  "imperial", {}, MM_PER_IN)[0],
+        "si": float(logdata.MOTEC_ZONE_MM_S), "ids": [ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR]})
     app.clientside_callback(
         clientside("motecZone"), Output(ids.HIST_ZONE, "value", allow_duplicate=True),
         Output(ids.HIST_ZONE_FRONT, "value", allow_duplicate=True),
         Output(ids.HIST_ZONE_REAR, "value", allow_duplicate=True),
+        Output(ids.STORE_FIELD_SI, "data", allow_duplicate=True),
         Input(ids.BUTTON_ZONE_MOTEC, "n_clicks"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
-        client_state(), prevent_initial_call=True)
+        State(ids.STORE_FIELD_SI, "data"), client_state(), prevent_initial_call=True)
     # the units switch rescales the log's time strip: damper positions in mm or in, the speed
     # in km/h or mph (no request)
     app.clientside_callback(
