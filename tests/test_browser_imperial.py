@@ -139,5 +139,12 @@ def test_suggest_is_the_same_in_both_unit_systems(dash_duo):
     _units(dash_duo, "si")
     assert [v[0] for v in _fields(dash_duo, zones).values()] == ["15.3", "24.1"]
     assert _suggest(dash_duo) == si
+    # the MoTeC button in imperial: 0.98 in/s shown, 25 mm/s behind it (back in SI: 25)
+    _units(dash_duo, "imperial")
+    dash_duo.find_element("#button-zone-motec").click()
+    until(lambda: [v[0] for v in _fields(dash_duo, zones).values()] == ["0.98", "0.98"],
+          timeout=10)
+    _units(dash_duo, "si")
+    until(lambda: [v[0] for v in _fields(dash_duo, zones).values()] == ["25", "25"], timeout=10)
     assert not text_of(dash_duo, "#alert-error")
     no_console_errors(dash_duo)
