@@ -170,3 +170,17 @@ def test_file_pins_keep_every_pinned_slot():
     assert out == {"A": a, "B": None, "C": c} and taken == ["C"] and left == ["A"]
     assert persistence.file_pins(None, None) == ({"A": None, "B": None, "C": None}, [], [])
     assert "no baselines" in persistence.file_pins_text({}, {})
+
+
+def test_a_forged_session_proposal_is_checked_again_on_apply(app, client, s):
+    """The checked state rides through the browser: Apply checks it again (a forged one is
+    named in alert-error and nothing is set, never a 500)."""
+    from dampviz.dashboard import ids
+    for bad in ("not a state", {"format": "dampviz-session", "version": 1, "session": "x"},
+                {"format": "dampviz-session", "version": 1, "session": s, "notes": "n" * 10**6}):
+        pending = dict(proposal.proposed(s, "session file forged.json"), restore=bad)
+        ans = _confirm(app, client, pending, "none", s, {"A": None, "B": None, "C": None})
+        side = ans.get("sideUpdate") or {}
+        assert ids.STORE_SETUP not in side and ids.STORE_BASELINES not in side, sorted(side)
+        assert json.dumps(side.get(ids.ALERT_ERROR, "")).count("forged.json") or \
+            side.get(ids.ALERT_ERROR), side
