@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from scipy.optimize import linear_sum_assignment
 
 from .errors import DampvizError
 
@@ -411,12 +412,25 @@ def _energy_shares(m_diag, phi):
     return e / e.sum()
 
 
-def _mode_name(shares, dof_names):
-    order = np.argsort(-shares, kind="stable")
-    parts = [dof_names[order[0]]]
-    if len(order) > 1 and shares[order[1]] >= MIXED_MODE_SHARE:
-        parts.append(dof_names[order[1]])
-    return " / ".join(parts)
+def _mode_names(shares, dof_names):
+    """One name per mode (rows of ``shares``, kinetic-energy shares [-]): every DOF is the first
+    name of exactly one mode, the assignment of modes to DOFs whose summed shares is largest
+    (``scipy.optimize.linear_sum_assignment``, as the body modes of :mod:`dampviz.zeta`), and a
+    mode's largest other share, when at least :data:`MIXED_MODE_SHARE`, follows after " / ".
+    So a heavily damped car whose front wheel hop has become overdamped shows "heave" and
+    "front wheel hop / heave", not "heave" twice."""
+    shares = np.asarray(shares, dtype=float)
+    rows, cols = linear_sum_assignment(shares, maximize=True)
+    first = dict(zip(rows.tolist(), cols.tolist()))
+    names = []
+    for i, s in enumerate(shares):
+        j = first.get(i, int(np.argmax(s)))
+        parts = [dof_names[j]]
+        rest = [k for k in np.argsort(-s, kind="stable") if k != j]
+        if rest and s[rest[0]] >= MIXED_MODE_SHARE:
+            parts.append(dof_names[rest[0]])
+        names.append(" / ".join(parts))
+    return tuple(names)
 
 
 def _pair_real(lam_r, disp_r):
@@ -493,7 +507,7 @@ def modes_from_matrices(m, c, k, dof_names):
     rows.sort(key=lambda r: r[0])
     shares = np.array([r[5] for r in rows])
     return Modes(
-        names=tuple(_mode_name(s, dof_names) for s in shares),
+        names=_mode_names(shares, dof_names),
         undamped_hz=undamped_hz,
         damped_hz=np.array([r[1] for r in rows]) / (2.0 * np.pi),
         damping_ratio=np.array([r[2] for r in rows]),
@@ -510,14 +524,16 @@ def half_car_modes(car, c_front_wheel, c_rear_wheel):
     Damped frequencies and damping ratios come from the eigenvalues lambda of the first-order
     state matrix (:func:`state_matrix` of :func:`half_car_matrices`): f_d = Im lambda / 2 pi and
     zeta = -Re lambda / |lambda|. Only real eigenvalues are overdamped. Each mode is named by its
-    kinetic-energy shares over front wheel hop, rear wheel hop, heave and pitch; a mode with
-    two large shares is named for both ("pitch / rear wheel hop"), and the shares are in
-    :attr:`Modes.energy_shares`. Undamped frequencies from eig(K, M) are kept in
+    kinetic-energy shares over front wheel hop, rear wheel hop, heave and pitch: each of the four
+    is the first name of exactly one mode (the assignment with the largest summed shares), a
+    mode with a second large share is named for both ("pitch / rear wheel hop"), and the shares
+    are in :attr:`Modes.energy_shares`. Undamped frequencies from eig(K, M) are kept in
     :attr:`Modes.undamped_hz`.
 
     For the thesis car at 4250/3000 N*s/m at the wheel: 1.92 Hz (zeta 0.35, heave), 7.83 Hz
-    (zeta 0.24, pitch / rear wheel hop), 9.71 Hz (zeta 0.45, front / rear wheel hop) and one
-    overdamped pitch pair.
+    (zeta 0.24, rear wheel hop / pitch: 40 % rear wheel, 48 % pitch energy, the body's pitch
+    being the overdamped pair), 9.71 Hz (zeta 0.45, front / rear wheel hop) and one overdamped
+    pitch pair.
 
     Parameters
     ----------

@@ -72,8 +72,11 @@ from .damper import CORNERS  # noqa: E402 (defined once, in damper.py)
 DOF_NAMES = ("heave_m", "pitch_rad", "roll_rad", "z_u_FL_m", "z_u_FR_m", "axle_heave_m",
              "axle_roll_rad")
 #: The DOFs as the modes name them (:func:`full_car_modes`), in the order of :data:`DOF_NAMES`.
-MODE_DOF_NAMES = ("heave", "pitch", "roll", "FL wheel hop", "FR wheel hop", "rear axle hop",
-                  "rear axle tramp")
+#: the coordinates the full car's modes are named in: the body's three, the front wheels in phase
+#: (hop) and in anti-phase (tramp), and the rear axle's hop and tramp (the front wheels'
+#: displacements are FL = hop + tramp, FR = hop - tramp)
+MODE_DOF_NAMES = ("heave", "pitch", "roll", "front wheel hop", "front wheel tramp",
+                  "rear axle hop", "rear axle tramp")
 _AXLE_OF = {"FL": "front", "FR": "front", "RL": "rear", "RR": "rear"}
 _LOAD_KEYS = ("heave_n", "pitch_nm", "roll_nm", "tyre_n")
 
@@ -472,8 +475,10 @@ def full_car_modes(car, c_wheel):
     Im lambda / 2 pi, zeta = -Re lambda / |lambda|); a pair of real eigenvalues l1, l2 is an
     overdamped mode, with the zeta of the single-DOF system of the same poles,
     -(l1 + l2) / (2 sqrt(l1 l2)) >= 1. Modes are named by their kinetic-energy shares over
-    :data:`MODE_DOF_NAMES` (heave, pitch, roll, the front wheels' hop, the rear axle's hop and
-    tramp).
+    :data:`MODE_DOF_NAMES` (heave, pitch, roll, the front wheels' hop and tramp, the rear axle's
+    hop and tramp): the front wheels' two coordinates are taken in phase and in anti-phase
+    (q = T q', M' = T^T M T, C' = T^T C T, K' = T^T K T: the same eigenvalues), so that a mode
+    moving both front wheels together is named "front wheel hop", not for one wheel.
 
     Parameters
     ----------
@@ -492,8 +497,11 @@ def full_car_modes(car, c_wheel):
         raise DampvizError(f"c_wheel must give one coefficient per corner (FL, FR, RL, RR), "
                            f"got shape {c.shape}")
     model = full_car_model(car)
-    return modes_from_matrices(np.diag(model.m_diag), model.damping_matrix(c), model.k_matrix,
-                               MODE_DOF_NAMES)
+    t = np.eye(7)
+    t[3:5, 3:5] = [[1.0, 1.0], [1.0, -1.0]]         # (FL, FR) = (hop + tramp, hop - tramp)
+    m_t = t.T @ np.diag(model.m_diag) @ t           # diagonal: the front wheels weigh the same
+    return modes_from_matrices(m_t, t.T @ model.damping_matrix(c) @ t,
+                               t.T @ model.k_matrix @ t, MODE_DOF_NAMES)
 
 
 # ------------------------------------------------------------------------------------------

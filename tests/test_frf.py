@@ -252,8 +252,11 @@ def test_issue_numbers_at_4250_3000():
     np.testing.assert_allclose(modes.damping_ratio[osc], [0.35, 0.24, 0.45], atol=0.005)
     assert modes.overdamped.sum() == 1
     assert modes.names[osc.nonzero()[0][0]] == "heave"
-    assert modes.names[2] == "pitch / rear wheel hop"
-    assert modes.dominant[1] == "pitch"       # the real pair is the (overdamped) pitch mode
+    # the real pair is the (overdamped) pitch mode, so the 7.83 Hz mode (48 % pitch, 40 % rear
+    # wheel energy) is first named for the rear wheel: every DOF names one mode first
+    assert modes.dominant[1] == "pitch" and modes.names[1] == "pitch"
+    assert modes.dominant[2] == "pitch" and modes.names[2] == "rear wheel hop / pitch"
+    assert sorted(n.split(" / ")[0] for n in modes.names) == sorted(modes.dof_names)
 
 
 def test_issue_numbers_at_8175_3133():
@@ -288,3 +291,21 @@ def test_bad_inputs():
         dv.half_car_matrices(CAR, 500.0, np.nan)
     with pytest.raises(ValueError, match="damping c_wheel must be finite and >= 0"):
         dv.quarter_car_modes(CAR, -1.0, "rear")
+
+
+@pytest.mark.parametrize("c_f, c_r", [(3000.0, 3000.0), (4250.0, 3000.0), (8175.0, 3133.0),
+                                      (7790.0, 2604.0), (20000.0, 500.0)])
+def test_every_dof_names_one_mode_first(c_f, c_r):
+    """The first names are the assignment of modes to DOFs with the largest summed kinetic-energy
+    share: checked against every permutation (4! of them)."""
+    import itertools
+    modes = dv.half_car_modes(CAR, c_f, c_r)
+    sh = modes.energy_shares
+    best = max(itertools.permutations(range(4)), key=lambda p: sum(sh[i, p[i]] for i in range(4)))
+    first = tuple(n.split(" / ")[0] for n in modes.names)
+    assert first == tuple(modes.dof_names[j] for j in best)
+    assert sorted(first) == sorted(modes.dof_names)            # each DOF first exactly once
+    for i, n in enumerate(modes.names):                        # a second name: a large share
+        if " / " in n:
+            assert modes.share(i, n.split(" / ")[1]) >= 0.2
+

@@ -253,3 +253,27 @@ def test_bad_coefficients_raise():
         body_mode_zetas(CAR, np.ones((2, 4)))
     with pytest.raises(ValueError, match="eq_label must be a string"):
         damping_ratios(setup, 3000.0, eq_label=3)
+
+
+def test_full_car_modes_in_front_hop_and_tramp_keep_the_eigenvalues():
+    """The front wheels' in-phase/anti-phase coordinates change the names, not the poles: the
+    eigenvalues are those of the corner coordinates' state matrix (computed here on its own),
+    and a mode moving both front wheels alike is named for the front wheels' hop."""
+    from dampviz.fullcar import full_car_model
+    c = {"FL": 7790.0, "FR": 7790.0, "RL": 2604.0, "RR": 2604.0}
+    modes = full_car_modes(CAR, c)
+    model = full_car_model(CAR)
+    m = np.diag(model.m_diag)
+    damp = model.damping_matrix(np.array([c[k] for k in ("FL", "FR", "RL", "RR")]))
+    a = np.block([[np.zeros((7, 7)), np.eye(7)],
+                  [-np.linalg.solve(m, model.k_matrix), -np.linalg.solve(m, damp)]])
+    want = np.sort_complex(np.linalg.eigvals(a))
+    got = np.sort_complex(np.concatenate([[e[0], e[1]] for e in modes.eigenvalues]))
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+    assert modes.dof_names[3:5] == ("front wheel hop", "front wheel tramp")
+    first = [n.split(" / ")[0] for n in modes.names]
+    assert sorted(first) == sorted(modes.dof_names)           # each coordinate first once
+    # left-right symmetric car: a mode is in phase or anti-phase at the front, never one wheel
+    for i in range(7):
+        hop, tramp = modes.share(i, "front wheel hop"), modes.share(i, "front wheel tramp")
+        assert min(hop, tramp) < 1e-9, (modes.names[i], hop, tramp)
