@@ -142,8 +142,8 @@ def mode_marks(modes, xscale="log", f_range=(0.3, 30.0)):
 
 def overdamped_note(modes):
     """The legend's words for the modes that do not oscillate, each named once with its ζ:
-    " · overdamped (no oscillation): pitch mode ζ 1.13; front wheel hop / heave mode ζ 2.47" ("" when
-    every mode oscillates). They have no frequency, so they have no mark."""
+    " · overdamped (no oscillation): pitch mode ζ 1.13; front wheel hop / heave mode ζ 2.47"
+    ("" when every mode oscillates). They have no frequency, so they have no mark."""
     over = [f"{modes.names[i]} mode ζ {modes.damping_ratio[i]:.2f}"
             for i, od in enumerate(modes.overdamped) if od]
     return f" · overdamped (no oscillation): {'; '.join(over)}" if over else ""
