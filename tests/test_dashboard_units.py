@@ -224,10 +224,11 @@ def test_rig_criterion_and_frf_in_imperial():
     imp = go.Figure(frf.frf_in_units(frf.frf_figure(f, cur, None, ["pitch", "front_unsprung"]),
                                      "imperial"))
     for a, b in zip(si.data, imp.data):
-        want = np.asarray(a.y, float) * (0.0254 if a.name.startswith("pitch") and a.yaxis == "y"
+        want = np.asarray(a.y, float) * (0.0254 * 180 / np.pi  # rad/m -> deg/in
+                                         if a.name.startswith("pitch") and a.yaxis == "y"
                                          else 1.0)
         np.testing.assert_allclose(np.asarray(b.y, float), want)
-    assert "rad/in" in imp.layout.yaxis.title.text and "dimensionless" in imp.layout.yaxis.title.text
+    assert "deg/in" in imp.layout.yaxis.title.text and "dimensionless" in imp.layout.yaxis.title.text
 
 
 # ---- the left column's fields (panelunits) through the controls' callback ------------------------

@@ -9,6 +9,8 @@ labels stacked so that none overlaps another; overdamped modes are listed in the
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from dash import Input, Output, dcc, html
 
@@ -79,17 +81,19 @@ def eq_info_text(m, units="si"):
 
 def frf_in_units(fig, units="si"):
     """The FRF figure in ``units``: |H| [m/m] is dimensionless and stays; the pitch gain
-    [rad/m] becomes rad/in (× 0.0254) in imperial, on its trace, its hover and the axis title."""
+    [rad/m] becomes deg/in (× 0.0254 × 180/π) in imperial, on its trace, its hover and the axis
+    title (rad/in would put it 40 times below the |H| curves on the same axis: a flat line)."""
     if units != "imperial":
         return fig
+    per = M_PER_IN * 180.0 / math.pi
     for tr in fig["data"]:
         if "rad/m" in str(tr.get("hovertemplate", "")) and tr.get("yaxis", "y") == "y":
-            tr["y"] = [v * M_PER_IN if v is not None else v for v in tr["y"]]
-            tr["hovertemplate"] = tr["hovertemplate"].replace("rad/m", "rad/in")
+            tr["y"] = [v * per if v is not None else v for v in tr["y"]]
+            tr["hovertemplate"] = tr["hovertemplate"].replace("rad/m", "deg/in")
     ax = fig["layout"].get("yaxis") or {}
     if isinstance(ax.get("title"), dict):
         ax["title"] = dict(ax["title"], text=ax["title"]["text"].replace(
-            "|H| [m/m]; pitch [rad/m]", "|H| [m/m, dimensionless]; pitch [rad/in]"))
+            "|H| [m/m]; pitch [rad/m]", "|H| [m/m, dimensionless]; pitch [deg/in]"))
     return fig
 
 
