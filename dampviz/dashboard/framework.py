@@ -17,7 +17,12 @@ way for every view:
   of what its request carries, so an answer given once (a move back, an undo) is given again
   without running any view code;
 * **its prefetch**: after an answer is sent, :mod:`prefetch` computes the answer for one more
-  click the way the last slider move went (``View.prefetch``).
+  click the way the last slider move went (``View.prefetch``);
+* **its sent store** (``sent-<name>``): the digests of the outputs the browser shows, written
+  by the view's callback and read back by it as a State. An output whose value is the one the
+  browser already shows is answered ``no_update``: not sent, not re-rendered (a figure the move
+  did not change costs no ``Plotly.react``). Only outputs no other callback writes are skipped
+  (:func:`install` finds them); the answer memo keeps whole answers.
 
 :func:`install` puts the parts (the left column, uploads, persistence ...), the views and the
 reactions on the app in one call, in the only order that works: parts and views register their
@@ -37,6 +42,8 @@ import dataclasses
 from collections.abc import Callable, Sequence
 
 from dash import Input, Output, State, callback_context, dcc, html, no_update
+from dash._callback import NoUpdate
+from dash._utils import split_callback_id
 from dash.exceptions import PreventUpdate
 
 from . import ids, memo, prefetch, warmup
@@ -189,6 +196,9 @@ class View:
     live_outputs: Sequence = ()
     live: Callable | None = None
     answers: memo.Memo = dataclasses.field(init=False, repr=False)
+    digests: memo.Memo = dataclasses.field(init=False, repr=False)
+    #: indices (into outputs + live_outputs) of the outputs skipped when unchanged (install)
+    skippable: list = dataclasses.field(init=False, repr=False, default_factory=list)
 
     def __post_init__(self):
         if not (isinstance(self.name, str) and self.name.isidentifier()):
@@ -211,11 +221,48 @@ class View:
         object.__setattr__(self, "gate_inputs", tuple(self.gate_inputs))
         object.__setattr__(self, "answers", memo.register(
             f"answer:{self.name}", max_bytes=self.answer_bytes, shared=True))
+        object.__setattr__(self, "digests", memo.register(
+            f"sent:{self.name}", max_bytes=2 ** 18))
 
     @property
     def gate(self) -> str:
         """The id of the view's gate store."""
         return ids.gate(self.name)
+
+    @property
+    def sent(self) -> str:
+        """The id of the view's sent store (the digests of what the browser shows)."""
+        return ids.sent(self.name)
+
+    def output_keys(self):
+        """"id.property" of each of :attr:`outputs` then :attr:`live_outputs`."""
+        return [f"{o.component_id}.{o.component_property}"
+                for o in (*self.outputs, *self.live_outputs)]
+
+    def unsent(self, res, key, shown):
+        """``res`` (an answer with its live values, :meth:`with_live`) with every
+        :attr:`skippable` output whose digest is the one in ``shown`` (the sent store's data:
+        what the browser shows) replaced by ``no_update``, and the sent store's new data
+        (``no_update`` when it stays). ``key``: the answer's memo key (the digests of the
+        view's own outputs are memoised under it)."""
+        if not self.skippable:
+            return (*res, no_update)
+        shown = shown if isinstance(shown, dict) else {}
+        names = self.output_keys()
+        n = len(self.outputs)
+
+        def own():
+            return {i: _digest(res[i]) for i in self.skippable if i < n}
+        digests = dict(self.digests.get(key, own))
+        digests.update({i: _digest(res[i]) for i in self.skippable if i >= n})
+        out, new = list(res), dict(shown)
+        for i, d in digests.items():
+            if d is None:                   # no_update: the browser keeps what it shows
+                continue
+            if shown.get(names[i]) == d:
+                out[i] = no_update
+            new[names[i]] = d
+        return (*out, no_update if new == shown else new)
 
     def answer_key(self, join, args, out_ids):
         """What an answer depends on: the gate as :meth:`Join.key` leaves it, the view's input
@@ -288,23 +335,59 @@ def preparing(outputs, listed):
     return out
 
 
+def _digest(value):
+    """A short digest of an output's value (None for ``no_update``)."""
+    if isinstance(value, NoUpdate):
+        return None
+    return memo.digest(value)[:24]
+
+
 def _install_view(app, view, join):
-    """The view's one server callback: its outputs and the join's, on its gate and inputs."""
+    """The view's one server callback: its outputs and the join's, on its gate and inputs, and
+    its sent store (written and read back, the last output and the last State)."""
     outs = [*view.outputs, *view.live_outputs, *join.outputs()]
 
     def run(*args):
+        *args, shown = args
         if args[0] is None:                     # the gate never written: nothing to draw yet
             raise PreventUpdate
         if not warmup.ready():                  # the kernels still load: say so, keep nothing
-            return preparing(outs, callback_context.outputs_list)
-        out_ids = _output_ids()
+            # the browser then shows "preparing": the next answer sends everything
+            return (*preparing(outs, callback_context.outputs_list[:-1]), {})
+        out_ids = _output_ids()[:-1]
         res = view.answer(join, args, out_ids)
         prefetch.after_answer(view, join, args, out_ids)
-        return view.with_live(res, args)
+        return view.unsent(view.with_live(res, args), view.answer_key(join, args, out_ids),
+                           shown)
     run.__name__ = f"update_{view.name}"
     # the join's outputs are shared by every view (allow_duplicate): never at page load; the
     # gate's first write runs it
-    app.callback(*outs, gate_input(view.name), *view.inputs, prevent_initial_call=True)(run)
+    app.callback(*outs, Output(view.sent, "data"), gate_input(view.name), *view.inputs,
+                 State(view.sent, "data"), prevent_initial_call=True)(run)
+    return app._callback_list[-1]["output"]
+
+
+def _written_elsewhere(app, mine):
+    """"id.property" of every output of the app's callbacks but the one whose output string
+    is ``mine`` (a view's own callback)."""
+    out = set()
+    for cb in app._callback_list:
+        if cb["output"] == mine:
+            continue
+        got = split_callback_id(cb["output"])
+        for o in (got if isinstance(got, list) else [got]):
+            out.add(f"{o['id']}.{o['property'].split('@')[0]}")
+    return out
+
+
+def _mark_skippable(app, views, own):
+    """Each view's outputs no other callback writes (:attr:`View.skippable`): only those may be
+    left unsent when the browser already shows their value. ``own``: {view name: its
+    callback's output string}."""
+    for v in views:
+        other = _written_elsewhere(app, own[v.name])
+        v.skippable[:] = [i for i, k in enumerate(v.output_keys())
+                          if k not in other and not k.startswith("{")]
 
 
 def _gates_read(app, reactions):
@@ -322,20 +405,21 @@ def _gates_read(app, reactions):
     return out
 
 
-def _with_client_store(layout, data):
+def _with_client_store(layout, data, views=()):
     """``layout`` (a component or a function of none giving one) with the client store
     (``store-client``: the constants and the composed reactions that ``assets/dampviz.js``
-    reads) as the first child of its root."""
+    reads) and the views' sent stores as the first children of its root."""
     if layout is None:
         raise ValueError("install: set app.layout first (install adds the client store to it)")
 
     def with_store(root):
-        store = dcc.Store(id=ids.STORE_CLIENT, data=data, storage_type="memory")
+        stores = [dcc.Store(id=ids.STORE_CLIENT, data=data, storage_type="memory"),
+                  *[dcc.Store(id=v.sent, data={}, storage_type="memory") for v in views]]
         kids = getattr(root, "children", None)
         if isinstance(root, html.Div) and isinstance(kids, (list, tuple)):
-            root.children = [store, *kids]
+            root.children = [*stores, *kids]
             return root
-        return html.Div([store, root])
+        return html.Div([*stores, root])
     if callable(layout):
         def page():
             return with_store(layout())
@@ -364,8 +448,9 @@ def install(app, parts, views, join=None) -> Page:
     reactions = Reactions()
     for part in parts:
         part.register(app, reactions)
+    own = {}
     for v in views:
-        _install_view(app, v, join)
+        own[v.name] = _install_view(app, v, join)
         if v.callbacks is not None:
             v.callbacks(app, reactions)
     router_reaction(reactions, [(v.name, v.tab, v.gate_inputs) for v in views], *join.deps())
@@ -375,10 +460,11 @@ def install(app, parts, views, join=None) -> Page:
             raise ValueError(f"install: {gate} is read by {where}, but no view owns that gate "
                              f"(a view must be a View in the views list)")
     reactions.build(app)
+    _mark_skippable(app, views, own)
     # Dash validates the callbacks against the first layout function's value, kept from the
     # first assignment: forget it, so the layout with the client store is the one validated
     app.validation_layout = None
-    app.layout = _with_client_store(app.layout, reactions.client_data())
+    app.layout = _with_client_store(app.layout, reactions.client_data(), views)
     page = Page(views=views, join=join, reactions=reactions)
     app.dampviz = page
     return page

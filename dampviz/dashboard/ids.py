@@ -84,6 +84,15 @@ def gate(view: str) -> str:
     (in the browser) only while the view's tab is open, so a hidden view sends no request."""
     return GATE_PREFIX + view
 
+
+SENT_PREFIX = "sent-"
+
+
+def sent(view: str) -> str:
+    """Id of a view's sent store: the digests of the outputs its last answer drew (written by
+    its server callback, read back as a State, so an unchanged output is not sent again)."""
+    return SENT_PREFIX + view
+
 # --- top selectors -----------------------------------------------------------------------------------
 SELECT_VEHICLE = "select-vehicle"
 VEHICLE_NOTE = "vehicle-note"         # "edited in the vehicle panel: ..." under the selector

@@ -200,10 +200,13 @@ GRAPH_CONFIG = {"displaylogo": False, "responsive": True, "modeBarButtonsToRemov
                 "toImageButtonOptions": {"format": "png", "scale": 2}}
 
 
-def graph(graph_id, height="100%", message="computing…"):
-    """A dcc.Graph of a view, with the common config and a placeholder message."""
+def graph(graph_id, height="100%", message="computing…", lazy=False):
+    """A dcc.Graph of a view, with the common config and a placeholder message. ``lazy``: a
+    graph usually below the fold, drawn only when it comes near the viewport (the newest figure
+    it was given; ``assets/lazygraph.js``), so a slider move does not wait on it."""
     return dcc.Graph(id=graph_id, figure=empty_figure(message), config=GRAPH_CONFIG,
-                     className="graph", style={"height": height})
+                     className="graph lazy-graph" if lazy else "graph",
+                     style={"height": height})
 
 
 def upload_box(upload_id, label, class_name="upload-mini"):

@@ -186,3 +186,44 @@ def test_no_javascript_in_python_strings():
              for i, line in enumerate(p.read_text().splitlines(), 1)
              if re.search(r"function\s*\([^)]*\)\s*\{", line)]
     assert found == []
+
+
+def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
+    """A view's answer carries the digests of its outputs in its sent store; asked again with
+    that store as the browser then holds it, the unchanged outputs are answered no_update (not
+    sent, not re-rendered), and a changed one is sent with its new digest. Outputs that other
+    callbacks also write (the strip, the R map, the band line) are always sent."""
+    import json
+    from conftest import strip_request
+
+    values, _ = strip_request(app)
+    g = dict(values[("gate-optimise", "data")])
+
+    def ask(gate, sent, view="frf", out="graph-frf.figure"):
+        body = callback_request(app, out, values={(ids.gate(view), "data"): gate,
+                                                  (ids.sent(view), "data"): sent},
+                                changed=[f"{ids.gate(view)}.data"])
+        r = client.post("/_dash-update-component", json=body)
+        assert r.status_code == 200
+        return json.loads(r.data)["response"]
+
+    first = ask(g, {})
+    assert {"graph-frf", "frf-info", ids.SUMMARY_STRIP, ids.sent("frf")} <= set(first)
+    sent = first[ids.sent("frf")]["data"]
+    assert set(sent) == {"graph-frf.figure", "frf-info.children"}
+    again = ask(g, sent)
+    assert "graph-frf" not in again and "frf-info" not in again and ids.sent("frf") not in again
+    assert ids.SUMMARY_STRIP in again              # the strip: every view writes it
+    # another setup: the figure and the info change, and their digests with them
+    from dashboard_fixtures import with_clicks
+    was = g["setup"]["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    s2 = with_clicks(g["setup"], "front", "ls_bump", was + 1)
+    moved = ask({**g, "setup": s2}, sent)
+    assert "graph-frf" in moved and moved[ids.sent("frf")]["data"] != sent
+    # a browser that shows something else (a reload: an empty store) gets everything
+    assert "graph-frf" in ask(g, None)
+    # what other callbacks write too is never skipped
+    hist = next(v for v in app.dampviz.views if v.name == "hist")
+    keys = hist.output_keys()
+    assert "hist-band.children" not in [keys[i] for i in hist.skippable]
+    assert "graph-histogram.figure" in [keys[i] for i in hist.skippable]

@@ -154,7 +154,7 @@ def layout():
             dcc.Dropdown(id=ids.LAPS_PICK, options=[], value=[], multi=True,
                          placeholder=f"the fastest ({FASTEST_MARK}) and the laps beside it",
                          className="sel-dropdown wide")]),
-        graph(ids.GRAPH_LAPS, "520px")])]
+        graph(ids.GRAPH_LAPS, "520px", lazy=True)])]
 
 
 OUTPUTS = (Output(ids.TABLE_LAPS, "children"), Output(ids.GRAPH_LAPS, "figure"),

@@ -140,7 +140,7 @@ def layout():
                       step=0.1, className="num-input small"),
             html.Span("mm at the damper", className="unit")]),
         html.Div(id=ids.TRAVEL_INFO, className="info-line"),
-        graph(ids.GRAPH_TRAVEL, "380px"),
+        graph(ids.GRAPH_TRAVEL, "380px", lazy=True),
         htmltext.block(ids.TABLE_TRAVEL, className="hist-corners")])]
 
 

@@ -1,0 +1,73 @@
+/* dampviz: graphs drawn when they are seen (a dcc.Graph with the class "lazy-graph",
+ * style.graph(..., lazy=True)).
+ *
+ * A slider move redraws every figure of the open tab that changed. A graph below the fold (the
+ * histogram tab's travel and per-lap parts, the R map) cannot be seen, yet its Plotly.react
+ * costs the main thread 60-200 ms before the graph on screen has painted. So Plotly.react on a
+ * lazy graph that is not within a tenth of a window height of the viewport (or sits in a closed
+ * <details>) is held: the newest figure is kept, and drawn when the graph comes near the
+ * viewport (IntersectionObserver). The promise dcc.Graph waits on resolves then. Graphs
+ * without the class draw as before. Plotly is wrapped once, when it has loaded.
+ */
+(function () {
+    "use strict";
+    if (typeof window === "undefined" || typeof document === "undefined" ||
+            typeof IntersectionObserver === "undefined") { return; }
+    var MARGIN = 0.1;           // "near": within a tenth of a window height of the viewport
+    var held = new Map();       // graph div -> {self, args, promise, resolve, reject}
+
+    function near(box) {
+        var r = box.getBoundingClientRect(), h = window.innerHeight || 800;
+        return r.width > 0 && r.height > 0 && r.bottom > -MARGIN * h && r.top < (1 + MARGIN) * h;
+    }
+
+    function install() {
+        var P = window.Plotly;
+        if (!P || typeof P.react !== "function") { return false; }
+        if (P.__dampvizLazy) { return true; }
+        var react = P.react;
+        var seen = new IntersectionObserver(function (entries) {
+            entries.forEach(function (e) {
+                if (!e.isIntersecting) { return; }
+                var box = e.target, h = held.get(box);
+                seen.unobserve(box);
+                if (!h) { return; }
+                held.delete(box);
+                Promise.resolve().then(function () { return react.apply(h.self, h.args); })
+                    .then(h.resolve, h.reject);
+            });
+        }, {rootMargin: (100 * MARGIN) + "% 0px"});
+        P.react = function (gd) {
+            var box = gd && gd.closest ? gd.closest(".lazy-graph") : null;
+            if (!box || near(box)) {
+                var h0 = box && held.get(box);
+                if (h0) {                       // drawn now: the held figure is older
+                    held.delete(box);
+                    seen.unobserve(box);
+                    var p0 = react.apply(this, arguments);
+                    Promise.resolve(p0).then(h0.resolve, h0.reject);
+                    return p0;
+                }
+                return react.apply(this, arguments);
+            }
+            var h = held.get(box);
+            if (!h) {
+                h = {};
+                h.promise = new Promise(function (res, rej) { h.resolve = res; h.reject = rej; });
+                held.set(box, h);
+                seen.observe(box);
+            }
+            h.self = this;
+            h.args = Array.prototype.slice.call(arguments);
+            return h.promise;
+        };
+        P.__dampvizLazy = true;
+        return true;
+    }
+
+    if (!install()) {
+        var tries = 0, timer = setInterval(function () {
+            if (install() || ++tries > 600) { clearInterval(timer); }
+        }, 25);
+    }
+}());
