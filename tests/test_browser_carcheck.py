@@ -25,8 +25,17 @@ pytestmark = pytest.mark.browser
 
 
 def _names(duo, graph_id):
-    data = figure_json(duo, graph_id)
+    data = figure_json(_seen(duo, graph_id), graph_id)
     return [t[0] for t in json.loads(data)] if data else []
+
+
+def _seen(duo, graph_id):
+    """The graph scrolled into view: the histogram tab's travel and lap graphs below the fold
+    draw only when seen (assets/lazygraph.js)."""
+    duo.driver.execute_script(
+        "var g = document.getElementById(arguments[0]);"
+        "if (g) { g.scrollIntoView({block: 'center'}); }", graph_id)
+    return duo
 
 
 def _layout_text(duo, graph_id, path):
@@ -123,7 +132,7 @@ def test_travel_and_laps(dash_duo, tmp_path):
           timeout=SLOW)
     # travel: no gap yet, then 20 mm front in the vehicle panel
     dash_duo.wait_for_contains_text("#travel-info", "no bump-stop gap set", timeout=SLOW)
-    assert _names(dash_duo, "graph-travel") == list(dv.CORNERS)
+    until(lambda: _names(dash_duo, "graph-travel") == list(dv.CORNERS), timeout=SLOW)
     dash_duo.driver.execute_script("document.getElementById('details-vehicle').open = true")
     _type(_field(dash_duo, "bump_stop_gap_damper_front_m"), 20)
     read = dv.read_log(path)
@@ -132,7 +141,9 @@ def test_travel_and_laps(dash_duo, tmp_path):
     text = text_of(dash_duo, "#table-travel")
     assert f"{want['FL'].contact_count}" in text and f"{want['FL'].contact_time_s:.2f} s" in text
     assert want["FL"].contact_count > 0 and want["RL"].contact_count is None
-    assert "bump stop 20.0 mm" in (figure_json(dash_duo, "graph-travel", "annotations") or "")
+    until(lambda: "bump stop 20.0 mm" in (figure_json(_seen(dash_duo, "graph-travel"),
+                                                      "graph-travel", "annotations") or ""),
+          timeout=SLOW)
     # the spectrum tab on the same log (the page scrolled: the tab under the summary strip)
     dash_duo.driver.execute_script("document.getElementById('tab-spectrum').click()")
     until(lambda: figure_json(dash_duo, "graph-spectrum") not in (None, "[]"), timeout=SLOW)

@@ -241,12 +241,14 @@ def test_figures_label_overflow_bins_and_bump_positive(logged):
                              _view(key, range_rear=60, bin_rear=4))
     fig = go.Figure(hv.histogram_figure(cur["corners"], None, cur["zones"], "t"))
     over = [t for t in fig.data if t.name == "overflow bins (everything beyond)"]
-    assert len(over) == 4 and over[0].marker.color == "rgba(255,255,255,0)"
-    assert over[0].marker.line.width > 0                 # outlined, apart from the filled bins
+    assert len(over) == 1                                  # the legend's entry
+    bars = {t.name: t for t in fig.data if t.type == "bar" and t.name in dv.CORNERS}
+    assert bars["FL"].marker.color[0] == "rgba(255,255,255,0)"
+    assert bars["FL"].marker.line.width[0] > 0             # outlined, apart from the filled bins
     # the rear overflow bins hold what lies beyond ±58 mm/s, labelled as such
     rr = cur["corners"]["RR"]
-    assert list(over[3].y) == pytest.approx(rr["overflow_pct"], abs=1e-4)
-    texts = list(over[3].text)                            # the end bins' own labels
+    assert [bars["RR"].y[0], bars["RR"].y[-1]] == pytest.approx(rr["overflow_pct"], abs=1e-4)
+    texts = list(bars["RR"].text)                          # the end bins' own labels
     assert ">= 58" in texts and "< -58" in texts
     assert "bump +" in fig.layout.xaxis3.title.text
     strip = go.Figure(hv.time_strip_figure(logdata.strip(key)))

@@ -325,11 +325,18 @@ def test_histogram_figure_bars_and_zone_shading():
     fig = histogram_figure(hist, hist, zones, "t")
     bars = [t for t in fig.data if t.type == "bar" and t.name in dv.CORNERS]
     assert [b.name for b in bars] == list(dv.CORNERS)
-    # the inner bins as bars, the two end bins (everything beyond) drawn apart (issue 10)
-    np.testing.assert_allclose(bars[0].y, pct[1:-1])
+    # every bin in one trace per corner, the two end bins (everything beyond) drawn apart:
+    # outlined, not filled (issue 10), and hovered as overflow bins
+    np.testing.assert_allclose(bars[0].y, pct)
+    fill, edge = bars[0].marker.color, bars[0].marker.line.width
+    assert fill[0] == fill[-1] == "rgba(255,255,255,0)" and set(fill[1:-1]) == {style.FRONT}
+    assert edge[0] == edge[-1] > 0 and set(edge[1:-1]) == {0}
+    assert bars[0].hovertemplate[0].startswith("overflow bin")
+    assert not bars[0].hovertemplate[1].startswith("overflow bin")
+    # one legend entry for the end bins (an empty trace: it draws nothing)
     over = [t for t in fig.data if t.type == "bar" and t.name not in dv.CORNERS]
-    assert len(over) == 4 and all(t.name.startswith("overflow bins") for t in over)
-    np.testing.assert_allclose(over[0].y, [pct[0], pct[-1]])
+    assert len(over) == 1 and over[0].name.startswith("overflow bins") and over[0].showlegend
+    assert fig.layout.barmode == "overlay"
     # two shapes per corner: the whole low-speed zone shaded and framed dotted at its limits,
     # the bump side shaded again; nothing else (every shape costs each repaint)
     assert len(fig.layout.shapes) == 8 and all(s.type == "rect" for s in fig.layout.shapes)
@@ -347,7 +354,7 @@ def test_histogram_figure_bars_and_zone_shading():
         [style.BASE_DARK["R"]] * 2
     assert [t.showlegend for t in base] == [True, False, True, False]
     assert not any(b.showlegend for b in bars)        # the subplot titles name the corners
-    assert [t.showlegend for t in over] == [True, False, False, False]
+    assert [t.showlegend for t in over] == [True]
 
 
 def test_histogram_figure_draws_three_baselines_and_a_compared_source():
@@ -511,3 +518,24 @@ def test_the_gate_gives_its_pins_in_slot_order_and_refuses_bad_ones():
                 [{"slot": "A", "session": s}] * 2, [{"slot": k, "session": s} for k in "ABCA"]):
         with pytest.raises(dv.DampvizError, match="baseline"):
             gate_baselines(dict(g, baselines=bad))
+
+
+def test_nowlan_bands_are_drawn_by_their_corners_only():
+    """The band polygons keep only the points where they turn (straight between the knees):
+    every dropped point lies on the kept outline, so the shaded shape is the same."""
+    setup = services.setup_of(sess.default_session())
+    for label, (band, _colour) in curves.nowlan_band_series(setup, "damper").items():
+        for side in ("bump", "rebound"):
+            v, lo, hi = band[side]
+            for y in (lo, hi):
+                kx, ky = curves.corners_of(v, y)
+                assert len(kx) <= 4 < len(v)
+                order = np.argsort(kx)
+                np.testing.assert_allclose(np.interp(v, kx[order], ky[order]), y,
+                                           rtol=1e-9, atol=1e-6)
+    fig = curves.curves_figure(setup, None, "damper", "si")
+    bands = [t for t in fig["data"] if t["name"].startswith("Nowlan")]
+    assert len(bands) == 4 and all(len(t["x"]) <= 8 for t in bands)
+    # a curve that turns everywhere keeps every point
+    x = np.linspace(0, 1, 50)
+    assert len(curves.corners_of(x, x ** 2)[0]) == 50

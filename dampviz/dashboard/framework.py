@@ -139,6 +139,13 @@ class Join:
         """The last slider move carried in ``g`` ({"target", "adjuster", "step"}) or None."""
         return None
 
+    def stable(self, output_id) -> bool:
+        """True if the component ``output_id`` (an id of :meth:`outputs`, a dict for an item
+        of a pattern output) lives as long as the page, so that an answer may leave it unsent
+        when the browser already shows its value (the join's sent store, ``sent-join``).
+        Components that callbacks re-create (a panel re-rendered) must answer False."""
+        return False
+
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class View:
@@ -335,6 +342,43 @@ def preparing(outputs, listed):
     return out
 
 
+#: the join's sent store: the digests of the join's outputs the browser shows (every view's
+#: callback writes it; :meth:`Join.stable` says which outputs may be left unsent)
+JOIN_SENT = ids.sent("join")
+
+
+def _join_unsent(join, values, out_ids, shown):
+    """The join's ``values`` (one per :meth:`Join.outputs`; a list for a pattern output, its
+    items' ids in ``out_ids``) with every :meth:`Join.stable` one whose digest is the one in
+    ``shown`` (the join's sent store) replaced by ``no_update``, and the store's new data."""
+    import json
+    shown = shown if isinstance(shown, dict) else {}
+    new, out = dict(shown), []
+    for o, v, oid in zip(join.outputs(), values, out_ids):
+        if isinstance(o.component_id, dict):
+            items = []
+            for item, one in zip(oid, v):
+                key = json.dumps(item, sort_keys=True) + "." + o.component_property
+                items.append(_skip_one(join.stable(item), key, one, shown, new))
+            out.append(items)
+        else:
+            key = f"{o.component_id}.{o.component_property}"
+            out.append(_skip_one(join.stable(o.component_id), key, v, shown, new))
+    return out, (no_update if new == shown else new)
+
+
+def _skip_one(stable, key, value, shown, new):
+    """``value`` or ``no_update`` when the browser shows it (``shown[key]``); ``new`` gets its
+    digest."""
+    if not stable:
+        return value
+    d = _digest(value)
+    if d is None:
+        return value
+    new[key] = d
+    return no_update if shown.get(key) == d else value
+
+
 def _digest(value):
     """A short digest of an output's value (None for ``no_update``)."""
     if isinstance(value, NoUpdate):
@@ -347,23 +391,29 @@ def _install_view(app, view, join):
     its sent store (written and read back, the last output and the last State)."""
     outs = [*view.outputs, *view.live_outputs, *join.outputs()]
 
+    n_own = len(view.outputs) + len(view.live_outputs)
+
     def run(*args):
-        *args, shown = args
+        *args, shown, shown_join = args
         if args[0] is None:                     # the gate never written: nothing to draw yet
             raise PreventUpdate
         if not warmup.ready():                  # the kernels still load: say so, keep nothing
             # the browser then shows "preparing": the next answer sends everything
-            return (*preparing(outs, callback_context.outputs_list[:-1]), {})
-        out_ids = _output_ids()[:-1]
+            return (*preparing(outs, callback_context.outputs_list[:-2]), {}, no_update)
+        out_ids = _output_ids()[:-2]
         res = view.answer(join, args, out_ids)
         prefetch.after_answer(view, join, args, out_ids)
-        return view.unsent(view.with_live(res, args), view.answer_key(join, args, out_ids),
-                           shown)
+        *mine, sent = view.unsent(view.with_live(res, args)[:n_own],
+                                  view.answer_key(join, args, out_ids), shown)
+        theirs, sent_join = _join_unsent(join, res[len(view.outputs):], out_ids[-len(outs) + n_own:]
+                                         if len(outs) > n_own else [], shown_join)
+        return (*mine, *theirs, sent, sent_join)
     run.__name__ = f"update_{view.name}"
     # the join's outputs are shared by every view (allow_duplicate): never at page load; the
     # gate's first write runs it
-    app.callback(*outs, Output(view.sent, "data"), gate_input(view.name), *view.inputs,
-                 State(view.sent, "data"), prevent_initial_call=True)(run)
+    app.callback(*outs, Output(view.sent, "data"), Output(JOIN_SENT, "data", allow_duplicate=True),
+                 gate_input(view.name), *view.inputs, State(view.sent, "data"),
+                 State(JOIN_SENT, "data"), prevent_initial_call=True)(run)
     return app._callback_list[-1]["output"]
 
 
@@ -414,6 +464,7 @@ def _with_client_store(layout, data, views=()):
 
     def with_store(root):
         stores = [dcc.Store(id=ids.STORE_CLIENT, data=data, storage_type="memory"),
+                  dcc.Store(id=JOIN_SENT, data={}, storage_type="memory"),
                   *[dcc.Store(id=v.sent, data={}, storage_type="memory") for v in views]]
         kids = getattr(root, "children", None)
         if isinstance(root, html.Div) and isinstance(kids, (list, tuple)):

@@ -62,15 +62,23 @@ MM_PER_IN = 25.4
 
 FONT = dict(family="Inter, 'Segoe UI', Roboto, Helvetica, Arial, sans-serif", size=12,
              color="#1d2733")
+#: ``ticklabeloverflow="allow"``: plotly's default hides a tick label that pokes past the
+#: graph's edge, and to know which it measures every label of every axis on every repaint
+#: (a forced layout each); the margins keep the labels inside anyway
 AXIS = dict(showline=True, linecolor="#9aa5b1", mirror=True, gridcolor="#e8ecf0",
-             zeroline=False, ticks="outside", tickcolor="#9aa5b1", ticklen=3)
+             zeroline=False, ticks="outside", tickcolor="#9aa5b1", ticklen=3,
+             ticklabeloverflow="allow")
 
 
 def _template():
     """plotly's "plotly_white" template as plain JSON, with the trace defaults of the types used
     here only (a figure sent as a dict must carry its template: plotly.js knows no names)."""
     t = pio.templates["plotly_white"].to_plotly_json()
-    return {"layout": t["layout"], "data": {k: t["data"][k] for k in ("scatter", "bar", "contour")}}
+    # no polar, ternary, 3-D or map subplots here: their defaults would only travel and be
+    # merged on every repaint
+    lay = {k: v for k, v in t["layout"].items() if k not in ("polar", "ternary", "scene", "geo",
+                                                               "mapbox")}
+    return {"layout": lay, "data": {k: t["data"][k] for k in ("scatter", "bar", "contour")}}
 
 
 TEMPLATE = _template()

@@ -213,7 +213,16 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
     assert set(sent) == {"graph-frf.figure", "frf-info.children"}
     again = ask(g, sent)
     assert "graph-frf" not in again and "frf-info" not in again and ids.sent("frf") not in again
-    assert ids.SUMMARY_STRIP in again              # the strip: every view writes it
+    assert ids.SUMMARY_STRIP in again              # the join's store was not given
+    # the join (the strip and the axle readouts) has its own store, shared by every view
+    joined = first[ids.sent("join")]["data"]
+    assert ids.SUMMARY_STRIP + ".children" in joined
+    body = callback_request(app, "graph-histogram.figure", changed=[f"{ids.gate('hist')}.data"],
+                            values={(ids.gate("hist"), "data"): dict(
+                                g, view=_hist_view_values(app)),
+                                    (ids.sent("join"), "data"): joined})
+    hist_answer = json.loads(client.post("/_dash-update-component", json=body).data)["response"]
+    assert "graph-histogram" in hist_answer and ids.SUMMARY_STRIP not in hist_answer
     # another setup: the figure and the info change, and their digests with them
     from dashboard_fixtures import with_clicks
     was = g["setup"]["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
@@ -227,3 +236,11 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
     keys = hist.output_keys()
     assert "hist-band.children" not in [keys[i] for i in hist.skippable]
     assert "graph-histogram.figure" in [keys[i] for i in hist.skippable]
+
+
+def _hist_view_values(app):
+    """The histogram view's gate choices as the layout holds them."""
+    from conftest import layout_values
+    from dampviz.dashboard.views.histchoices import view_inputs
+    comps = layout_values(app.layout())
+    return [getattr(comps.get(i.component_id), i.component_property, None) for i in view_inputs()]

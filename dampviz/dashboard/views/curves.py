@@ -93,6 +93,22 @@ def curves_figure(setup, base, at, units, per_corner=False):
     return damper_curves_figure(curves, bcurves, dyno, nowlan_band_series(setup, at), at, units)
 
 
+def corners_of(x, y, rtol=1e-9):
+    """The vertices of the polyline (x, y) where it turns: the points inside a straight piece
+    dropped (Nowlan's bands are straight between the knees: 600 points drawn as 6, the same
+    shape). ``rtol``: a turn smaller than this share of the segments' lengths is straight."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if x.size < 3:
+        return x, y
+    dx, dy = np.diff(x), np.diff(y)
+    cross = dx[:-1] * dy[1:] - dy[:-1] * dx[1:]
+    size = np.hypot(dx[:-1], dy[:-1]) * np.hypot(dx[1:], dy[1:])
+    dot = dx[:-1] * dx[1:] + dy[:-1] * dy[1:]
+    straight = (np.abs(cross) <= rtol * size) & (dot > 0)
+    keep = np.concatenate([[True], ~straight, [True]])
+    return x[keep], y[keep]
+
+
 def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="damper", units="si"):
     """Force against velocity, bump (+) and rebound (−), knees marked.
 
@@ -113,8 +129,9 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
     for label, (band, colour) in (bands or {}).items():
         for side in ("bump", "rebound"):
             v, lo, hi = band[side]
-            fig.add_trace(dict(type="scatter", x=np.concatenate([v, v[::-1]]) * vs,
-                                     y=np.concatenate([lo, hi[::-1]]) * fs, fill="toself",
+            bx, by = corners_of(np.concatenate([v, v[::-1]]) * vs,
+                                np.concatenate([lo, hi[::-1]]) * fs)
+            fig.add_trace(dict(type="scatter", x=bx, y=by, fill="toself",
                                      fillcolor=colour, line=dict(width=0), hoverinfo="skip",
                                      opacity=0.13, name=f"Nowlan ζ band {label} (Table 7-2)",
                                      legendgroup=f"band{label}", showlegend=side == "bump"))

@@ -14,6 +14,9 @@ from ..style import (BASE_DARK, FRONT, GREY, REAR, SLOT_DASH, TITLE_CHARS, axis,
                      new_figure, wrap)
 from .histcompare import COMPARE_COLOUR
 
+#: the legend entry of the end bins (drawn outlined in each corner's bars)
+OVERFLOW_NAME = "overflow bins (everything beyond)"
+
 def time_strip_figure(st, revision="log", units="si"):
     """The log's time strip: damper positions [mm or in at the damper, bump +] per corner and
     the vehicle speed [km/h or mph] on a second axis; zooming in x selects the time the
@@ -114,16 +117,14 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
                                y1=1, fillcolor="rgba(0,0,0,0.05)", line=dict(width=0),
                                layer="below"))
         pct = list(h["percent"])
-        inner_y = pct[1:-1] if len(pct) > 2 else pct
-        traces.append(dict(type="bar", x=x[1:-1] if len(pct) > 2 else x, y=inner_y,
-                           width=width * 0.95, marker=dict(color=colour, line=dict(width=0)),
-                           name=corner, legendgroup=corner, xaxis=xa, yaxis=ya,
-                           showlegend=False,
-                           hovertemplate=f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} % of time<extra>" + corner +
-                                         "</extra>"))
+        hover = f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} % of time<extra>{corner}</extra>"
+        bars = dict(type="bar", x=x, y=pct, width=width * 0.95,
+                    marker=dict(color=colour, line=dict(width=0)), name=corner,
+                    legendgroup=corner, xaxis=xa, yaxis=ya, showlegend=False,
+                    hovertemplate=hover)
+        traces.append(bars)
         if len(pct) > 2:
-            _overflow_bins(traces, annotations, h, x, pct, width, colour, corner, (xa, ya),
-                           n == 0, units)
+            _overflow_bins(bars, traces, h, pct, colour, corner, n == 0, units)
         for name, series, dash, line_colour in overlays:
             b = series.get(corner)
             if not b:
@@ -151,32 +152,40 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
     fig.add_traces(traces)
     # the title and its subtitle lines (a long title wraps) above the top row's subplot titles
     title_lines = 1 + wrap(title, TITLE_CHARS["wide"][0]).count("<br>") if title else 0
-    base_layout(fig, title, hovermode="closest", bargap=0, shapes=shapes,
+    # overlay: one bar trace per corner, drawn where its bins are (the legend's empty
+    # overflow trace takes no room beside them)
+    base_layout(fig, title, hovermode="closest", bargap=0, barmode="overlay", shapes=shapes,
                  annotations=annotations, margin=dict(l=56, t=36 + 18 * title_lines, b=48),
                  **axes)
     return fig
 
 
 
-def _overflow_bins(traces, annotations, h, x, pct, width, colour, corner, axes, legend, units):
-    """The end bins, which gather everything beyond the range: drawn outlined (no fill), and
-    labelled ("< -288" / ">= 288" in the shown velocity unit) where they hold time, as the bars'
-    own text (an annotation per label would cost every repaint)."""
-    xa, ya = axes
+def _overflow_bins(bars, traces, h, pct, colour, corner, legend, units):
+    """The end bins, which gather everything beyond the range, in the corner's bar trace
+    ``bars``: drawn outlined (no fill), labelled ("< -288" / ">= 288" in the shown velocity
+    unit) where they hold time, as the bars' own text, and hovered as overflow bins. One trace
+    per corner (each trace costs every repaint); the legend's "overflow bins" entry is an
+    empty trace (on the first corner, ``legend``)."""
     vu = display("velocity", units)[1]
-    labels = _labels(h, units) or [f"{x[0]:g}"] * len(pct)
-    traces.append(dict(type="bar", x=[x[0], x[-1]], y=[pct[0], pct[-1]],
-                       width=width * 0.95, xaxis=xa, yaxis=ya, showlegend=legend,
-                       name="overflow bins (everything beyond)", legendgroup="overflow",
-                       marker=dict(color="rgba(255,255,255,0)",
-                                   line=dict(color=colour, width=1.5)),
-                       text=[lab if yv > 0.05 else "" for yv, lab in
-                             ((pct[0], labels[0]), (pct[-1], labels[-1]))],
-                       textposition="outside", cliponaxis=False,
-                       textfont=dict(size=9, color=colour),
-                       customdata=[labels[0], labels[-1]],
-                       hovertemplate=f"overflow bin %{{customdata}} {vu}: %{{y:.2f}} % of "
-                                     "time<extra>" + corner + "</extra>"))
+    labels = _labels(h, units) or [f"{v:g}" for v in bars["x"]]
+    n = len(pct)
+    ends = (0, n - 1)
+    clear = "rgba(255,255,255,0)"
+    bars["marker"] = dict(color=[clear if k in ends else colour for k in range(n)],
+                          line=dict(color=colour, width=[1.5 if k in ends else 0
+                                                         for k in range(n)]))
+    bars["text"] = [labels[k] if k in ends and pct[k] > 0.05 else "" for k in range(n)]
+    bars.update(textposition="outside", cliponaxis=False, textfont=dict(size=9, color=colour),
+                customdata=[labels[k] if k in ends else "" for k in range(n)])
+    over = (f"overflow bin %{{customdata}} {vu}: %{{y:.2f}} % of time"
+            f"<extra>{corner}</extra>")
+    bars["hovertemplate"] = [over if k in ends else bars["hovertemplate"] for k in range(n)]
+    if legend:
+        traces.append(dict(type="bar", x=[None], y=[None], xaxis=bars["xaxis"],
+                           yaxis=bars["yaxis"], name=OVERFLOW_NAME, legendgroup="overflow",
+                           showlegend=True, hoverinfo="skip",
+                           marker=dict(color=clear, line=dict(color=colour, width=1.5))))
 
 
 def _labels(h, units="si"):

@@ -110,6 +110,12 @@ class Strip(Join):
     def hint(self, g):
         return last_move(g)
 
+    def stable(self, output_id):
+        # the strip and the axle sliders' readouts are in the layout for the page's life; the
+        # corner readouts are re-made with the per-corner cards
+        return output_id == ids.SUMMARY_STRIP or (isinstance(output_id, dict)
+                                                   and "axle" in output_id)
+
 
 #: the strip's join (:func:`dampviz.dashboard.framework.install`)
 STRIP = Strip()
