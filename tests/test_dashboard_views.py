@@ -331,8 +331,9 @@ def test_histogram_figure_bars_and_zone_shading():
     fill, edge = bars[0].marker.color, bars[0].marker.line.width
     assert fill[0] == fill[-1] == "rgba(255,255,255,0)" and set(fill[1:-1]) == {style.FRONT}
     assert edge[0] == edge[-1] > 0 and set(edge[1:-1]) == {0}
-    assert bars[0].hovertemplate[0].startswith("overflow bin")
-    assert not bars[0].hovertemplate[1].startswith("overflow bin")
+    assert bars[0].customdata[0].startswith("overflow bin ") and "%{customdata}" in \
+        bars[0].hovertemplate
+    assert bars[0].customdata[1] == f"{bars[0].x[1]:.0f}"     # an inner bin: its velocity
     # one legend entry for the end bins (an empty trace: it draws nothing)
     over = [t for t in fig.data if t.type == "bar" and t.name not in dv.CORNERS]
     assert len(over) == 1 and over[0].name.startswith("overflow bins") and over[0].showlegend

@@ -124,7 +124,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
                     hovertemplate=hover)
         traces.append(bars)
         if len(pct) > 2:
-            _overflow_bins(bars, traces, h, pct, colour, corner, n == 0, units)
+            _overflow_bins(bars, traces, h, pct, colour, corner, n == 0, units, xd)
         for name, series, dash, line_colour in overlays:
             b = series.get(corner)
             if not b:
@@ -161,12 +161,13 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
 
 
 
-def _overflow_bins(bars, traces, h, pct, colour, corner, legend, units):
+def _overflow_bins(bars, traces, h, pct, colour, corner, legend, units, xd=0):
     """The end bins, which gather everything beyond the range, in the corner's bar trace
     ``bars``: drawn outlined (no fill), labelled ("< -288" / ">= 288" in the shown velocity
-    unit) where they hold time, as the bars' own text, and hovered as overflow bins. One trace
-    per corner (each trace costs every repaint); the legend's "overflow bins" entry is an
-    empty trace (on the first corner, ``legend``)."""
+    unit) where they hold time, as the bars' own text, and hovered as overflow bins (each bin's
+    hover head in ``customdata``: its velocity, ``xd`` decimals, or "overflow bin < -288").
+    One trace per corner (each trace costs every repaint); the legend's "overflow bins" entry
+    is an empty trace (on the first corner, ``legend``)."""
     vu = display("velocity", units)[1]
     labels = _labels(h, units) or [f"{v:g}" for v in bars["x"]]
     n = len(pct)
@@ -177,10 +178,9 @@ def _overflow_bins(bars, traces, h, pct, colour, corner, legend, units):
                                                          for k in range(n)]))
     bars["text"] = [labels[k] if k in ends and pct[k] > 0.05 else "" for k in range(n)]
     bars.update(textposition="outside", cliponaxis=False, textfont=dict(size=9, color=colour),
-                customdata=[labels[k] if k in ends else "" for k in range(n)])
-    over = (f"overflow bin %{{customdata}} {vu}: %{{y:.2f}} % of time"
-            f"<extra>{corner}</extra>")
-    bars["hovertemplate"] = [over if k in ends else bars["hovertemplate"] for k in range(n)]
+                customdata=[f"overflow bin {labels[k]}" if k in ends else f"{v:.{xd}f}"
+                            for k, v in enumerate(bars["x"])],
+                hovertemplate=f"%{{customdata}} {vu}: %{{y:.2f}} % of time<extra>{corner}</extra>")
     if legend:
         traces.append(dict(type="bar", x=[None], y=[None], xaxis=bars["xaxis"],
                            yaxis=bars["yaxis"], name=OVERFLOW_NAME, legendgroup="overflow",
