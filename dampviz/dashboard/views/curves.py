@@ -131,7 +131,7 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
             v, lo, hi = band[side]
             bx, by = corners_of(np.concatenate([v, v[::-1]]) * vs,
                                 np.concatenate([lo, hi[::-1]]) * fs)
-            fig.add_trace(dict(type="scatter", x=bx, y=by, fill="toself",
+            fig.add_trace(dict(type="scatter", x=bx, y=by, mode="lines", fill="toself",
                                      fillcolor=colour, line=dict(width=0), hoverinfo="skip",
                                      opacity=0.13, name=f"Nowlan ζ band {label} (Table 7-2)",
                                      legendgroup=f"band{label}", showlegend=side == "bump"))
