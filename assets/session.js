@@ -47,6 +47,23 @@
         return (c.triggered || []).some(function (t) { return t.prop_id === prop; });
     }
 
+    /* the saved state written after the move's request has left: a slider move writes the
+     * session store and the view's gate at once, and this store (sessionStorage, the whole
+     * state serialised) in the next idle moment, while the server computes: one renderer
+     * update and one serialisation fewer before the request. The newest state wins. */
+    var later = {value: null, timer: null};
+    function saveSoon(p) {
+        later.value = p;
+        if (later.timer !== null) { return; }
+        var idle = window.requestIdleCallback || function (f) { return setTimeout(f, 50); };
+        later.timer = idle(function () {
+            later.timer = null;
+            var v = later.value;
+            later.value = null;
+            if (v !== null) { window.dash_clientside.set_props(PERSIST_ID, {data: v}); }
+        }, {timeout: 400});
+    }
+
     var api = {
         boot: function () {
             var saved = null;
@@ -111,10 +128,23 @@
         },
 
         /* persist and record in one callback: the state saved on every change but the page's
-         * first call, the undo history on changes of the session (or a restore) */
+         * first call, the undo history on changes of the session (or a restore). A slider move
+         * saves its state a moment later (saveSoon): the request leaves first */
         persistRecord: function (s) {
             var c = window.dash_clientside.callback_context, t = c.triggered || [];
-            var p = t.length ? api.persist.apply(this, arguments) : nu();
+            var args = arguments;
+            if (later.value !== null) {             // the previous record, not saved yet
+                args = Array.prototype.slice.call(arguments);
+                args[args.length - 1] = later.value;
+            }
+            var p = t.length ? api.persist.apply(this, args) : nu();
+            if (p !== nu() && triggered("store-setup.data") && t.length === 1 &&
+                    typeof window.dash_clientside.set_props === "function") {
+                saveSoon(p);
+                p = nu();
+            } else if (p !== nu()) {
+                later.value = null;                 // saved now: a held one is older
+            }
             var r = (!t.length || triggered("store-setup.data") || triggered("store-restored.data")
                      || triggered("store-baselines.data"))
                 ? api.record(s, arguments[8], arguments[3]) : [nu(), nu()];

@@ -187,6 +187,10 @@ class View:
     live : callable, optional
         ``live(gate, *values) -> tuple`` (one per ``live_outputs``): cheap reads only (memos),
         pure like ``compute``.
+    skip_unchanged : bool
+        Leave unsent the outputs the browser already shows (the sent store, see the module's
+        notes). False for a view whose every output changes with every move: the store's
+        write would then be one renderer update more per move, for nothing.
     """
 
     name: str
@@ -202,6 +206,7 @@ class View:
     report: Callable | None = None
     live_outputs: Sequence = ()
     live: Callable | None = None
+    skip_unchanged: bool = True
     answers: memo.Memo = dataclasses.field(init=False, repr=False)
     digests: memo.Memo = dataclasses.field(init=False, repr=False)
     #: indices (into outputs + live_outputs) of the outputs skipped when unchanged (install)
@@ -437,7 +442,7 @@ def _mark_skippable(app, views, own):
     for v in views:
         other = _written_elsewhere(app, own[v.name])
         v.skippable[:] = [i for i, k in enumerate(v.output_keys())
-                          if k not in other and not k.startswith("{")]
+                          if v.skip_unchanged and k not in other and not k.startswith("{")]
 
 
 def _gates_read(app, reactions):

@@ -199,7 +199,7 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
     values, _ = strip_request(app)
     g = dict(values[("gate-optimise", "data")])
 
-    def ask(gate, sent, view="frf", out="graph-frf.figure"):
+    def ask(gate, sent, view="rig", out="graph-rig.figure"):
         body = callback_request(app, out, values={(ids.gate(view), "data"): gate,
                                                   (ids.sent(view), "data"): sent},
                                 changed=[f"{ids.gate(view)}.data"])
@@ -208,11 +208,12 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
         return json.loads(r.data)["response"]
 
     first = ask(g, {})
-    assert {"graph-frf", "frf-info", ids.SUMMARY_STRIP, ids.sent("frf")} <= set(first)
-    sent = first[ids.sent("frf")]["data"]
-    assert set(sent) == {"graph-frf.figure", "frf-info.children"}
+    assert {"graph-rig", "graph-rig-sweep", ids.SUMMARY_STRIP, ids.sent("rig")} <= set(first)
+    sent = first[ids.sent("rig")]["data"]
+    assert set(sent) == {"graph-rig.figure", "graph-rig-sweep.figure",
+                         f"{ids.RIG_TIME_OUT}.children"}
     again = ask(g, sent)
-    assert "graph-frf" not in again and "frf-info" not in again and ids.sent("frf") not in again
+    assert not {"graph-rig", "graph-rig-sweep", ids.sent("rig")} & set(again)
     assert ids.SUMMARY_STRIP in again              # the join's store was not given
     # the join (the strip and the axle readouts) has its own store, shared by every view
     joined = first[ids.sent("join")]["data"]
@@ -228,9 +229,12 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
     was = g["setup"]["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
     s2 = with_clicks(g["setup"], "front", "ls_bump", was + 1)
     moved = ask({**g, "setup": s2}, sent)
-    assert "graph-frf" in moved and moved[ids.sent("frf")]["data"] != sent
+    assert "graph-rig" in moved and moved[ids.sent("rig")]["data"] != sent
     # a browser that shows something else (a reload: an empty store) gets everything
-    assert "graph-frf" in ask(g, None)
+    assert "graph-rig" in ask(g, None)
+    # a view whose outputs all change with every move keeps no store (its write would cost)
+    frf = next(v for v in app.dampviz.views if v.name == "frf")
+    assert frf.skippable == [] and ids.sent("frf") not in ask(g, {}, "frf", "graph-frf.figure")
     # what other callbacks write too is never skipped
     hist = next(v for v in app.dampviz.views if v.name == "hist")
     keys = hist.output_keys()

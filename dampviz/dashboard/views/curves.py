@@ -175,4 +175,5 @@ def damper_curves_figure(curves, baseline=None, dyno=None, bands=None, at="dampe
 
 #: the damper-curves tab
 VIEW = View(NAME, TAB, layout, outputs=[Output(ids.GRAPH_DAMPER_CURVES, "figure")],
-            inputs=[Input(ids.CURVES_AT, "value")], compute=update_curves)
+            inputs=[Input(ids.CURVES_AT, "value")], compute=update_curves,
+            skip_unchanged=False)                # its one figure changes with every move

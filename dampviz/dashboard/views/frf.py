@@ -249,4 +249,4 @@ def frf_figure(f_hz, current, baseline=None, dofs=None, xscale="log", modes=None
 VIEW = View(NAME, TAB, layout, outputs=[Output(ids.GRAPH_FRF, "figure"),
                                         Output(ids.FRF_INFO, "children")],
             inputs=[Input(ids.FRF_DOFS, "value"), Input(ids.FRF_XSCALE, "value")],
-            compute=update_frf)
+            compute=update_frf, skip_unchanged=False)     # the figure and info move together
