@@ -34,7 +34,8 @@ def _seen(duo, graph_id):
     draw only when seen (assets/lazygraph.js)."""
     duo.driver.execute_script(
         "var g = document.getElementById(arguments[0]);"
-        "if (g) { g.scrollIntoView({block: 'center'}); }", graph_id)
+        "if (g && g.classList.contains('lazy-graph')) { g.scrollIntoView({block: 'center'}); }",
+        graph_id)
     return duo
 
 
