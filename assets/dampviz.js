@@ -76,6 +76,9 @@
             return d.pattern[k] === "*" ? (k in p.id) : p.id[k] === d.pattern[k]; });
     }
 
+    /* the outputs held in the browser (Reactions.hold): {outkey: the last value written} */
+    var held = {};
+
     function same(a, b) {                      // a plain value written again unchanged
         return a === b || ((a === null || a === undefined) && (b === null || b === undefined));
     }
@@ -91,6 +94,15 @@
         var trig = (outer.triggered || []).filter(function (t) { return t.prop_id !== "."; });
         var first = !trig.length;              // the page's first call
         var out = [];
+        R.forEach(function (r) {               // a held output reads as last written
+            (r.held || []).forEach(function (h, j) {
+                var a = r.feeds[j];
+                if (h && a >= 0 && Object.prototype.hasOwnProperty.call(held, r.outkeys[j])) {
+                    vals[a] = held[r.outkeys[j]];
+                    lists[a] = Object.assign({}, lists[a], {value: vals[a]});
+                }
+            });
+        });
         R.forEach(function (r) {
             var mine = trig.filter(function (t) {
                 return r.ins.some(function (i) { return hit(r.desc[i], t.prop_id); }); });
@@ -116,7 +128,12 @@
                         same(v, vals[a])) {
                     v = dc.no_update;
                 }
-                out.push(v);
+                if (r.held && r.held[j] && v !== dc.no_update) {
+                    held[r.outkeys[j]] = v;             // kept here, not written to the page
+                    out.push(dc.no_update);
+                } else {
+                    out.push(v);
+                }
                 if (a >= 0 && v !== dc.no_update) {
                     vals[a] = v;
                     lists[a] = Object.assign({}, lists[a], {value: v});

@@ -371,6 +371,9 @@ def register(app, reactions):
                                Output(ids.STORE_LAST_MOVE, "data")],
         [Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value")],
         [State(ids.STORE_SETUP, "data")], initial=False)
+    # the last move (the prefetch's hint) is read by the gates' router only: kept in the
+    # browser, not written to its store (a write per move is a store update before the request)
+    reactions.hold(ids.STORE_LAST_MOVE, "data")
     # the option controls, gathered into the options store (validated on the server when read)
     app.clientside_callback(
         clientside("options"), Output(ids.STORE_OPTIONS, "data"),

@@ -224,3 +224,38 @@ def test_a_reader_runs_after_the_writer_whatever_the_registration_order():
     r = _run(rx, [vals[k] for k, _ in keys],
              [{"prop_id": "s.data", "value": 2}, {"prop_id": "steps.data", "value": 7}], lists)
     assert r["out"] == ["g2", "g2/7"]
+
+
+@need_node
+def test_a_held_output_is_read_as_written_but_never_written_to_the_page():
+    """Reactions.hold: the slider's last move is kept in the browser. The reaction that writes
+    it answers no_update to the page, and the reactions that read it get the value, in the
+    same call (as a trigger) and in later calls (as a State)."""
+    rx = reactions.Reactions()
+    rx.react(toy("X"), [Output("h", "data")], [Input("a", "value")], initial=False)
+    rx.react(toy("Y"), [Output("out", "children")], [Input("b", "value")], [State("h", "data")],
+             initial=False)
+    rx.hold("h", "data")
+    _js, outputs, ins, sts, _kw = _composed(rx)
+    names = [(d.component_id, d.component_property) for d in (*ins, *sts)]
+    spec = rx.client_data()
+
+    def args(a, b):
+        vals = {("a", "value"): a, ("b", "value"): b}
+        return [vals.get(k) for k in names] + [spec]
+    body = f"""
+    var D = window.dash_clientside.dampviz, got = [];
+    function call(trig, a) {{
+        window.dash_clientside.callback_context = {{triggered: trig, inputs_list: [], states_list: [],
+            inputs: {{}}, states: {{}}, outputs_list: []}};
+        return D.composed.apply(null, a);
+    }}
+    got.push(call([{{prop_id: "a.value", value: 1}}], {json.dumps(args(1, None))}));
+    got.push(call([{{prop_id: "b.value", value: 2}}], {json.dumps(args(1, 2))}));
+    out(got);
+    """
+    first, second = run(body, extra=TOYS.replace("Y: function (b) { return 'y' + b; }",
+                                                 "Y: function (b, h) { return 'y' + b + h; }"))
+    keys = [(o.component_id, o.component_property) for o in outputs]
+    assert first[keys.index(("h", "data"))] == "NU"          # never written to the page
+    assert second[keys.index(("out", "children"))] == "y2x1"  # ... yet read as written
