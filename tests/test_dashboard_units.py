@@ -429,14 +429,14 @@ def test_a_units_flip_does_not_mark_the_click_suggestion_stale(client_data):
 
 
 def test_nearest_click_notes_in_imperial():
-    from dampviz.dashboard.views import optimise as op
+    from dampviz.dashboard import nearest
     from dampviz.units import NS_M_PER_LBF_S_IN
     s = sess.default_session()
-    _, note, warning = op.nearest_clicks_session(s, {"front": 50000.0, "rear": 3000.0}, "t",
+    _, note, warning = nearest.nearest_clicks_session(s, {"front": 50000.0, "rear": 3000.0}, "t",
                                                  "imperial")
     assert f"front {50000.0 / NS_M_PER_LBF_S_IN:.1f} lbf·s/in → clicks" in note
     assert "N·s/m" not in note + warning and "lbf·s/in at the wheel" in warning
-    assert "front 50000 N·s/m → clicks" in op.nearest_clicks_session(
+    assert "front 50000 N·s/m → clicks" in nearest.nearest_clicks_session(
         s, {"front": 50000.0, "rear": 3000.0}, "t")[1]
 
 
@@ -506,7 +506,9 @@ def test_a_restore_writes_the_road_speed_in_the_fields_units(app, client):
                 {("store-restore", "data"): state, ("store-hist-field-units", "data"): "imperial"},
                 ["store-restore.data"])
     shown = ans["sideUpdate"]["input-road-speed"]["value"]
-    assert shown == pytest.approx(120.0 / 1.609344, rel=1e-9)
+    assert shown == 75.0                          # rounded to 1 mph (issue 26) ...
+    memo = ans["sideUpdate"]["store-field-si"]["data"]["input-road-speed"]
+    assert memo == {"si": 120.0, "shown": 75.0, "units": "imperial"}   # ... 120 km/h behind it
 
 
 def test_the_road_in_titles_follows_the_switch():

@@ -6,12 +6,13 @@ read the same choices (:func:`hist_view`), and they must not import the whole vi
 
 from __future__ import annotations
 
+import numpy as np
 from dash import Input, State, no_update
 
 import dampviz as dv
-from dampviz.units import KMH_PER_MPH, MM_PER_IN
+from dampviz.units import KMH_PER_MPH, MM_PER_IN, display
 
-from .. import fieldsi, ids, logdata, services
+from . import fieldsi, ids, logdata, services
 
 
 def view_inputs():
@@ -80,14 +81,17 @@ def field_shown(value_mm_s, field_units=None, per=MM_PER_IN):
     return float(f"{value_mm_s / per:.10g}")
 
 
-def zone_fields(old_car, car, front, rear, field_units=None):
+def zone_fields(old_car, car, front, rear, field_units=None, memo=None):
     """New values of the typed v_zone fields [mm/s at the damper, in/s when ``field_units`` is
     "imperial"] when the vehicle changes.
 
     A field still showing the old vehicle's section 6.1 roll velocity (or empty) takes the new
     vehicle's; a field the user typed something else into keeps it. Returns (front, rear),
-    ``no_update`` where a field keeps its value."""
+    ``no_update`` where a field keeps its value. With ``memo`` (the field store's data, a
+    dict, updated in place) a new value is written rounded to the unit's resolution and its
+    exact mm/s kept in ``memo`` (:func:`fieldsi.write`), as the units flip writes it."""
     was, new = services.default_zone_mm_s(old_car), services.default_zone_mm_s(car)
+    exact = dict(new)
     if field_units == "imperial":                # compared and written as the fields show them
         was = {a: field_shown(v, "imperial") for a, v in was.items()}
         new = {a: field_shown(v, "imperial") for a, v in new.items()}
@@ -95,5 +99,36 @@ def zone_fields(old_car, car, front, rear, field_units=None):
     def follow(value, axle):
         untouched = value is None or (isinstance(value, (int, float)) and
                                       abs(float(value) - was[axle]) < 0.05)
-        return new[axle] if untouched and new[axle] != value else no_update
+        if not (untouched and new[axle] != value):
+            return no_update
+        if memo is None:
+            return new[axle]
+        cid = ids.HIST_ZONE_FRONT if axle == "front" else ids.HIST_ZONE_REAR
+        shown, got = fieldsi.write(cid, exact[axle], field_units, memo, MM_PER_IN)
+        memo.clear()
+        memo.update(got)
+        return shown if shown != value else no_update
     return follow(front, "front"), follow(rear, "rear")
+
+
+def zone_text(zones, units="si"):
+    """v_zone per axle, or per corner where left and right differ; "bump / rebound" where they
+    differ. ``zones``: {corner: [v_rebound, v_bump]} [m/s at the damper]; shown in mm/s or in/s
+    (``units``)."""
+    vs, vu = display("velocity", units)
+    fmt = ".1f" if units == "si" else ".3f"
+
+    def one(v):
+        if abs(v[0] - v[1]) < 5e-5:
+            return f"{v[1] * vs:{fmt}}"
+        return f"bump {v[1] * vs:{fmt}} / rebound {v[0] * vs:{fmt}}"
+    parts = []
+    for axle, (left, right) in (("front", ("FL", "FR")), ("rear", ("RL", "RR"))):
+        zl, zr = zones.get(left), zones.get(right)
+        if zl is None or zr is None:
+            continue
+        if np.allclose(zl, zr, rtol=0, atol=5e-5):
+            parts.append(f"{axle} {one(zl)}")
+        else:
+            parts.append(f"{left} {one(zl)}, {right} {one(zr)}")
+    return ", ".join(parts) + f" {vu}"
