@@ -245,6 +245,6 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
 def _hist_view_values(app):
     """The histogram view's gate choices as the layout holds them."""
     from conftest import layout_values
-    from dampviz.dashboard.views.histchoices import view_inputs
+    from dampviz.dashboard.histchoices import view_inputs
     comps = layout_values(app.layout())
     return [getattr(comps.get(i.component_id), i.component_property, None) for i in view_inputs()]
