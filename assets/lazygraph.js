@@ -1,5 +1,5 @@
-/* dampviz: graphs drawn when they are seen (a dcc.Graph with the class "lazy-graph",
- * style.graph(..., lazy=True)).
+/* dampviz: what is drawn only when it is seen: graphs (a dcc.Graph with the class
+ * "lazy-graph", style.graph(..., lazy=True)) and parts computed only on screen (below).
  *
  * A slider move redraws every figure of the open tab that changed. A graph below the fold (the
  * histogram tab's travel and per-lap parts, the R map) cannot be seen, yet its Plotly.react
@@ -70,4 +70,45 @@
             if (install() || ++tries > 600) { clearInterval(timer); }
         }, 25);
     }
+
+    /* Parts whose server outputs are computed only while on screen: an element with
+     * data-seen-store="<store id>" and data-seen-key="<key>" (the histogram tab's travel and
+     * laps parts, a <details> each). The store gets {key: true/false, ...} whenever a part
+     * comes on or goes off screen (or its <details> opens or closes); the view answers a part
+     * off screen with no_update and computes it when it is seen (one request then, none per
+     * slider move). Parts are looked for as tabs mount them. */
+    var parts = new Map();          // element -> on screen (bool)
+    var sent = {};                  // store id -> the last data written
+    function report(store) {
+        if (!window.dash_clientside || typeof window.dash_clientside.set_props !== "function") {
+            return;
+        }
+        var data = {};
+        parts.forEach(function (on, el) {
+            if (el.isConnected && el.getAttribute("data-seen-store") === store) {
+                data[el.getAttribute("data-seen-key")] = on && (el.tagName !== "DETAILS" || el.open);
+            }
+        });
+        var text = JSON.stringify(data);
+        if (sent[store] === text) { return; }
+        sent[store] = text;
+        window.dash_clientside.set_props(store, {data: data});
+    }
+    var onScreen = new IntersectionObserver(function (entries) {
+        var stores = {};
+        entries.forEach(function (e) {
+            parts.set(e.target, e.isIntersecting);
+            stores[e.target.getAttribute("data-seen-store")] = true;
+        });
+        Object.keys(stores).forEach(report);
+    }, {rootMargin: (100 * MARGIN) + "% 0px"});
+    document.addEventListener("toggle", function (e) {
+        if (e.target && parts.has(e.target)) { report(e.target.getAttribute("data-seen-store")); }
+    }, true);
+    setInterval(function () {
+        parts.forEach(function (_on, el) { if (!el.isConnected) { parts.delete(el); } });
+        document.querySelectorAll("[data-seen-store]").forEach(function (el) {
+            if (!parts.has(el)) { parts.set(el, false); onScreen.observe(el); }
+        });
+    }, 300);
 }());

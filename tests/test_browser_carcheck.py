@@ -29,6 +29,15 @@ def _names(duo, graph_id):
     return [t[0] for t in json.loads(data)] if data else []
 
 
+def _look(duo, element_id):
+    """Scroll the element into view (the histogram tab's travel and laps parts are computed
+    only while on screen)."""
+    duo.driver.execute_script(
+        "var g = document.getElementById(arguments[0]);"
+        "if (g) { g.scrollIntoView({block: 'start'}); }", element_id)
+    return duo
+
+
 def _seen(duo, graph_id):
     """The graph scrolled into view: the histogram tab's travel and lap graphs below the fold
     draw only when seen (assets/lazygraph.js)."""
@@ -117,6 +126,7 @@ def test_travel_and_laps(dash_duo, tmp_path):
     start(dash_duo)
     open_tab(dash_duo, "tab-hist", "graph-histogram")
     upload(dash_duo, "upload-log", path)
+    _look(dash_duo, "hist-laps-part")     # the parts below the fold are computed when seen
     dash_duo.wait_for_contains_text("#laps-info", "uploaded log four_laps.txt", timeout=SLOW)
     dash_duo.wait_for_contains_text("#laps-info", "fastest complete lap Lap 3", timeout=SLOW)
     dash_duo.wait_for_contains_text("#table-laps", "★ Lap 3", timeout=SLOW)
@@ -132,6 +142,7 @@ def test_travel_and_laps(dash_duo, tmp_path):
     until(lambda: set(_names(dash_duo, "graph-laps")) == {f"Lap 1 ({shown['Lap 1']})"},
           timeout=SLOW)
     # travel: no gap yet, then 20 mm front in the vehicle panel
+    _look(dash_duo, "hist-travel-part")
     dash_duo.wait_for_contains_text("#travel-info", "no bump-stop gap set", timeout=SLOW)
     until(lambda: _names(dash_duo, "graph-travel") == list(dv.CORNERS), timeout=SLOW)
     dash_duo.driver.execute_script("document.getElementById('details-vehicle').open = true")

@@ -144,7 +144,9 @@ def lap_overlay_figure(s, laps, units="si"):
 
 def layout():
     """The laps part of the histogram tab (a list of components)."""
-    return [html.Details(className="hist-extra", open=True, children=[
+    return [html.Details(id=ids.LAPS_PART, className="hist-extra", open=True,
+                         **{"data-seen-store": ids.STORE_HIST_SEEN, "data-seen-key": "laps"},
+                         children=[
         html.Summary("Laps within the log: lap table and per-lap histograms (source, velocity, "
                      "v_zone, bins and trim exclusions as above)"),
         html.Div(id=ids.LAPS_INFO, className="info-line"),

@@ -140,7 +140,7 @@ def layout():
         *histtravel.layout(), *histlaps.layout(),
         *logmap.stores(), dcc.Store(id=ids.STORE_TRIM), dcc.Store(id=ids.STORE_TRIM_PROPOSAL),
         dcc.Store(id=ids.STORE_HIST_FIELD_UNITS, data="si"),
-        dcc.Store(id=ids.STORE_FIELD_SI, data={})])
+        dcc.Store(id=ids.STORE_FIELD_SI, data={}), dcc.Store(id=ids.STORE_HIST_SEEN)])
 
 
 #: the velocity fields (v_zone, bins, ranges) in the units of the switch: a flip converts the
@@ -210,11 +210,18 @@ def confirm_style(cur):
     return {"display": "inline-block"} if waiting else HIDDEN
 
 
-def update_extras(gate, reference, bin_mm, laps):
-    """The travel part's and the laps part's outputs (:mod:`histtravel`, :mod:`histlaps`)."""
+def update_extras(gate, reference, bin_mm, laps, seen=None):
+    """The travel part's and the laps part's outputs (:mod:`histtravel`, :mod:`histlaps`).
+    ``seen``: which of the parts is on screen ({"travel": bool, "laps": bool}, the browser's
+    ``store-hist-seen``; None: both): a part off screen is not computed and keeps what it
+    shows (no_update), and is answered when it scrolls into view (or its <details> opens)."""
     view = hist_view(*gate.view(len(view_inputs())))
-    return (*histtravel.update(gate, view, reference, bin_mm, gate.units),
-            *histlaps.update(gate, view, laps, gate.units))
+    seen = seen if isinstance(seen, dict) else {}
+    travel = (histtravel.update(gate, view, reference, bin_mm, gate.units)
+              if seen.get("travel", True) is not False else (no_update,) * len(histtravel.OUTPUTS))
+    lapped = (histlaps.update(gate, view, laps, gate.units)
+              if seen.get("laps", True) is not False else (no_update,) * len(histlaps.OUTPUTS))
+    return (*travel, *lapped)
 
 
 def update_band(gate, *_extra):
@@ -522,6 +529,7 @@ VIEW = View(NAME, TAB, layout, outputs=[
     Output(ids.TRIM_INFO, "children"), Output(ids.TABLE_HIST_COMPARE, "children"),
     Output(ids.BUTTON_VEL_CONFIRM, "style"), *histtravel.OUTPUTS, *histlaps.OUTPUTS],
     live_outputs=histband.OUTPUTS, live=update_band,
-    inputs=[*histtravel.INPUTS, *histlaps.INPUTS], gate_inputs=view_inputs(),
+    inputs=[*histtravel.INPUTS, *histlaps.INPUTS, Input(ids.STORE_HIST_SEEN, "data")],
+    gate_inputs=view_inputs(),
     compute=lambda gate, *extra: (*update_histogram(gate), *update_extras(gate, *extra)),
     callbacks=register)

@@ -128,7 +128,9 @@ DEFAULT_BIN_MM = 1.0
 
 def layout():
     """The travel part of the histogram tab (a list of components)."""
-    return [html.Details(className="hist-extra", open=True, children=[
+    return [html.Details(id=ids.TRAVEL_PART, className="hist-extra", open=True,
+                         **{"data-seen-store": ids.STORE_HIST_SEEN, "data-seen-key": "travel"},
+                         children=[
         html.Summary("Damper travel and bump-stop contact (the bump-stop gaps: vehicle panel)"),
         html.Div(className="view-controls", children=[
             html.Span("static position", className="unit"),
