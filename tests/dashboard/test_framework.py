@@ -186,3 +186,65 @@ def test_no_javascript_in_python_strings():
              for i, line in enumerate(p.read_text().splitlines(), 1)
              if re.search(r"function\s*\([^)]*\)\s*\{", line)]
     assert found == []
+
+
+def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
+    """A view's answer carries the digests of its outputs in its sent store; asked again with
+    that store as the browser then holds it, the unchanged outputs are answered no_update (not
+    sent, not re-rendered), and a changed one is sent with its new digest. Outputs that other
+    callbacks also write (the strip, the R map, the band line) are always sent."""
+    import json
+    from conftest import strip_request
+
+    values, _ = strip_request(app)
+    g = dict(values[("gate-optimise", "data")])
+
+    def ask(gate, sent, view="rig", out="graph-rig.figure"):
+        body = callback_request(app, out, values={(ids.gate(view), "data"): gate,
+                                                  (ids.sent(view), "data"): sent},
+                                changed=[f"{ids.gate(view)}.data"])
+        r = client.post("/_dash-update-component", json=body)
+        assert r.status_code == 200
+        return json.loads(r.data)["response"]
+
+    first = ask(g, {})
+    assert {"graph-rig", "graph-rig-sweep", ids.SUMMARY_STRIP, ids.sent("rig")} <= set(first)
+    sent = first[ids.sent("rig")]["data"]
+    assert set(sent) == {"graph-rig.figure", "graph-rig-sweep.figure",
+                         f"{ids.RIG_TIME_OUT}.children"}
+    again = ask(g, sent)
+    assert not {"graph-rig", "graph-rig-sweep", ids.sent("rig")} & set(again)
+    assert ids.SUMMARY_STRIP in again              # the join's store was not given
+    # the join (the strip and the axle readouts) has its own store, shared by every view
+    joined = first[ids.sent("join")]["data"]
+    assert ids.SUMMARY_STRIP + ".children" in joined
+    body = callback_request(app, "graph-histogram.figure", changed=[f"{ids.gate('hist')}.data"],
+                            values={(ids.gate("hist"), "data"): dict(
+                                g, view=_hist_view_values(app)),
+                                    (ids.sent("join"), "data"): joined})
+    hist_answer = json.loads(client.post("/_dash-update-component", json=body).data)["response"]
+    assert "graph-histogram" in hist_answer and ids.SUMMARY_STRIP not in hist_answer
+    # another setup: the figure and the info change, and their digests with them
+    from dashboard_fixtures import with_clicks
+    was = g["setup"]["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    s2 = with_clicks(g["setup"], "front", "ls_bump", was + 1)
+    moved = ask({**g, "setup": s2}, sent)
+    assert "graph-rig" in moved and moved[ids.sent("rig")]["data"] != sent
+    # a browser that shows something else (a reload: an empty store) gets everything
+    assert "graph-rig" in ask(g, None)
+    # a view whose outputs all change with every move keeps no store (its write would cost)
+    frf = next(v for v in app.dampviz.views if v.name == "frf")
+    assert frf.skippable == [] and ids.sent("frf") not in ask(g, {}, "frf", "graph-frf.figure")
+    # what other callbacks write too is never skipped
+    hist = next(v for v in app.dampviz.views if v.name == "hist")
+    keys = hist.output_keys()
+    assert "hist-band.children" not in [keys[i] for i in hist.skippable]
+    assert "graph-histogram.figure" in [keys[i] for i in hist.skippable]
+
+
+def _hist_view_values(app):
+    """The histogram view's gate choices as the layout holds them."""
+    from conftest import layout_values
+    from dampviz.dashboard.histchoices import view_inputs
+    comps = layout_values(app.layout())
+    return [getattr(comps.get(i.component_id), i.component_property, None) for i in view_inputs()]

@@ -128,7 +128,9 @@ DEFAULT_BIN_MM = 1.0
 
 def layout():
     """The travel part of the histogram tab (a list of components)."""
-    return [html.Details(className="hist-extra", open=True, children=[
+    return [html.Details(id=ids.TRAVEL_PART, className="hist-extra", open=True,
+                         **{"data-seen-store": ids.STORE_HIST_SEEN, "data-seen-key": "travel"},
+                         children=[
         html.Summary("Damper travel and bump-stop contact (the bump-stop gaps: vehicle panel)"),
         html.Div(className="view-controls", children=[
             html.Span("static position", className="unit"),
@@ -140,7 +142,7 @@ def layout():
                       step=0.1, className="num-input small"),
             html.Span("mm at the damper", className="unit")]),
         html.Div(id=ids.TRAVEL_INFO, className="info-line"),
-        graph(ids.GRAPH_TRAVEL, "380px"),
+        graph(ids.GRAPH_TRAVEL, "380px", lazy=True),
         htmltext.block(ids.TABLE_TRAVEL, className="hist-corners")])]
 
 
