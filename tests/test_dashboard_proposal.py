@@ -71,15 +71,24 @@ def test_the_optimiser_apply_proposes_and_pins_nothing(s):
 
 # --- a session file waits for the same confirmation step (issue 26) ------------------------------
 def _post(app, client, cb_input, values, changed):
-    """Post the server callback that has ``cb_input`` as an input, as the browser would."""
+    """Post every server callback that has ``cb_input`` as an input, as the browser would (the
+    dialog's Apply has two: proposal's and, for a session file, persistence's); the answers
+    merged (a callback that passes answers 204, nothing)."""
     from conftest import callback_request
-    cb = next(c for c in app._callback_list if not c.get("clientside_function")
-              and any(i["id"] == cb_input for i in c["inputs"]))
-    body = callback_request(app, cb["output"], values=values, changed=changed)
-    r = client.post("/_dash-update-component", json=body)
-    assert r.status_code == 200, r.get_data(as_text=True)[:300]
-    assert "Traceback" not in r.get_data(as_text=True)
-    return r.get_json()
+    cbs = [c for c in app._callback_list if not c.get("clientside_function")
+           and any(i["id"] == cb_input for i in c["inputs"])]
+    assert cbs
+    out = {"response": {}, "sideUpdate": {}}
+    for cb in cbs:
+        body = callback_request(app, cb["output"], values=values, changed=changed)
+        r = client.post("/_dash-update-component", json=body)
+        assert r.status_code in (200, 204), r.get_data(as_text=True)[:300]
+        assert "Traceback" not in r.get_data(as_text=True)
+        if r.status_code == 200:
+            got = r.get_json()
+            out["response"].update(got.get("response") or {})
+            out["sideUpdate"].update(got.get("sideUpdate") or {})
+    return out
 
 
 def _session_file(session, pins=None, notes="from the file"):
@@ -163,13 +172,12 @@ def test_a_malformed_session_file_names_itself_and_proposes_nothing(app, client)
 
 
 def test_file_pins_keep_every_pinned_slot():
-    from dampviz.dashboard import persistence
     a, b, c = ({"session": {"k": i}, "label": str(i)} for i in range(3))
-    out, taken, left = persistence.file_pins({"A": a, "B": None, "C": None},
+    out, taken, left = proposal.file_pins({"A": a, "B": None, "C": None},
                                              {"A": b, "B": None, "C": c})
     assert out == {"A": a, "B": None, "C": c} and taken == ["C"] and left == ["A"]
-    assert persistence.file_pins(None, None) == ({"A": None, "B": None, "C": None}, [], [])
-    assert "no baselines" in persistence.file_pins_text({}, {})
+    assert proposal.file_pins(None, None) == ({"A": None, "B": None, "C": None}, [], [])
+    assert "no baselines" in proposal.file_pins_text({}, {})
 
 
 def test_a_forged_session_proposal_is_checked_again_on_apply(app, client, s):

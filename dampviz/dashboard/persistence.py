@@ -206,49 +206,15 @@ def propose_file(raw, filename):
     return out
 
 
-def file_pins(pins, from_file):
-    """The baseline slots after a session file: every slot pinned now stays as it is (the
-    engineer's); the file's baselines fill the empty slots only. Returns (slots, taken: the
-    file's slots used, left: the file's slots not used because the slot is pinned)."""
-    out, taken, left = {}, [], []
-    for k in sess.SLOTS:
-        mine, theirs = (pins or {}).get(k), (from_file or {}).get(k)
-        if mine and mine.get("session"):
-            out[k] = mine
-            if theirs:
-                left.append(k)
-        else:
-            out[k] = theirs
-            if theirs:
-                taken.append(k)
-    return out, taken, left
-
-
-def file_pins_text(pins, from_file) -> str:
-    """One sentence of what a session file does to the baseline slots (the dialog's)."""
-    _out, taken, left = file_pins(pins, from_file)
-    if not taken and not left:
-        return "The file has no baselines; the slots stay as they are."
-    parts = []
-    if taken:
-        parts.append("its baseline" + ("s " if len(taken) > 1 else " ") + ", ".join(taken)
-                     + " fill" + ("" if len(taken) > 1 else "s") + " the empty slot"
-                     + ("s" if len(taken) > 1 else ""))
-    if left:
-        parts.append("its baseline" + ("s " if len(left) > 1 else " ") + ", ".join(left)
-                     + " not used (pinned here: yours stay)")
-    return "From the file: " + "; ".join(parts) + "."
-
-
 def apply_file(pending, slot, old, pins, models, field_units="si", field_si=None):
     """Apply a confirmed session-file proposal (:func:`propose_file`): the file's setup,
-    options, notes, logs and view options; the slots as :func:`file_pins` says, then the setup
+    options, notes, logs and view options; the slots as :func:`proposal.file_pins` says, then the setup
     on screen (``old``) kept in ``slot`` when one was chosen. The uploads listed now stay
     listed beside the file's (the pins kept may use them). Returns the session note."""
     name = pending["confirm"]
     state = sess.check_state(pending["restore"], VIEW_CONTROLS, what=name)
     plan = sess.restore_plan(state, sess.default_session())
-    baselines = file_pins(pins, plan["baselines"])[0]
+    baselines = proposal.file_pins(pins, plan["baselines"])[0]
     if slot in sess.SLOTS:
         baselines = proposal.pin_old(baselines, slot, old, name)
     try:
@@ -357,3 +323,19 @@ def register(app, reactions):
         out = session_download(state)
         messages.ok()
         return out
+
+    # the confirmation dialog's Apply of a session file (proposal.confirm passes those on): the
+    # whole saved state, the old setup kept in the slot chosen; an error keeps the dialog open
+    @app.callback(Output(ids.PROPOSAL_PANEL, "style", allow_duplicate=True),
+                  Input(ids.BUTTON_PROPOSAL_APPLY, "n_clicks"),
+                  State(ids.STORE_PENDING, "data"), State(ids.RADIO_PROPOSAL_SLOT, "value"),
+                  State(ids.STORE_SETUP, "data"), State(ids.STORE_BASELINES, "data"),
+                  State(ids.STORE_MODELS, "data"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
+                  State(ids.STORE_FIELD_SI, "data"), prevent_initial_call=True)
+    def confirm_file(_n, pending, slot, s, pins, models=None, field_units=None, field_si=None):
+        if not proposal.is_waiting(pending) or not pending.get("restore"):
+            raise PreventUpdate
+        proposal.check_confirmed(pending, slot)
+        apply_file(pending, slot, s, pins, models, field_units or "si", field_si)
+        messages.ok()
+        return proposal.HIDDEN

@@ -3,7 +3,8 @@
 Whatever proposes a whole new setup on the engineer's behalf (the optimiser's "Apply", a
 setup-sheet import, a session file, a "Set nearest clicks" button) writes ``store-pending``
 with a ``confirm`` text (:func:`proposed`) instead of applying it (a session file's proposal
-also carries its checked state, ``"restore"``: :func:`persistence.apply_file` applies it). :mod:`controls` leaves such
+also carries its checked state, ``"restore"``: :mod:`persistence`'s own callback on the same
+Apply button applies it, :func:`persistence.apply_file`). :mod:`controls` leaves such
 a proposal alone; this part shows it in a dialog with the proposed setup's histogram verdict
 (the simulated lap, section 6.3) and asks which baseline slot keeps the setup on screen (A, B,
 C or none; default none). "Apply" writes the proposal back confirmed (the controls then set
@@ -70,6 +71,14 @@ def verdict_lines(session, options) -> list:
     return out
 
 
+def check_confirmed(pending, slot):
+    """Check an "Apply" of the dialog: the proposed session (it came back from the browser) and
+    the slot chosen for the old setup (none, A, B or C)."""
+    sess.setups_of(pending["session"])
+    if slot not in (_NONE, *sess.SLOTS):
+        raise dv.DampvizError(f"baseline slot must be none, A, B or C, got {slot!r}")
+
+
 def pin_old(pins, slot, old, what):
     """The baseline slots with the old session ``old`` kept in ``slot`` (the others as they
     were); ``slot`` "none" changes nothing."""
@@ -78,6 +87,40 @@ def pin_old(pins, slot, old, what):
         out[slot] = {"session": old, "label": f"kept {time.strftime('%H:%M:%S')} before "
                                               f"{what} ({sess.label_of(old)})"}
     return out
+
+
+def file_pins(pins, from_file):
+    """The baseline slots after a session file: every slot pinned now stays as it is (the
+    engineer's); the file's baselines fill the empty slots only. Returns (slots, taken: the
+    file's slots used, left: the file's slots not used because the slot is pinned)."""
+    out, taken, left = {}, [], []
+    for k in sess.SLOTS:
+        mine, theirs = (pins or {}).get(k), (from_file or {}).get(k)
+        if mine and mine.get("session"):
+            out[k] = mine
+            if theirs:
+                left.append(k)
+        else:
+            out[k] = theirs
+            if theirs:
+                taken.append(k)
+    return out, taken, left
+
+
+def file_pins_text(pins, from_file) -> str:
+    """One sentence of what a session file does to the baseline slots (the dialog's)."""
+    _out, taken, left = file_pins(pins, from_file)
+    if not taken and not left:
+        return "The file has no baselines; the slots stay as they are."
+    parts = []
+    if taken:
+        parts.append("its baseline" + ("s " if len(taken) > 1 else " ") + ", ".join(taken)
+                     + " fill" + ("" if len(taken) > 1 else "s") + " the empty slot"
+                     + ("s" if len(taken) > 1 else ""))
+    if left:
+        parts.append("its baseline" + ("s " if len(left) > 1 else " ") + ", ".join(left)
+                     + " not used (pinned here: yours stay)")
+    return "From the file: " + "; ".join(parts) + "."
 
 
 def layout():
@@ -116,7 +159,6 @@ def dialog_children(pending, s, options, pins):
                       + "; ".join(_slot_text(pins, k) for k in sess.SLOTS) + ").",
                       className="muted")]
     if pending.get("restore"):                      # a session file: what else comes with it
-        from .persistence import file_pins_text
         restore = pending["restore"]
         text += [html.Br(), html.Span(
             "The file also brings its road, options, notes, logs and view choices. "
@@ -152,19 +194,13 @@ def register(app, reactions):
                   Input(ids.BUTTON_PROPOSAL_APPLY, "n_clicks"),
                   State(ids.STORE_PENDING, "data"), State(ids.RADIO_PROPOSAL_SLOT, "value"),
                   State(ids.STORE_SETUP, "data"), State(ids.STORE_BASELINES, "data"),
-                  State(ids.STORE_MODELS, "data"), State(ids.STORE_HIST_FIELD_UNITS, "data"),
-                  State(ids.STORE_FIELD_SI, "data"), prevent_initial_call=True)
-    def confirm(_n, pending, slot, s, pins, models=None, field_units=None, field_si=None):
+                  prevent_initial_call=True)
+    def confirm(_n, pending, slot, s, pins):
         if not is_waiting(pending):
             raise PreventUpdate
-        sess.setups_of(pending["session"])
-        if slot not in (_NONE, *sess.SLOTS):
-            raise dv.DampvizError(f"baseline slot must be none, A, B or C, got {slot!r}")
-        if pending.get("restore"):                  # a session file: the whole saved state
-            from .persistence import apply_file
-            apply_file(pending, slot, s, pins, models, field_units or "si", field_si)
-            messages.ok()
-            return no_update, no_update, HIDDEN
+        check_confirmed(pending, slot)
+        if pending.get("restore"):      # a session file: persistence.confirm_file applies it
+            raise PreventUpdate
         messages.ok()
         done = dict(pending, confirmed=True, nonce=time.time())
         return (done, pin_old(pins, slot, s, pending["confirm"]) if slot != _NONE
