@@ -45,8 +45,10 @@ def test_histogram_figure_in_imperial_is_the_si_one_over_25_4():
     rects = [s for s in imp.layout.shapes if s.type == "rect" and s.xref == "x4"]
     edges = [x for r in sorted(rects, key=lambda r: r.x0) for x in (r.x0, r.x1)]
     assert edges == pytest.approx([-24.1 / MM_PER_IN, 24.1 / MM_PER_IN, 0.0, 24.1 / MM_PER_IN])
-    over = [t for t in imp.data if t.name.startswith("overflow")][0]
-    assert list(over.customdata) == ["< -0.0113", ">= 0.0113"]
+    rr = [t for t in imp.data if t.type == "bar" and t.name == "RR"][0]
+    assert [rr.customdata[0], rr.customdata[-1]] == ["overflow bin < -0.0113",
+                                                     "overflow bin >= 0.0113"]
+    assert rr.customdata[1] == f"{rr.x[1]:.2f}"            # in/s, two decimals
 
 
 def test_histogram_table_info_and_zone_text_in_imperial():
@@ -224,10 +226,11 @@ def test_rig_criterion_and_frf_in_imperial():
     imp = go.Figure(frf.frf_in_units(frf.frf_figure(f, cur, None, ["pitch", "front_unsprung"]),
                                      "imperial"))
     for a, b in zip(si.data, imp.data):
-        want = np.asarray(a.y, float) * (0.0254 if a.name.startswith("pitch") and a.yaxis == "y"
+        want = np.asarray(a.y, float) * (0.0254 * 180 / np.pi  # rad/m -> deg/in
+                                         if a.name.startswith("pitch") and a.yaxis == "y"
                                          else 1.0)
         np.testing.assert_allclose(np.asarray(b.y, float), want)
-    assert "rad/in" in imp.layout.yaxis.title.text and "dimensionless" in imp.layout.yaxis.title.text
+    assert "deg/in" in imp.layout.yaxis.title.text and "dimensionless" in imp.layout.yaxis.title.text
 
 
 # ---- the left column's fields (panelunits) through the controls' callback ------------------------

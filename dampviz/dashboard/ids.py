@@ -84,6 +84,15 @@ def gate(view: str) -> str:
     (in the browser) only while the view's tab is open, so a hidden view sends no request."""
     return GATE_PREFIX + view
 
+
+SENT_PREFIX = "sent-"
+
+
+def sent(view: str) -> str:
+    """Id of a view's sent store: the digests of the outputs its last answer drew (written by
+    its server callback, read back as a State, so an unchanged output is not sent again)."""
+    return SENT_PREFIX + view
+
 # --- top selectors -----------------------------------------------------------------------------------
 SELECT_VEHICLE = "select-vehicle"
 VEHICLE_NOTE = "vehicle-note"         # "edited in the vehicle panel: ..." under the selector
@@ -329,6 +338,9 @@ GRAPH_LAPS = "graph-laps"                      # histogram tab: per-lap histogra
 LAPS_PICK = "laps-pick"                        # the laps overlaid (multi dropdown)
 TABLE_LAPS = "table-laps"                      # the lap table
 LAPS_INFO = "laps-info"
+TRAVEL_PART = "hist-travel-part"               # the travel part's <details>
+LAPS_PART = "hist-laps-part"                   # the laps part's <details>
+STORE_HIST_SEEN = "store-hist-seen"            # {"travel", "laps"}: which part is on screen
 SELECT_VEHICLE_PRESET = "select-vehicle-preset"  # vehicle panel: the class preset
 INPUT_NEW_VEHICLE_NAME = "input-new-vehicle-name"
 BUTTON_NEW_VEHICLE = "button-new-vehicle"

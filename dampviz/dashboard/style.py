@@ -62,15 +62,23 @@ MM_PER_IN = 25.4
 
 FONT = dict(family="Inter, 'Segoe UI', Roboto, Helvetica, Arial, sans-serif", size=12,
              color="#1d2733")
+#: ``ticklabeloverflow="allow"``: plotly's default hides a tick label that pokes past the
+#: graph's edge, and to know which it measures every label of every axis on every repaint
+#: (a forced layout each); the margins keep the labels inside anyway
 AXIS = dict(showline=True, linecolor="#9aa5b1", mirror=True, gridcolor="#e8ecf0",
-             zeroline=False, ticks="outside", tickcolor="#9aa5b1", ticklen=3)
+             zeroline=False, ticks="outside", tickcolor="#9aa5b1", ticklen=3,
+             ticklabeloverflow="allow")
 
 
 def _template():
     """plotly's "plotly_white" template as plain JSON, with the trace defaults of the types used
     here only (a figure sent as a dict must carry its template: plotly.js knows no names)."""
     t = pio.templates["plotly_white"].to_plotly_json()
-    return {"layout": t["layout"], "data": {k: t["data"][k] for k in ("scatter", "bar", "contour")}}
+    # no polar, ternary, 3-D or map subplots here: their defaults would only travel and be
+    # merged on every repaint
+    lay = {k: v for k, v in t["layout"].items() if k not in ("polar", "ternary", "scene", "geo",
+                                                               "mapbox")}
+    return {"layout": lay, "data": {k: t["data"][k] for k in ("scatter", "bar", "contour")}}
 
 
 TEMPLATE = _template()
@@ -200,10 +208,13 @@ GRAPH_CONFIG = {"displaylogo": False, "responsive": True, "modeBarButtonsToRemov
                 "toImageButtonOptions": {"format": "png", "scale": 2}}
 
 
-def graph(graph_id, height="100%", message="computing…"):
-    """A dcc.Graph of a view, with the common config and a placeholder message."""
+def graph(graph_id, height="100%", message="computing…", lazy=False):
+    """A dcc.Graph of a view, with the common config and a placeholder message. ``lazy``: a
+    graph usually below the fold, drawn only when it comes near the viewport (the newest figure
+    it was given; ``assets/lazygraph.js``), so a slider move does not wait on it."""
     return dcc.Graph(id=graph_id, figure=empty_figure(message), config=GRAPH_CONFIG,
-                     className="graph", style={"height": height})
+                     className="graph lazy-graph" if lazy else "graph",
+                     style={"height": height})
 
 
 def upload_box(upload_id, label, class_name="upload-mini"):
