@@ -64,6 +64,21 @@
         }, {timeout: 400});
     }
 
+    /* a saved view keeps a typed field that shows a rounded number (imperial v_zone) at the exact
+     * value behind it (store-field-si: {id: {si [mm/s], shown, units}}), in the saved units
+     * switch's units, so that a reload or a session file brings back the exact value; a field
+     * edited since (it no longer shows the number it was written with) is saved as shown */
+    function exactFields(view, fsi, C) {
+        var units = view[C.UNITS_ID] || "si";
+        Object.keys(fsi || {}).forEach(function (id) {
+            var m = fsi[id], v = view[id];
+            if (!m || typeof v !== "number" || typeof m.si !== "number" || m.units !== units ||
+                    typeof m.shown !== "number" ||
+                    Math.abs(m.shown - v) > 1e-9 * Math.max(1, Math.abs(v))) { return; }
+            view[id] = units === "imperial" ? m.si / C.MM_PER_IN : m.si;
+        });
+    }
+
     var api = {
         boot: function () {
             var saved = null;
@@ -80,12 +95,14 @@
             var ctx = window.dash_clientside.callback_context || {}, AT = 10;
             var VIEW_IDS = (ctx.inputs_list || []).slice(AT).map(function (x) { return x.id; });
             var n = VIEW_IDS.length, args = Array.prototype.slice.call(arguments);
-            var prev = args[AT + n];
+            var prev = args[args.length - 1];           // the record this one replaces
+            var fsi = args.length >= AT + n + 2 ? args[AT + n] : null;    // store-field-si
             if (triggered("store-restored.data")) { boot.ready = true; }
             if (!boot.ready || !s) { return nu(); }
             var view = {};
             VIEW_IDS.forEach(function (id, i) { view[id] = args[AT + i] === undefined ? null :
                                                               args[AT + i]; });
+            exactFields(view, fsi, this || {});
             var log = null;
             if (logKey) {
                 var name = logName;

@@ -4,6 +4,7 @@ only when that field is edited (switching units back and forth changes nothing),
 fit their numbers. Headless Chromium."""
 
 import json
+import time
 
 import pytest
 from dash.testing.wait import until
@@ -148,3 +149,35 @@ def test_suggest_is_the_same_in_both_unit_systems(dash_duo):
     until(lambda: [v[0] for v in _fields(dash_duo, zones).values()] == ["25", "25"], timeout=10)
     assert not text_of(dash_duo, "#alert-error")
     no_console_errors(dash_duo)
+
+
+def test_a_reload_in_imperial_keeps_the_exact_v_zone(dash_duo):
+    """A typed v_zone of 15.1 mm/s shows 0.59 in/s in imperial; a reload (the tab's saved
+    state) brings back the exact value, so SI shows 15.1 again, not 15.0 (0.59 in/s)."""
+    start(dash_duo)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    zones = ("input-hist-zone-front", "input-hist-zone-rear")
+    # a typed v_zone ("value"): the fields are the analysis' input, not a readout of it
+    dash_duo.driver.find_element("css selector", "#radio-hist-zone input[value='value']").click()
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    # 15.1 mm/s shows as 0.59 in/s, which is 14.99 mm/s: read back from the rounded number the
+    # field would show 15.0 in SI
+    box = dash_duo.driver.find_element("css selector", f"#{zones[0]}")
+    box.send_keys(Keys.CONTROL, "a")
+    box.send_keys("15.1", Keys.TAB)
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    si = {k: v[0] for k, v in _fields(dash_duo, zones).items()}
+    assert si == {zones[0]: "15.1", zones[1]: "24.1"}, si
+    _units(dash_duo, "imperial")
+    until(lambda: _fields(dash_duo, zones)[zones[0]][0] != si[zones[0]], timeout=10)
+    shown = {k: v[0] for k, v in _fields(dash_duo, zones).items()}
+    assert all(_decimals(v) <= 2 for v in shown.values()), shown
+    time.sleep(1.5)                                 # the tab's state is saved when idle
+    dash_duo.driver.refresh()
+    dash_duo.wait_for_contains_text("#summary-strip", "R front", timeout=SLOW)
+    open_tab(dash_duo, "tab-hist", "graph-histogram")
+    until(lambda: {k: v[0] for k, v in _fields(dash_duo, zones).items()} == shown, timeout=20)
+    assert dash_duo.driver.find_element(
+        "css selector", "#radio-hist-zone input[value='value']").is_selected()
+    _units(dash_duo, "si")
+    until(lambda: {k: v[0] for k, v in _fields(dash_duo, zones).items()} == si, timeout=20)

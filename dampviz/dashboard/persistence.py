@@ -250,6 +250,7 @@ def register(app, reactions):
     app.clientside_callback(ClientsideFunction(ns, "boot"), Output(ids.STORE_RESTORE, "data"),
                             Input(ids.STORE_BOOT, "data"))
     # one callback saves the tab's state and records the undo history (one per slider move)
+    reactions.const("UNITS_ID", ids.RADIO_UNITS)    # the saved view's units (exactFields)
     reactions.react(
         ClientsideFunction(ns, "persistRecord"),
         [Output(ids.STORE_PERSIST, "data"), Output(ids.BUTTON_UNDO, "disabled"),
@@ -260,7 +261,9 @@ def register(app, reactions):
          Input(ids.STORE_MODELS, "data"), Input(ids.SHEET_NOTES, "value"),
          Input(ids.STORE_RESTORED, "data"), Input(ids.STORE_LOG_COMPARE, "data"),
          *[Input(c, "value") for c in VIEW_CONTROLS]],
-        [State(ids.STORE_PERSIST, "data")])
+        # the field store: a typed v_zone that shows a rounded number is saved at its exact
+        # value (the persist function reads it before the last state, the record it replaces)
+        [State(ids.STORE_FIELD_SI, "data"), State(ids.STORE_PERSIST, "data")])
     axle_sliders = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
     corner_sliders = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
     app.clientside_callback(

@@ -185,3 +185,35 @@ def test_kernel_buttons_are_off_while_preparing(client):
     n = len(warmup.KERNEL_BUTTONS)
     assert n >= 5
     assert preparing == [True] * n and ready == [False] * n
+
+
+def test_a_saved_view_keeps_the_exact_v_zone_behind_a_rounded_field(client):
+    """In imperial the v_zone fields show 0.6 in/s for 15.2 mm/s (store-field-si keeps the exact
+    value); the saved view (tab state, session file) keeps 15.2 mm/s exactly, in the saved
+    units' in/s, unless the field was edited since; in SI the exact mm/s too."""
+    from dampviz.dashboard import persistence
+    view = list(persistence.VIEW_CONTROLS)
+    fixed = [f"in{i}" for i in range(10)]
+    ctx = {"triggered": [{"prop_id": "store-restored.data"}],
+           "inputs_list": [{"id": i, "property": "value"} for i in fixed + view],
+           "states_list": [], "outputs_list": []}
+    s = sess.default_session()
+
+    def saved(values, fsi):
+        args = [s, {}, None, None, None, None, {}, "", {"ok": True}, None]
+        args += [values.get(i) for i in view] + [fsi, None]
+        (out,) = call("persist", args, client=None, ctx=ctx, this=client["consts"])
+        return out["view"]
+    zf, zr, units = ids.HIST_ZONE_FRONT, ids.HIST_ZONE_REAR, ids.RADIO_UNITS
+    fsi = {zf: {"si": 15.2, "shown": 0.6, "units": "imperial"},
+           zr: {"si": 24.1, "shown": 0.95, "units": "imperial"}}
+    got = saved({zf: 0.6, zr: 0.5, units: "imperial"}, fsi)       # the rear edited to 0.5
+    assert got[zf] * 25.4 == pytest.approx(15.2, rel=1e-12) and got[zr] == 0.5
+    got = saved({zf: 15.2, units: "si"}, {zf: {"si": 15.23, "shown": 15.2, "units": "si"}})
+    assert got[zf] == 15.23
+    got = saved({zf: 0.6, units: "si"}, fsi)                        # units differ: as shown
+    assert got[zf] == 0.6
+    # a restore of that view writes the field rounded and keeps the exact mm/s again
+    back, memo = persistence.zone_view_values(saved({zf: 0.6, units: "imperial"}, fsi),
+                                              "imperial", {})
+    assert back[zf] == 0.6 and memo[zf]["si"] == pytest.approx(15.2, rel=1e-12)
