@@ -85,7 +85,7 @@ import pandas as pd
 from .criterion import METHODS as R_METHODS, evaluation_criterion
 from .damper import ADJUSTER_LABELS, ADJUSTERS
 from .errors import DampvizError
-from .histogram import (Band, HistogramTargets, band_of, histogram_band,
+from .histogram import (Band, HistogramTargets, histogram_band,
                         histogram_verdict)
 from .laptime import LAP_MODES, grip_lap, simulated_lap_histogram
 from .realisations import DEFAULT_SEEDS, check_seeds, paired_band
@@ -711,20 +711,22 @@ def _check_values(e):
     return np.array(rows, dtype=float).T
 
 
-def _jacobian(x0, free, full_cache):
-    """Change of every constrained check per click of each free adjuster at ``x0``, from the
-    simulated single-click neighbours (central or one-sided differences) [check unit/click],
-    shape (n_free, n_checks)."""
-    v0 = _check_values(full_cache[x0])[0]
+def _click_differences(x0, n_free, full_cache, value_of):
+    """Change of ``value_of(evaluation)`` (a number or an array; None where it is not known)
+    per click of each of the ``n_free`` adjusters at ``x0``, from the evaluated single-click
+    neighbours: central differences, one-sided where one neighbour is known, 0 where none is;
+    shape (n_free, ...)."""
+    v0 = np.asarray(value_of(full_cache[x0]), dtype=float)
     grads = []
-    for j in range(len(free)):
+    for j in range(n_free):
         pts = {}
         for d in (-1, 1):
             x = list(x0)
             x[j] += d
             e = full_cache.get(tuple(x))
-            if e is not None and e.verdicts:
-                pts[d] = _check_values(e)[0]
+            v = None if e is None else value_of(e)
+            if v is not None:
+                pts[d] = np.asarray(v, dtype=float)
         if len(pts) == 2:
             g = 0.5 * (pts[1] - pts[-1])
         elif len(pts) == 1:
@@ -732,29 +734,23 @@ def _jacobian(x0, free, full_cache):
             g = d * (v - v0)
         else:
             g = np.zeros_like(v0)
-        grads.append(np.where(np.isfinite(g), g, 0.0))
-    return np.array(grads)
+        grads.append(g)
+    return np.array(grads, dtype=float)
+
+
+def _jacobian(x0, free, full_cache):
+    """Change of every constrained check per click of each free adjuster at ``x0``, from the
+    simulated single-click neighbours (central or one-sided differences) [check unit/click],
+    shape (n_free, n_checks)."""
+    g = _click_differences(x0, len(free), full_cache,
+                           lambda e: _check_values(e)[0] if e.verdicts else None)
+    return np.where(np.isfinite(g), g, 0.0)
 
 
 def _objective_gradient(x0, free, full_cache):
     """Change of the objective per click of each free adjuster at ``x0`` from its evaluated
     single-click neighbours (central or one-sided differences; 0 where none) [-/click]."""
-    o0 = full_cache[x0].objective
-    g = np.zeros(len(free))
-    for j in range(len(free)):
-        pts = {}
-        for d in (-1, 1):
-            x = list(x0)
-            x[j] += d
-            e = full_cache.get(tuple(x))
-            if e is not None:
-                pts[d] = e.objective
-        if len(pts) == 2:
-            g[j] = 0.5 * (pts[1] - pts[-1])
-        elif len(pts) == 1:
-            (d, o), = pts.items()
-            g[j] = d * (o - o0)
-    return g
+    return _click_differences(x0, len(free), full_cache, lambda e: e.objective)
 
 
 def _joint_moves(x0, v0, grads, free, ranges, full_cache, radius=2, n_vars=5, n_tries=3,
