@@ -17,6 +17,9 @@ _DRIVER = os.environ.get("SE_CHROMEDRIVER") or shutil.which("chromedriver") or "
 os.environ["SE_CHROMEDRIVER"] = _DRIVER
 os.environ.setdefault("SE_OFFLINE", "true")
 os.environ.setdefault("DAMPVIZ_CACHE_DIR", tempfile.mkdtemp(prefix="dampviz-test-cache-"))
+# no ring of neighbours prefetched after every answer without a hint: the tests' requests would
+# leave seconds of laps running behind them (tests/dashboard/test_prefetch.py turns it on)
+os.environ.setdefault("DAMPVIZ_PREFETCH_NEIGHBOURS", "0")
 
 CHROME_ARGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                "--disable-background-networking", "--window-size=1920,1080")

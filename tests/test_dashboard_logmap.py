@@ -240,16 +240,15 @@ def test_figures_label_overflow_bins_and_bump_positive(logged):
     cur = logdata.histograms(sess.default_session(), dict(sess.DEFAULT_OPTIONS),
                              _view(key, range_rear=60, bin_rear=4))
     fig = go.Figure(hv.histogram_figure(cur["corners"], None, cur["zones"], "t"))
-    over = [t for t in fig.data if t.name == "overflow bins (everything beyond)"]
-    assert len(over) == 1                                  # the legend's entry
-    bars = {t.name: t for t in fig.data if t.type == "bar" and t.name in dv.CORNERS}
-    assert bars["FL"].marker.color[0] == "rgba(255,255,255,0)"
-    assert bars["FL"].marker.line.width[0] > 0             # outlined, apart from the filled bins
-    # the rear overflow bins hold what lies beyond ±58 mm/s, labelled as such
-    rr = cur["corners"]["RR"]
-    assert [bars["RR"].y[0], bars["RR"].y[-1]] == pytest.approx(rr["overflow_pct"], abs=1e-4)
-    texts = list(bars["RR"].text)                          # the end bins' own labels
-    assert ">= 58" in texts and "< -58" in texts
+    over = {t.xaxis: t for t in fig.data if t.name == "overflow bins (everything beyond)"}
+    assert [t.showlegend for t in over.values()] == [True] + [False] * (len(over) - 1)
+    assert all(t.fill in (None, "none") for t in over.values())   # outlined, not filled
+    # the rear overflow bins hold what lies beyond ±58 mm/s, labelled as such: each a
+    # rectangle at the bin's height, its label at the middle of its top
+    rr, ends = cur["corners"]["RR"], over["x4"]
+    assert min(rr["overflow_pct"]) > 0.05
+    assert [ends.y[2], ends.y[8]] == pytest.approx(rr["overflow_pct"], abs=1e-4)
+    assert [ends.text[2], ends.text[8]] == ["< -58", ">= 58"]  # the end bins' own labels
     assert "bump +" in fig.layout.xaxis3.title.text
     strip = go.Figure(hv.time_strip_figure(logdata.strip(key)))
     assert [t.name for t in strip.data] == list(dv.CORNERS)

@@ -323,21 +323,33 @@ def test_histogram_figure_bars_and_zone_shading():
     hist = {k: h for k in dv.CORNERS}
     zones = {k: (0.0152, 0.0152) if k[0] == "F" else (0.0241, 0.0241) for k in dv.CORNERS}
     fig = histogram_figure(hist, hist, zones, "t")
-    bars = [t for t in fig.data if t.type == "bar" and t.name in dv.CORNERS]
-    assert [b.name for b in bars] == list(dv.CORNERS)
-    # every bin in one trace per corner, the two end bins (everything beyond) drawn apart:
-    # outlined, not filled (issue 10), and hovered as overflow bins
-    np.testing.assert_allclose(bars[0].y, pct)
-    fill, edge = bars[0].marker.color, bars[0].marker.line.width
-    assert fill[0] == fill[-1] == "rgba(255,255,255,0)" and set(fill[1:-1]) == {style.FRONT}
-    assert edge[0] == edge[-1] > 0 and set(edge[1:-1]) == {0}
-    assert bars[0].customdata[0].startswith("overflow bin ") and "%{customdata}" in \
-        bars[0].hovertemplate
-    assert bars[0].customdata[1] == f"{bars[0].x[1]:.0f}"     # an inner bin: its velocity
-    # one legend entry for the end bins (an empty trace: it draws nothing)
-    over = [t for t in fig.data if t.type == "bar" and t.name not in dv.CORNERS]
-    assert len(over) == 1 and over[0].name.startswith("overflow bins") and over[0].showlegend
-    assert fig.layout.barmode == "overlay"
+    steps = [t for t in fig.data if t.name in dv.CORNERS]
+    assert [b.name for b in steps] == list(dv.CORNERS)
+    # each corner's inner bins one filled step outline (one path, not a bar per bin): the bin
+    # centres, and the outer edges half a bin beyond the first and last drawn
+    fl = steps[0]
+    assert fl.type == "scatter" and fl.fill == "tozeroy" and fl.line.shape == "hvh"
+    assert fl.fillcolor == fl.line.color == style.FRONT
+    np.testing.assert_allclose(fl.x[1:-1], 1000.0 * centres[1:-1], rtol=1e-12)
+    np.testing.assert_allclose([fl.x[0], fl.x[-1]], 1000.0 * np.array(
+        [centres[1] - 0.002, centres[-2] + 0.002]), rtol=1e-9)
+    np.testing.assert_allclose(fl.y, [pct[1], *pct[1:-1], pct[-2]], rtol=1e-12)
+    assert fl.customdata[1] == f"{fl.x[1]:.0f}" and fl.customdata[0] == fl.customdata[1]
+    assert "%{customdata}" in fl.hovertemplate and "mm/s" in fl.hovertemplate
+    # the two end bins (everything beyond) drawn apart: outlined, not filled (issue 10), and
+    # hovered as overflow bins; one legend entry for them, on the first corner
+    over = [t for t in fig.data if t.name == "overflow bins (everything beyond)"]
+    assert len(over) == 4 and [t.showlegend for t in over] == [True, False, False, False]
+    assert {t.legendgroup for t in over} == {"overflow"}
+    o = over[0]
+    assert o.fill in (None, "none") and o.line.color == style.FRONT and o.line.width > 0
+    # a rectangle per end bin: up its left edge, along its top at its height, down again
+    i = list(o.x).index(None)
+    np.testing.assert_allclose(o.y[:i], [0.0, pct[0], pct[0], pct[0], 0.0], rtol=1e-12)
+    np.testing.assert_allclose(o.x[:i], 1000.0 * (centres[0] + np.array(
+        [-0.002, -0.002, 0.0, 0.002, 0.002])), rtol=1e-9)
+    assert o.customdata[0].startswith("overflow bin ") and "%{customdata}" in o.hovertemplate
+    assert fig.layout.hovermode == "x"
     # two shapes per corner: the whole low-speed zone shaded and framed dotted at its limits,
     # the bump side shaded again; nothing else (every shape costs each repaint)
     assert len(fig.layout.shapes) == 8 and all(s.type == "rect" for s in fig.layout.shapes)
@@ -354,8 +366,7 @@ def test_histogram_figure_bars_and_zone_shading():
     assert [t.line.color for t in base] == [style.BASE_DARK["F"]] * 2 + \
         [style.BASE_DARK["R"]] * 2
     assert [t.showlegend for t in base] == [True, False, True, False]
-    assert not any(b.showlegend for b in bars)        # the subplot titles name the corners
-    assert [t.showlegend for t in over] == [True]
+    assert not any(b.showlegend for b in steps)       # the subplot titles name the corners
 
 
 def test_histogram_figure_draws_three_baselines_and_a_compared_source():

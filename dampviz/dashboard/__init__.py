@@ -28,8 +28,8 @@ from dash.exceptions import DashException
 from flask import jsonify
 from werkzeug.exceptions import HTTPException
 
-from . import (background, cache, controls, files, ids, messages, persistence, proposal,
-               services, storage, summary, warmup)
+from . import (background, cache, controls, files, ids, messages, persistence, prefetch,
+               proposal, services, storage, summary, warmup)
 from . import session as sess
 from . import newvehicle, uploads
 from .framework import install
@@ -119,6 +119,7 @@ def create_app(name="dampviz", warm=True) -> dash.Dash:
     server.secret_key = storage.dash_secret()
     # the prefetch of the next click starts once a move's answer is sent (prefetch.py)
     server.after_request(background.start_after_answer)
+    server.before_request(prefetch.note_request)     # the ring of neighbours waits for quiet
     server.teardown_request(lambda _exc: background.start_after_answer())
     # base64 makes an upload 4/3 larger; leave room for the rest of the callback request
     server.config["MAX_CONTENT_LENGTH"] = cache.MAX_UPLOAD_BYTES * 4 // 3 + 1024 * 1024

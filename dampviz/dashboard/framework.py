@@ -402,6 +402,7 @@ def _install_view(app, view, join):
         *args, shown, shown_join = args
         if args[0] is None:                     # the gate never written: nothing to draw yet
             raise PreventUpdate
+        prefetch.request_started()              # the engineer's request before any guess
         if not warmup.ready():                  # the kernels still load: say so, keep nothing
             # the browser then shows "preparing": the next answer sends everything
             return (*preparing(outs, callback_context.outputs_list[:-2]), {}, no_update)

@@ -1,21 +1,32 @@
 """The next click's prefetch: after a view's answer is sent, compute in the background the
-answer one more click the way the last slider move went, so that click finds it ready.
+answers the engineer's next click is likely to ask for, so that click finds them ready.
 
-An engineer often clicks on the same way. The browser sends the last slider move as a hint in
-the gate (the strip's :meth:`~dampviz.dashboard.framework.Join.hint`, never a result); the next
-setup is built through the core (:func:`services.next_setup`), and the open view's whole answer
-for it (the view, the strip and the readouts: the lap, metrics and histograms with them) is
-computed by :meth:`View.answer <dampviz.dashboard.framework.View.answer>` into the view's answer
-memo, read from the :mod:`memo` registry. At most one prefetch runs per process (a request while
-it runs starts none) and, with the workers' shared tier, one per next answer per server
-(:func:`memo.claim`). It starts once the move's answer is sent (:func:`background.after_answer`).
-A failed guess costs nothing: the real move computes and reports for itself. No dash import.
+* **After a slider move**: one more click the way the move went (an engineer often clicks on
+  the same way). The browser sends the last slider move as a hint in the gate (the strip's
+  :meth:`~dampviz.dashboard.framework.Join.hint`, never a result).
+* **Before the first move** (an answer without a hint: the page's first paint, a tab's first
+  answer): one click either way on every axle slider (:func:`neighbour_args`, 16 answers at
+  most, front before rear, in the sliders' order), so the first click on any of them is as
+  quick as the ones after it. Each costs one lap simulation (~0.3 s on one core); the whole
+  ring ~5 s of one core, on an idle server only: any view request stops it
+  (:func:`request_started`). ``DAMPVIZ_PREFETCH_NEIGHBOURS=0`` turns it off (the test suite
+  does, so its requests leave no background work behind).
+
+Each setup is built through the core (:func:`services.next_setup`), and the open view's whole
+answer for it (the view, the strip and the readouts: the lap, metrics and histograms with them)
+is computed by :meth:`View.answer <dampviz.dashboard.framework.View.answer>` into the view's
+answer memo, read from the :mod:`memo` registry. One prefetch thread runs per process at most
+(a new answer replaces what it still has to do) and, with the workers' shared tier, one per
+answer per server (:func:`memo.claim`). It starts once the answer is sent
+(:func:`background.after_answer`). A failed guess costs nothing: the real move computes and
+reports for itself. No dash import.
 """
 
 from __future__ import annotations
 
 import os
 import threading
+import time
 
 from dampviz.errors import DampvizError
 
@@ -23,9 +34,20 @@ from . import memo, services
 from . import session as sess
 from .background import after_answer as _when_sent
 
-__all__ = ["after_answer", "next_args", "busy", "wait"]
+__all__ = ["after_answer", "next_args", "neighbour_args", "request_started", "busy", "wait"]
 
-_STATE = {"busy": False}
+#: the hints of the ring prefetched before the first move: one click either way on every
+#: axle slider, in the sliders' order (front, then rear)
+NEIGHBOUR_HINTS = tuple({"target": axle, "adjuster": adj, "step": step}
+                        for axle in ("front", "rear")
+                        for adj in ("ls_bump", "hs_bump", "ls_rebound", "hs_rebound")
+                        for step in (1, -1))
+
+#: the ring waits for the server to be this quiet [s] (no request at all) before each answer: a
+#: page's first load sends a burst of requests that the ring would slow down
+QUIET_S = 0.5
+
+_STATE = {"busy": False, "queue": [], "last_request": 0.0}
 _LOCK = threading.Lock()
 _IDLE = threading.Event()             # set while no prefetch runs in this process
 _IDLE.set()
@@ -37,6 +59,7 @@ def _after_fork():
     _IDLE = threading.Event()
     _IDLE.set()
     _STATE["busy"] = False
+    _STATE["queue"] = []
 
 
 if hasattr(os, "register_at_fork"):
@@ -55,15 +78,28 @@ def wait(timeout_s=None) -> bool:
     return _IDLE.wait(timeout_s)
 
 
-def next_args(join, args):
-    """The view callback's arguments for one more click the way the gate's hint says (the gate
-    with the next session), or None where there is none (no hint, direct mode, the end of the
-    range, a malformed hint or session)."""
-    g = args[0]
-    if not isinstance(g, dict) or not isinstance(g.get("setup"), dict):
-        return None
+def neighbours_on() -> bool:
+    """Whether an answer without a hint prefetches the ring of neighbours (on unless
+    ``DAMPVIZ_PREFETCH_NEIGHBOURS`` is ``0``, ``false``, ``no`` or ``off``)."""
+    flag = os.environ.get("DAMPVIZ_PREFETCH_NEIGHBOURS", "1").strip().lower()
+    return flag not in ("0", "false", "no", "off")
+
+
+def note_request():
+    """Any request arrived (the app's ``before_request`` hook): the ring waits for quiet."""
+    _STATE["last_request"] = time.monotonic()
+
+
+def request_started():
+    """A view request arrived: the prefetch does not start another answer before the next one
+    is sent (the one it computes now finishes; the engineer's request comes first)."""
+    with _LOCK:
+        _STATE["queue"] = []
+
+
+def _args_for(g, args, hint):
     try:
-        nxt = services.next_setup(g["setup"], join.hint(g))
+        nxt = services.next_setup(g["setup"], hint)
         if nxt is None:
             return None
         return [dict(g, setup=sess.with_setups(g["setup"], clicks=nxt)), *args[1:]]
@@ -71,40 +107,80 @@ def next_args(join, args):
         return None
 
 
+def next_args(join, args):
+    """The view callback's arguments for one more click the way the gate's hint says (the gate
+    with the next session), or None where there is none (no hint, direct mode, the end of the
+    range, a malformed hint or session)."""
+    g = args[0]
+    if not isinstance(g, dict) or not isinstance(g.get("setup"), dict):
+        return None
+    return _args_for(g, args, join.hint(g))
+
+
+def neighbour_args(join, args):
+    """The view callback's arguments for one click either way on every axle slider
+    (:data:`NEIGHBOUR_HINTS`' order; the ends of the ranges and direct mode left out): what is
+    prefetched before the first move. Empty where the gate carries a hint (a move was made) or
+    no session."""
+    g = args[0]
+    if not isinstance(g, dict) or not isinstance(g.get("setup"), dict) or \
+            join.hint(g) is not None:
+        return []
+    out = []
+    for hint in NEIGHBOUR_HINTS:
+        a = _args_for(g, args, hint)
+        if a is not None:
+            out.append(a)
+    return out
+
+
 def after_answer(view, join, args, out_ids) -> bool:
-    """Start the prefetch of ``view``'s answer for the next click (see the module); True if it
-    was started. Never raises: it is only a hint."""
+    """Start the prefetch of ``view``'s answers for the likely next clicks (see the module):
+    the next click the hint says, or the ring of neighbours before the first move; True if
+    something was queued. Never raises: it is only a guess."""
     if not view.prefetch:
         return False
     nxt = next_args(join, args)
-    if nxt is None:
-        return False
-    key = view.answer_key(join, nxt, out_ids)
+    todo = [nxt] if nxt is not None else (neighbour_args(join, args) if neighbours_on() else [])
     answers = memo.registry()[f"answer:{view.name}"]
-    if answers.has(key):
+    quiet = nxt is None                      # the ring: only while the server is quiet
+    jobs = [(view, join, a, out_ids, key, quiet) for a in todo
+            for key in [view.answer_key(join, a, out_ids)] if not answers.has(key)]
+    if not jobs:
         return False
-    with _LOCK:
-        if _STATE["busy"]:
-            return False
-    if not memo.claim(("prefetch", view.name, key)):     # another worker computes it
-        return False
-
-    def run():
-        try:
-            view.answer(join, nxt, out_ids)
-        except Exception:  # noqa: BLE001 - a failed guess costs nothing; the real move raises
-            pass
-        finally:
-            with _LOCK:
-                _STATE["busy"] = False
-                _IDLE.set()
 
     def start():
         with _LOCK:
+            _STATE["queue"] = jobs           # what the last answer says replaces the rest
             if _STATE["busy"]:
-                return
+                return                       # the running thread takes the new queue
             _STATE["busy"] = True
             _IDLE.clear()
-        threading.Thread(target=run, name="dampviz-prefetch", daemon=True).start()
+        threading.Thread(target=_drain, name="dampviz-prefetch", daemon=True).start()
     _when_sent(start)
     return True
+
+
+def _drain():
+    """The prefetch thread: compute the queued answers one by one until none is left (a ring's
+    answer once the server has been quiet for :data:`QUIET_S`)."""
+    while True:
+        with _LOCK:
+            if not _STATE["queue"]:
+                _STATE["busy"] = False
+                _IDLE.set()
+                return
+            head = _STATE["queue"][0]
+            wait_s = QUIET_S - (time.monotonic() - _STATE["last_request"]) if head[5] else 0.0
+            if wait_s <= 0:
+                _STATE["queue"].pop(0)
+        if wait_s > 0:
+            time.sleep(min(wait_s, 0.1))
+            continue
+        view, join, args, out_ids, key, _quiet = head
+        try:
+            answers = memo.registry()[f"answer:{view.name}"]
+            if not answers.has(key) and memo.claim(("prefetch", view.name, key)):
+                view.answer(join, args, out_ids)
+        except Exception:  # noqa: BLE001 - a failed guess costs nothing; the real move raises
+            pass

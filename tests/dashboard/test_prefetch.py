@@ -1,5 +1,6 @@
 """The next click's prefetch (dampviz/dashboard/prefetch.py): the next setup the way the last move
-went, the whole answer ready and equal to a fresh one, forged hints starting nothing."""
+went, the whole answer ready and equal to a fresh one, forged hints starting nothing; before the
+first move, one click either way on every axle slider."""
 
 import numpy as np
 import pytest
@@ -165,3 +166,92 @@ def test_a_forked_child_does_not_wait_for_a_thread_it_does_not_have():
     release.set()
     t.join(30)
     assert got == "child" and memo.get("k", lambda: "again") == "parent"
+
+
+def test_the_neighbours_are_one_click_either_way_on_every_axle_slider(app):
+    """Before the first move (no hint) the ring is one click either way on each of the 8 axle
+    sliders, both corners of the axle moved, nothing else changed; none once a move was made."""
+    from dampviz.dashboard import prefetch
+    from dampviz.dashboard.views.strip import STRIP
+    s = sess.default_session()
+    values, _ = strip_request(app)
+    g = dict(values[("gate-optimise", "data")], setup=s)
+    assert STRIP.hint(g) is None
+    ring = prefetch.neighbour_args(STRIP, [g, ["heave"], "log"])
+    base = services.setup_of(s)
+    seen = set()
+    for args in ring:
+        new = services.setup_of(args[0]["setup"])
+        diff = {(c, a): new.corner(c).clicks[a] - base.corner(c).clicks[a]
+                for c in dv.CORNERS for a in dv.ADJUSTERS
+                if new.corner(c).clicks[a] != base.corner(c).clicks[a]}
+        (c1, a1), (c2, a2) = sorted(diff)
+        assert a1 == a2 and {c1, c2} in ({"FL", "FR"}, {"RL", "RR"})
+        step = diff[(c1, a1)]
+        assert step in (1, -1) and diff[(c2, a2)] == step
+        seen.add(("front" if c1[0] == "F" else "rear", a1, step))
+        assert args[1:] == [["heave"], "log"]
+    ends = {(h["target"], h["adjuster"], h["step"]) for h in prefetch.NEIGHBOUR_HINTS
+            if services.next_setup(s, h) is None}           # a slider at the end of its range
+    assert seen == {(h["target"], h["adjuster"], h["step"])
+                    for h in prefetch.NEIGHBOUR_HINTS} - ends
+    assert len(ring) == 16 - len(ends)
+    g_moved = dict(g, strip=g["strip"][:-2] + [{"target": "front", "adjuster": "ls_bump",
+                                                "step": 1}, g["strip"][-1]])
+    assert prefetch.neighbour_args(STRIP, [g_moved, ["heave"], "log"]) == []
+
+
+def test_before_the_first_move_the_neighbours_answers_are_ready(app, client, monkeypatch):
+    """An answer without a hint prefetches the open view's answers one click either way (here
+    two of the ring): the first click on that slider runs no view code and gets the answer
+    computed afresh; with DAMPVIZ_PREFETCH_NEIGHBOURS=0 nothing is prefetched."""
+    from dampviz.dashboard import memo, prefetch
+    s = sess.default_session()
+    two = ({"target": "front", "adjuster": "ls_bump", "step": 1},
+           {"target": "front", "adjuster": "ls_bump", "step": -1})
+    monkeypatch.setattr(prefetch, "NEIGHBOUR_HINTS", two)
+    assert prefetch.wait(120.0)
+    memo.clear_all()
+    values, _ = strip_request(app)
+    assert prefetch.wait(120.0)
+    g = dict(values[("gate-optimise", "data")])
+    assert g["strip"][-2] is None                        # no move made yet: no hint
+    answers = memo.registry()["answer:frf"]
+
+    def post(gate):
+        body = callback_request(app, "graph-frf.figure", values={("gate-frf", "data"): gate},
+                                changed=["gate-frf.data"])
+        r = client.post("/_dash-update-component", json=body)
+        assert r.status_code == 200
+        r.close()                           # the answer sent (a prefetch starts then)
+        return r.get_json()["response"]
+    monkeypatch.setenv("DAMPVIZ_PREFETCH_NEIGHBOURS", "0")
+    post(g)
+    assert prefetch.wait(120.0) and len(answers) == 1    # switched off: nothing more
+    memo.clear_all()
+    monkeypatch.setenv("DAMPVIZ_PREFETCH_NEIGHBOURS", "1")
+    post(g)
+    assert prefetch.wait(120.0) and len(answers) == 3    # the answer and its two neighbours
+    calls = []
+    real_frf = services.frf
+    monkeypatch.setattr(services, "frf", lambda *a, **k: calls.append(a) or real_frf(*a, **k))
+    up = services.next_setup(s, two[0])
+    g_up = dict(g, setup=sess.with_setups(s, clicks=up),
+                strip=g["strip"][:-2] + [two[0], g["strip"][-1]])
+    monkeypatch.setenv("DAMPVIZ_PREFETCH_NEIGHBOURS", "0")
+    monkeypatch.setattr(prefetch, "next_args", lambda join, args: None)   # no further guess
+    ready = post(g_up)
+    assert calls == [] and "graph-frf" in ready          # the first click: from the memo
+    memo.clear_all()
+    assert post(g_up) == ready and len(calls) == 1       # computed afresh: the same answer
+
+
+def test_a_request_stops_the_ring_before_its_next_answer():
+    """request_started() drops what the prefetch still has to do (the answer it computes now
+    finishes): the engineer's request never waits behind a ring of guesses."""
+    from dampviz.dashboard import prefetch
+    assert prefetch.wait(120.0)
+    with prefetch._LOCK:
+        prefetch._STATE["queue"] = [("view", "join", [], [], "key")] * 3
+    prefetch.request_started()
+    assert prefetch._STATE["queue"] == [] and not prefetch.busy()

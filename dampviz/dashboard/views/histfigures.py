@@ -85,6 +85,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
     traces, shapes, annotations, axes = [], [], [], {}
     dom_x = ([0.0, 0.475], [0.525, 1.0])
     dom_y = ([0.56, 1.0], [0.0, 0.44])
+    legend_done = False                      # the end bins' legend entry: on the first corner
     for n, corner in enumerate(("FL", "FR", "RL", "RR")):
         row, col = n // 2, n % 2
         sfx = "" if n == 0 else str(n + 1)
@@ -117,14 +118,14 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
                                y1=1, fillcolor="rgba(0,0,0,0.05)", line=dict(width=0),
                                layer="below"))
         pct = list(h["percent"])
-        hover = f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} % of time<extra>{corner}</extra>"
-        bars = dict(type="bar", x=x, y=pct, width=width * 0.95,
-                    marker=dict(color=colour, line=dict(width=0)), name=corner,
-                    legendgroup=corner, xaxis=xa, yaxis=ya, showlegend=False,
-                    hovertemplate=hover)
-        traces.append(bars)
-        if len(pct) > 2:
-            _overflow_bins(bars, traces, h, pct, colour, corner, n == 0, units, xd)
+        ends = len(pct) > 2                  # the first and last bins gather what lies beyond
+        traces.append(_step_trace(x, pct, width, colour, corner, xa, ya, xd, vu, ends))
+        if ends:
+            ov = _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units,
+                                 legend=not legend_done)
+            if ov is not None:
+                legend_done = True
+                traces.append(ov)
         for name, series, dash, line_colour in overlays:
             b = series.get(corner)
             if not b:
@@ -152,40 +153,66 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
     fig.add_traces(traces)
     # the title and its subtitle lines (a long title wraps) above the top row's subplot titles
     title_lines = 1 + wrap(title, TITLE_CHARS["wide"][0]).count("<br>") if title else 0
-    # overlay: one bar trace per corner, drawn where its bins are (the legend's empty
-    # overflow trace takes no room beside them)
-    base_layout(fig, title, hovermode="closest", bargap=0, barmode="overlay", shapes=shapes,
+    # hover by x: anywhere over a bin shows it (and the lines drawn over it)
+    base_layout(fig, title, hovermode="x", shapes=shapes,
                  annotations=annotations, margin=dict(l=56, t=36 + 18 * title_lines, b=48),
                  **axes)
     return fig
 
 
 
-def _overflow_bins(bars, traces, h, pct, colour, corner, legend, units, xd=0):
-    """The end bins, which gather everything beyond the range, in the corner's bar trace
-    ``bars``: drawn outlined (no fill), labelled ("< -288" / ">= 288" in the shown velocity
-    unit) where they hold time, as the bars' own text, and hovered as overflow bins (each bin's
-    hover head in ``customdata``: its velocity, ``xd`` decimals, or "overflow bin < -288").
-    One trace per corner (each trace costs every repaint); the legend's "overflow bins" entry
-    is an empty trace (on the first corner, ``legend``)."""
+def _step_trace(x, pct, width, colour, corner, xa, ya, xd, vu, ends):
+    """A corner's bins as one filled step outline (bins side by side, each as wide as its bin):
+    one SVG path, where bars drew a group per bin (~150 a corner: the figure's repaint and the
+    page's layout). Without the end bins when ``ends`` (:func:`_overflow_trace` draws them).
+    Each point hovers its bin: the bin centres, and the outline's two outer edges (hovered as
+    the first and last bin drawn)."""
+    lo, hi = (1, len(pct) - 1) if ends else (0, len(pct))
+    xs = [float(v) for v in x[lo:hi]]
+    ys = [float(v) for v in pct[lo:hi]]
+    if not xs:
+        xs, ys = [float(x[0])], [0.0]
+    labels = [f"{v:.{xd}f}" for v in xs]
+    half = 0.5 * width
+    return dict(type="scatter", x=[xs[0] - half, *xs, xs[-1] + half], y=[ys[0], *ys, ys[-1]],
+                customdata=[labels[0], *labels, labels[-1]], mode="lines",
+                line=dict(color=colour, width=1, shape="hvh"), fill="tozeroy",
+                fillcolor=colour, name=corner, legendgroup=corner, xaxis=xa, yaxis=ya,
+                showlegend=False,
+                hovertemplate=f"%{{customdata}} {vu}: %{{y:.2f}} % of time<extra>{corner}"
+                              "</extra>")
+
+
+def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units, legend):
+    """The end bins, which gather everything beyond the range: drawn outlined (no fill), as
+    one line trace of the corner (a rectangle per bin that holds time, the pieces apart at
+    None), labelled ("< -288" / ">= 288" in the shown velocity unit) above the bin where it
+    holds more than 0.05 % and hovered as an overflow bin. None where both are empty. The
+    legend's "overflow bins" entry is this trace's, on the first corner that has one
+    (``legend``); the others join its legend group."""
     vu = display("velocity", units)[1]
-    labels = _labels(h, units) or [f"{v:g}" for v in bars["x"]]
-    n = len(pct)
-    ends = (0, n - 1)
-    clear = "rgba(255,255,255,0)"
-    bars["marker"] = dict(color=[clear if k in ends else colour for k in range(n)],
-                          line=dict(color=colour, width=[1.5 if k in ends else 0
-                                                         for k in range(n)]))
-    bars["text"] = [labels[k] if k in ends and pct[k] > 0.05 else "" for k in range(n)]
-    bars.update(textposition="outside", cliponaxis=False, textfont=dict(size=9, color=colour),
-                customdata=[f"overflow bin {labels[k]}" if k in ends else f"{v:.{xd}f}"
-                            for k, v in enumerate(bars["x"])],
-                hovertemplate=f"%{{customdata}} {vu}: %{{y:.2f}} % of time<extra>{corner}</extra>")
-    if legend:
-        traces.append(dict(type="bar", x=[None], y=[None], xaxis=bars["xaxis"],
-                           yaxis=bars["yaxis"], name=OVERFLOW_NAME, legendgroup="overflow",
-                           showlegend=True, hoverinfo="skip",
-                           marker=dict(color=clear, line=dict(color=colour, width=1.5))))
+    labels = _labels(h, units) or [f"{v:g}" for v in x]
+    half = 0.5 * width
+    xs, ys, text, custom = [], [], [], []
+    for k in (0, len(pct) - 1):
+        y = float(pct[k])
+        if not y > 0:
+            continue
+        c = float(x[k])
+        head = f"overflow bin {labels[k]}"
+        xs += [c - half, c - half, c, c + half, c + half, None]
+        ys += [0.0, y, y, y, 0.0, None]
+        text += ["", "", labels[k] if y > 0.05 else "", "", "", ""]
+        custom += [head] * 5 + [""]
+    if not xs:
+        return None
+    return dict(type="scatter", x=xs[:-1], y=ys[:-1], text=text[:-1], customdata=custom[:-1],
+                mode="lines+text", textposition="top center", cliponaxis=False,
+                textfont=dict(size=9, color=colour), line=dict(color=colour, width=1.5),
+                name=OVERFLOW_NAME, legendgroup="overflow", showlegend=legend,
+                xaxis=xa, yaxis=ya,
+                hovertemplate=f"%{{customdata}} {vu}: %{{y:.2f}} % of time<extra>{corner}"
+                              "</extra>")
 
 
 def _labels(h, units="si"):
