@@ -172,8 +172,10 @@
     };
 
     /* a slider moved (controls.py): its click on its axle's corners (or its corner) in the
-     * session, the axle and corner sliders kept in step, and the move (the prefetch's hint) */
-    D.slider = function (axleVals, cornerVals, s) {
+     * session, the axle and corner sliders kept in step, and the move (the prefetch's hint;
+     * "back": true where it undoes the last move on the same slider, a comparison of two
+     * clicks whose both answers the server has, not a walk worth one more click ahead) */
+    D.slider = function (axleVals, cornerVals, s, last) {
         var c = window.dash_clientside.callback_context, trig = c.triggered_id;
         if (!trig || !s || typeof trig !== "object") { return [nu(), nu(), nu(), nu()]; }
         var value = c.triggered[0].value;
@@ -187,6 +189,8 @@
         var was = cl[corners[0]].clicks[trig.adjuster];
         var move = {target: trig.axle || trig.corner, adjuster: trig.adjuster,
                     step: value > was ? 1 : -1};
+        if (last && last.target === move.target && last.adjuster === move.adjuster &&
+                last.step === -move.step) { move.back = true; }
         var n = JSON.parse(JSON.stringify(s));
         corners.forEach(function (k) { n.clicks.corners[k].clicks[trig.adjuster] = value; });
         var first = {front: "FL", rear: "RL"};

@@ -370,9 +370,10 @@ def register(app, reactions):
                                Output(CORNER_SLIDERS, "value", allow_duplicate=True),
                                Output(ids.STORE_LAST_MOVE, "data")],
         [Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value")],
-        [State(ids.STORE_SETUP, "data")], initial=False)
-    # the last move (the prefetch's hint) is read by the gates' router only: kept in the
-    # browser, not written to its store (a write per move is a store update before the request)
+        [State(ids.STORE_SETUP, "data"), State(ids.STORE_LAST_MOVE, "data")], initial=False)
+    # the last move (the prefetch's hint) is read by the gates' router and the next move only:
+    # kept in the browser, not written to its store (a write per move is a store update before
+    # the request)
     reactions.hold(ids.STORE_LAST_MOVE, "data")
     # the option controls, gathered into the options store (validated on the server when read)
     app.clientside_callback(

@@ -78,11 +78,20 @@ def wait(timeout_s=None) -> bool:
     return _IDLE.wait(timeout_s)
 
 
+def _flag(name) -> bool:
+    return os.environ.get(name, "1").strip().lower() not in ("0", "false", "no", "off")
+
+
+def prefetch_on() -> bool:
+    """Whether answers are prefetched at all (on unless ``DAMPVIZ_PREFETCH`` is ``0``,
+    ``false``, ``no`` or ``off``: a server shared by many engineers may rather not guess)."""
+    return _flag("DAMPVIZ_PREFETCH")
+
+
 def neighbours_on() -> bool:
     """Whether an answer without a hint prefetches the ring of neighbours (on unless
     ``DAMPVIZ_PREFETCH_NEIGHBOURS`` is ``0``, ``false``, ``no`` or ``off``)."""
-    flag = os.environ.get("DAMPVIZ_PREFETCH_NEIGHBOURS", "1").strip().lower()
-    return flag not in ("0", "false", "no", "off")
+    return _flag("DAMPVIZ_PREFETCH_NEIGHBOURS")
 
 
 def note_request():
@@ -138,7 +147,7 @@ def after_answer(view, join, args, out_ids) -> bool:
     """Start the prefetch of ``view``'s answers for the likely next clicks (see the module):
     the next click the hint says, or the ring of neighbours before the first move; True if
     something was queued. Never raises: it is only a guess."""
-    if not view.prefetch:
+    if not view.prefetch or not prefetch_on():
         return False
     nxt = next_args(join, args)
     todo = [nxt] if nxt is not None else (neighbour_args(join, args) if neighbours_on() else [])

@@ -434,8 +434,13 @@ def simulated_lap(s):
 def next_setup(s, last_move):
     """The setup one more click the way the last slider move went (``last_move`` =
     {"target": axle or corner, "adjuster", "step": +1 or -1}, a hint from the browser), or
-    None where there is none (direct mode, the end of the range, a malformed hint)."""
-    if not isinstance(last_move, dict) or set(last_move) != {"target", "adjuster", "step"}:
+    None where there is none (direct mode, the end of the range, a malformed hint, and a move
+    that undid the one before on the same slider, ``"back": true``: two clicks compared, both
+    answered already, not a walk)."""
+    if not isinstance(last_move, dict) or set(last_move) - {"back"} != {"target", "adjuster",
+                                                                       "step"}:
+        return None
+    if "back" in last_move:                 # true: a comparison; anything else: malformed
         return None
     target, adj, step = last_move["target"], last_move["adjuster"], last_move["step"]
     if target not in (*dv.AXLES, *dv.CORNERS) or adj not in dv.ADJUSTERS or step not in (1, -1) \

@@ -70,7 +70,7 @@ def test_an_axle_slider_moves_both_corners_and_records_the_move(client):
     axle_vals[0] = was + 1                          # the slider shows its new value already
     corner_vals = [s["clicks"]["corners"][x["id"]["corner"]]["clicks"][x["id"]["adjuster"]]
                    for x in corners]
-    ((new, ax, co, move),) = call("slider", [axle_vals, corner_vals, s], ctx=ctx,
+    ((new, ax, co, move),) = call("slider", [axle_vals, corner_vals, s, None], ctx=ctx,
                                   this=client["consts"])
     for c in dv.CORNERS:
         want = was + 1 if c in ("FL", "FR") else s["clicks"]["corners"][c]["clicks"]["ls_bump"]
@@ -80,6 +80,18 @@ def test_an_axle_slider_moves_both_corners_and_records_the_move(client):
     changed = [i for i, v in enumerate(co) if v != "NU"]
     assert [corners[i]["id"]["corner"] for i in changed] == ["FL", "FR"]
     assert [co[i] for i in changed] == [was + 1, was + 1]
+    # the same slider one click back: a comparison of two clicks, marked so ("back": no
+    # prefetch of one more click that way); the same way again, or another slider: a walk
+    ((_, _, _, back),) = call("slider", [axle_vals, corner_vals, s, move], ctx=dict(
+        ctx, triggered=[{"prop_id": "x", "value": was - 1}]), this=client["consts"])
+    assert back == {"target": "front", "adjuster": "ls_bump", "step": -1, "back": True}
+    ((_, _, _, again),) = call("slider", [axle_vals, corner_vals, s, move], ctx=ctx,
+                               this=client["consts"])
+    assert again == move
+    other = {"target": "front", "adjuster": "hs_bump", "step": -1}
+    ((_, _, _, walk),) = call("slider", [axle_vals, corner_vals, s, other], ctx=dict(
+        ctx, triggered=[{"prop_id": "x", "value": was - 1}]), this=client["consts"])
+    assert walk == {"target": "front", "adjuster": "ls_bump", "step": -1}
 
 
 def test_pins_fill_the_reference_slot_and_the_label_names_it(client):

@@ -17,8 +17,12 @@ from dashboard_fixtures import app, client, s, gate  # noqa: F401 (fixtures)
                          "adjuster": "ls_bump", "step": 2}, {"target": "front", "adjuster":
                          "ls_bump", "step": True}, {"target": "nose", "adjuster": "ls_bump",
                          "step": 1}, {"target": "front", "adjuster": "knee", "step": 1},
-                         {"target": "front", "adjuster": "ls_bump", "step": 1, "x": 0}])
+                         {"target": "front", "adjuster": "ls_bump", "step": 1, "x": 0},
+                         {"target": "front", "adjuster": "ls_bump", "step": 1, "back": True},
+                         {"target": "front", "adjuster": "ls_bump", "step": 1, "back": False}])
 def test_a_forged_hint_starts_nothing(app, hint):
+    """A malformed hint, and a move back ("back": true, two clicks compared: both answered
+    already), prefetch nothing; nor does an answer without a hint while the ring is off."""
     from dampviz.dashboard import prefetch
     from dampviz.dashboard.views.strip import STRIP
     s = sess.default_session()
