@@ -13,6 +13,17 @@ from conftest import callback_request, strip_request
 from dashboard_fixtures import app, client, s, gate  # noqa: F401 (fixtures)
 
 
+def _post_frf(app, client, gate):
+    """Post the FRF view's request with ``gate``; its response (a prefetch starts once it is
+    closed, as when the server has sent it)."""
+    body = callback_request(app, "graph-frf.figure", values={("gate-frf", "data"): gate},
+                            changed=["gate-frf.data"])
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200
+    r.close()                               # the answer sent (a prefetch starts then)
+    return r.get_json()["response"]
+
+
 @pytest.mark.parametrize("hint", [None, [], {"target": "front"}, {"target": "front",
                          "adjuster": "ls_bump", "step": 2}, {"target": "front", "adjuster":
                          "ls_bump", "step": True}, {"target": "nose", "adjuster": "ls_bump",
@@ -100,12 +111,7 @@ def test_the_next_clicks_whole_answer_is_ready_and_equals_a_fresh_one(app, clien
     g["strip"] = g["strip"][:-2] + [hint, g["strip"][-1]]
 
     def post(gate):
-        body = callback_request(app, "graph-frf.figure", values={("gate-frf", "data"): gate},
-                                changed=["gate-frf.data"])
-        r = client.post("/_dash-update-component", json=body)
-        assert r.status_code == 200
-        r.close()                           # the answer sent (a prefetch starts then)
-        return r.get_json()["response"]
+        return _post_frf(app, client, gate)
     first = post(g)
     assert prefetch.wait(120.0)             # the prefetch this answer started, done
     assert len(answers) == 2
@@ -223,12 +229,7 @@ def test_before_the_first_move_the_neighbours_answers_are_ready(app, client, mon
     answers = memo.registry()["answer:frf"]
 
     def post(gate):
-        body = callback_request(app, "graph-frf.figure", values={("gate-frf", "data"): gate},
-                                changed=["gate-frf.data"])
-        r = client.post("/_dash-update-component", json=body)
-        assert r.status_code == 200
-        r.close()                           # the answer sent (a prefetch starts then)
-        return r.get_json()["response"]
+        return _post_frf(app, client, gate)
     monkeypatch.setenv("DAMPVIZ_PREFETCH_NEIGHBOURS", "0")
     post(g)
     assert prefetch.wait(120.0) and len(answers) == 1    # switched off: nothing more
