@@ -247,8 +247,9 @@ def test_figures_label_overflow_bins_and_bump_positive(logged):
     # rectangle at the bin's height, its label at the middle of its top
     rr, ends = cur["corners"]["RR"], over["x4"]
     assert min(rr["overflow_pct"]) > 0.05
-    assert [ends.y[2], ends.y[8]] == pytest.approx(rr["overflow_pct"], abs=1e-4)
-    assert [ends.text[2], ends.text[8]] == ["< -58", ">= 58"]  # the end bins' own labels
+    assert [ends.y[2], ends.y[7]] == pytest.approx(rr["overflow_pct"], abs=1e-4)
+    # the end bins' own labels ("<" as "&lt;": Plotly drops a label with a bare "<")
+    assert [ends.text[2], ends.text[7]] == ["&lt; -58", ">= 58"]
     assert "bump +" in fig.layout.xaxis3.title.text
     strip = go.Figure(hv.time_strip_figure(logdata.strip(key)))
     assert [t.name for t in strip.data] == list(dv.CORNERS)

@@ -39,8 +39,7 @@ def test_histogram_figure_in_imperial_is_the_si_one_over_25_4():
     assert "[mm/s]" in si.layout.xaxis3.title.text
     assert "[in/s]" in imp.layout.xaxis3.title.text and "mm/s" not in imp.layout.xaxis3.title.text
     for a, b in zip(si.data, imp.data):
-        np.testing.assert_allclose(np.asarray(b.x, float), np.asarray(a.x, float) / MM_PER_IN,
-                                   equal_nan=True)           # None: apart pieces of a line
+        np.testing.assert_allclose(np.asarray(b.x, float), np.asarray(a.x, float) / MM_PER_IN)
         assert "mm/s" not in (b.hovertemplate or "")
     assert "in/s" in imp.data[0].hovertemplate
     rects = [s for s in imp.layout.shapes if s.type == "rect" and s.xref == "x4"]
@@ -49,7 +48,7 @@ def test_histogram_figure_in_imperial_is_the_si_one_over_25_4():
     rr = [t for t in imp.data if t.name == "RR"][0]
     assert rr.customdata[1] == f"{rr.x[1]:.2f}"            # in/s, two decimals
     ends = [t for t in imp.data if t.name.startswith("overflow bins") and t.xaxis == "x4"][0]
-    assert [ends.customdata[0], ends.customdata[-1]] == ["overflow bin < -0.0113",
+    assert [ends.customdata[0], ends.customdata[-1]] == ["overflow bin &lt; -0.0113",
                                                          "overflow bin >= 0.0113"]
 
 

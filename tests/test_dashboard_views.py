@@ -317,6 +317,7 @@ def test_histogram_figure_bars_and_zone_shading():
     centres = np.arange(-0.290, 0.2901, 0.004)
     pct = np.exp(-0.5 * (centres / 0.03) ** 2)
     pct = 100.0 * pct / pct.sum()
+    pct[0] = pct[-1] = 0.3                  # the end bins hold what lies beyond
     h = {"centres_m_s": centres.tolist(), "percent": pct.tolist(), "fit_percent": pct.tolist(),
          "fit": {"mean_m_s": 0.0, "std_m_s": 0.03},
          "shares": {"ls_bump": 20.0, "ls_rebound": 20.0, "hs_bump": 30.0, "hs_rebound": 30.0}}
@@ -343,11 +344,14 @@ def test_histogram_figure_bars_and_zone_shading():
     assert {t.legendgroup for t in over} == {"overflow"}
     o = over[0]
     assert o.fill in (None, "none") and o.line.color == style.FRONT and o.line.width > 0
-    # a rectangle per end bin: up its left edge, along its top at its height, down again
-    i = list(o.x).index(None)
-    np.testing.assert_allclose(o.y[:i], [0.0, pct[0], pct[0], pct[0], 0.0], rtol=1e-12)
-    np.testing.assert_allclose(o.x[:i], 1000.0 * (centres[0] + np.array(
-        [-0.002, -0.002, 0.0, 0.002, 0.002])), rtol=1e-9)
+    # a rectangle per end bin: up its left edge, along its top at its height, down again; the
+    # second one after it, joined along y = 0
+    np.testing.assert_allclose(o.y, [0.0, pct[0], pct[0], pct[0], 0.0] * 2, rtol=1e-12)
+    np.testing.assert_allclose(o.x, 1000.0 * (np.repeat([centres[0], centres[-1]], 5) + np.tile(
+        [-0.002, -0.002, 0.0, 0.002, 0.002], 2)), rtol=1e-9)
+    # each labelled at the middle of its top (no "labels": the centres), the rest unlabelled
+    assert [o.text[2], o.text[7]] == ["-290", "290"] and set(o.text) == {"", "-290", "290"}
+    assert None not in o.x
     assert o.customdata[0].startswith("overflow bin ") and "%{customdata}" in o.hovertemplate
     assert fig.layout.hovermode == "x"
     # two shapes per corner: the whole low-speed zone shaded and framed dotted at its limits,

@@ -185,8 +185,7 @@ def _step_trace(x, pct, width, colour, corner, xa, ya, xd, vu, ends):
 
 def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units, legend):
     """The end bins, which gather everything beyond the range: drawn outlined (no fill), as
-    one line trace of the corner (a rectangle per bin that holds time, the pieces apart at
-    None), labelled ("< -288" / ">= 288" in the shown velocity unit) above the bin where it
+    one line trace of the corner (a rectangle per bin that holds time), labelled ("< -288" / ">= 288" in the shown velocity unit) above the bin where it
     holds more than 0.05 % and hovered as an overflow bin. None where both are empty. The
     legend's "overflow bins" entry is this trace's, on the first corner that has one
     (``legend``); the others join its legend group."""
@@ -199,14 +198,18 @@ def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units, legend):
         if not y > 0:
             continue
         c = float(x[k])
-        head = f"overflow bin {labels[k]}"
-        xs += [c - half, c - half, c, c + half, c + half, None]
-        ys += [0.0, y, y, y, 0.0, None]
-        text += ["", "", labels[k] if y > 0.05 else "", "", "", ""]
-        custom += [head] * 5 + [""]
+        # Plotly reads its text as HTML-like markup, where a bare "<" drops the label: "&lt;"
+        lab = labels[k].replace("<", "&lt;")
+        head = f"overflow bin {lab}"
+        xs += [c - half, c - half, c, c + half, c + half]
+        ys += [0.0, y, y, y, 0.0]
+        text += ["", "", lab if y > 0.05 else "", "", ""]
+        custom += [head] * 5
     if not xs:
         return None
-    return dict(type="scatter", x=xs[:-1], y=ys[:-1], text=text[:-1], customdata=custom[:-1],
+    # the two rectangles joined along y = 0 (under the bins' own outline there), not apart at
+    # a None: plotly.js loses one of a gapped line's texts when automargin redraws the figure
+    return dict(type="scatter", x=xs, y=ys, text=text, customdata=custom,
                 mode="lines+text", textposition="top center", cliponaxis=False,
                 textfont=dict(size=9, color=colour), line=dict(color=colour, width=1.5),
                 name=OVERFLOW_NAME, legendgroup="overflow", showlegend=legend,
