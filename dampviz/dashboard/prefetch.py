@@ -27,6 +27,7 @@ from __future__ import annotations
 import os
 import threading
 import time
+from typing import Any, NamedTuple
 
 from dampviz.errors import DampvizError
 
@@ -47,7 +48,19 @@ NEIGHBOUR_HINTS = tuple({"target": axle, "adjuster": adj, "step": step}
 #: page's first load sends a burst of requests that the ring would slow down
 QUIET_S = 0.5
 
-_STATE = {"busy": False, "queue": [], "last_request": 0.0}
+_STATE = {"busy": False, "queue": [], "last_request": 0.0, "gen": 0}
+_RING = object()                      # the key of a queued job that stands for the whole ring
+
+
+class _Job(NamedTuple):
+    """One queued answer: the view's callback arguments and answer key (``_RING``: the ring,
+    expanded in the thread); ``ring``: wait for a quiet server first."""
+    view: Any
+    join: Any
+    args: list
+    out_ids: list
+    key: Any
+    ring: bool
 _LOCK = threading.Lock()
 _IDLE = threading.Event()             # set while no prefetch runs in this process
 _IDLE.set()
@@ -104,6 +117,7 @@ def request_started():
     is sent (the one it computes now finishes; the engineer's request comes first)."""
     with _LOCK:
         _STATE["queue"] = []
+        _STATE["gen"] += 1
 
 
 def _args_for(g, args, hint):
@@ -126,15 +140,20 @@ def next_args(join, args):
     return _args_for(g, args, join.hint(g))
 
 
+def _before_first_move(join, args) -> bool:
+    """The gate carries a session and no hint: no slider moved yet."""
+    g = args[0]
+    return isinstance(g, dict) and isinstance(g.get("setup"), dict) and join.hint(g) is None
+
+
 def neighbour_args(join, args):
     """The view callback's arguments for one click either way on every axle slider
     (:data:`NEIGHBOUR_HINTS`' order; the ends of the ranges and direct mode left out): what is
     prefetched before the first move. Empty where the gate carries a hint (a move was made) or
     no session."""
-    g = args[0]
-    if not isinstance(g, dict) or not isinstance(g.get("setup"), dict) or \
-            join.hint(g) is not None:
+    if not _before_first_move(join, args):
         return []
+    g = args[0]
     out = []
     for hint in NEIGHBOUR_HINTS:
         a = _args_for(g, args, hint)
@@ -150,17 +169,20 @@ def after_answer(view, join, args, out_ids) -> bool:
     if not view.prefetch or not prefetch_on():
         return False
     nxt = next_args(join, args)
-    todo = [nxt] if nxt is not None else (neighbour_args(join, args) if neighbours_on() else [])
-    answers = memo.registry()[f"answer:{view.name}"]
-    quiet = nxt is None                      # the ring: only while the server is quiet
-    jobs = [(view, join, a, out_ids, key, quiet) for a in todo
-            for key in [view.answer_key(join, a, out_ids)] if not answers.has(key)]
-    if not jobs:
+    if nxt is not None:
+        key = view.answer_key(join, nxt, out_ids)
+        if memo.registry()[f"answer:{view.name}"].has(key):
+            return False
+        jobs = [_Job(view, join, nxt, out_ids, key, False)]
+    elif neighbours_on() and _before_first_move(join, args):
+        jobs = [_Job(view, join, args, out_ids, _RING, True)]   # expanded in the thread
+    else:
         return False
 
     def start():
         with _LOCK:
             _STATE["queue"] = jobs           # what the last answer says replaces the rest
+            _STATE["gen"] += 1
             if _STATE["busy"]:
                 return                       # the running thread takes the new queue
             _STATE["busy"] = True
@@ -171,25 +193,33 @@ def after_answer(view, join, args, out_ids) -> bool:
 
 
 def _drain():
-    """The prefetch thread: compute the queued answers one by one until none is left (a ring's
-    answer once the server has been quiet for :data:`QUIET_S`)."""
+    """The prefetch thread: compute the queued answers one by one until none is left (the ring's
+    answers once the server has been quiet for :data:`QUIET_S`, each time)."""
     while True:
         with _LOCK:
             if not _STATE["queue"]:
                 _STATE["busy"] = False
                 _IDLE.set()
                 return
-            head = _STATE["queue"][0]
-            wait_s = QUIET_S - (time.monotonic() - _STATE["last_request"]) if head[5] else 0.0
+            job, gen = _STATE["queue"][0], _STATE["gen"]
+            wait_s = QUIET_S - (time.monotonic() - _STATE["last_request"]) if job.ring else 0.0
             if wait_s <= 0:
                 _STATE["queue"].pop(0)
         if wait_s > 0:
             time.sleep(min(wait_s, 0.1))
             continue
-        view, join, args, out_ids, key, _quiet = head
+        view, join, out_ids = job.view, job.join, job.out_ids
         try:
             answers = memo.registry()[f"answer:{view.name}"]
-            if not answers.has(key) and memo.claim(("prefetch", view.name, key)):
-                view.answer(join, args, out_ids)
+            if job.key is _RING:             # the ring's answers, in front of what is queued
+                ring = [_Job(view, join, a, out_ids, k, True)
+                        for a in neighbour_args(join, job.args)
+                        for k in [view.answer_key(join, a, out_ids)] if not answers.has(k)]
+                with _LOCK:
+                    if _STATE["gen"] == gen:         # no newer answer or request meanwhile
+                        _STATE["queue"][0:0] = ring
+                continue
+            if not answers.has(job.key) and memo.claim(("prefetch", view.name, job.key)):
+                view.answer(join, job.args, out_ids)
         except Exception:  # noqa: BLE001 - a failed guess costs nothing; the real move raises
             pass
