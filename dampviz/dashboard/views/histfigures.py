@@ -198,7 +198,7 @@ def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units, legend):
         if not y > 0:
             continue
         c = float(x[k])
-        # Plotly reads its text as HTML-like markup, where a bare "<" drops the label: "&lt;"
+        # "<" as its entity: Plotly reads text as HTML-like markup ("<" and a letter: a tag)
         lab = labels[k].replace("<", "&lt;")
         head = f"overflow bin {lab}"
         xs += [c - half, c - half, c, c + half, c + half]
