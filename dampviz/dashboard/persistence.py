@@ -208,8 +208,8 @@ def propose_file(raw, filename):
 
 def apply_file(pending, slot, old, pins, models, field_units="si", field_si=None):
     """Apply a confirmed session-file proposal (:func:`propose_file`): the file's setup,
-    options, notes, logs and view options; the slots as :func:`proposal.file_pins` says, then the setup
-    on screen (``old``) kept in ``slot`` when one was chosen. The uploads listed now stay
+    options, notes, logs and view options; the slots as :func:`proposal.file_pins` says, then
+    the setup on screen (``old``) kept in ``slot`` when one was chosen. The uploads listed now stay
     listed beside the file's (the pins kept may use them). Returns the session note."""
     name = pending["confirm"]
     state = sess.check_state(pending["restore"], VIEW_CONTROLS, what=name)

@@ -19,7 +19,8 @@ after the two requests. So the parts register their clientside *reactions* here
   note), all within the same call;
 * an output :meth:`Reactions.hold` names is held in the browser instead of written: the later
   reactions (and the next calls) read the value, the page is not updated (each write is a
-  store update; the last slider move is read by the gates' router only);
+  store update; the last slider move is read by the gates' router and the next move's slider
+  reaction only);
 * while a reaction runs, ``dash_clientside.callback_context`` is its own: ``triggered``,
   ``triggered_id``, ``inputs_list`` and ``states_list`` list only its inputs and states, so a
   reaction is written exactly like a clientside callback of its own.

@@ -185,8 +185,9 @@ def _step_trace(x, pct, width, colour, corner, xa, ya, xd, vu, ends):
 
 def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units, legend):
     """The end bins, which gather everything beyond the range: drawn outlined (no fill), as
-    one line trace of the corner (a rectangle per bin that holds time), labelled ("< -288" / ">= 288" in the shown velocity unit) above the bin where it
-    holds more than 0.05 % and hovered as an overflow bin. None where both are empty. The
+    one line trace of the corner (a rectangle per bin that holds time), labelled ("< -288" /
+    ">= 288" in the shown velocity unit) above the bin where it holds more than 0.05 % and
+    hovered as an overflow bin. None where both are empty. The
     legend's "overflow bins" entry is this trace's, on the first corner that has one
     (``legend``); the others join its legend group."""
     vu = display("velocity", units)[1]
