@@ -2,6 +2,8 @@
 shows that plot's top half without scrolling the page, no plot title is covered by its legend
 or the mode bar, and the sliders sit in a column that scrolls on its own. Headless Chromium."""
 
+import time
+
 import pytest
 from dash.testing.wait import until
 
@@ -30,14 +32,37 @@ def _overlap(a, b):
     return a and b and a[0] < b[2] - 1 and b[0] < a[2] - 1 and a[1] < b[3] - 1 and b[1] < a[3] - 1
 
 
+def _inner(drv):
+    return drv.execute_script("return [window.innerWidth, window.innerHeight];")
+
+
+def _set_inner_size(drv, w, h):
+    """Make the page's viewport ``w`` x ``h`` [px]: the window's outer size includes chrome's
+    frame, and a resize reaches the page a moment later (read until two reads agree)."""
+    drv.set_window_size(w, h)
+    for _ in range(5):
+        seen = [None]
+
+        def settled():
+            now, seen[0] = _inner(drv), _inner(drv)
+            return now == seen[0]
+        until(settled, timeout=5)
+        iw, ih = seen[0]
+        if [iw, ih] == [w, h]:
+            return
+        outer = drv.get_window_size()
+        drv.set_window_size(outer["width"] + w - iw, outer["height"] + h - ih)
+        for _wait in range(40):                     # up to 2 s for the resize to arrive
+            if _inner(drv) != [iw, ih]:
+                break
+            time.sleep(0.05)
+
+
 def test_every_main_plot_at_1366x768(dash_duo):
     start(dash_duo)
-    dash_duo.driver.set_window_size(1366, 768)
     drv = dash_duo.driver
-    inner = drv.execute_script("return [window.innerWidth, window.innerHeight];")
-    # the window's outer size includes chrome's frame: set the inner size to 1366x768
-    drv.set_window_size(1366 + 1366 - inner[0], 768 + 768 - inner[1])
-    assert drv.execute_script("return [window.innerWidth, window.innerHeight];") == [1366, 768]
+    _set_inner_size(drv, 1366, 768)
+    assert _inner(drv) == [1366, 768]
     for tab, graph in MAIN_PLOTS.items():
         open_tab(dash_duo, tab, graph)
         until(lambda: idle(drv), timeout=SLOW)
