@@ -76,9 +76,6 @@
             return d.pattern[k] === "*" ? (k in p.id) : p.id[k] === d.pattern[k]; });
     }
 
-    /* the outputs held in the browser (Reactions.hold): {outkey: the last value written} */
-    var held = {};
-
     function same(a, b) {                      // a plain value written again unchanged
         return a === b || ((a === null || a === undefined) && (b === null || b === undefined));
     }
@@ -94,15 +91,6 @@
         var trig = (outer.triggered || []).filter(function (t) { return t.prop_id !== "."; });
         var first = !trig.length;              // the page's first call
         var out = [];
-        R.forEach(function (r) {               // a held output reads as last written
-            (r.held || []).forEach(function (h, j) {
-                var a = r.feeds[j];
-                if (h && a >= 0 && Object.prototype.hasOwnProperty.call(held, r.outkeys[j])) {
-                    vals[a] = held[r.outkeys[j]];
-                    lists[a] = Object.assign({}, lists[a], {value: vals[a]});
-                }
-            });
-        });
         R.forEach(function (r) {
             var mine = trig.filter(function (t) {
                 return r.ins.some(function (i) { return hit(r.desc[i], t.prop_id); }); });
@@ -128,12 +116,7 @@
                         same(v, vals[a])) {
                     v = dc.no_update;
                 }
-                if (r.held && r.held[j] && v !== dc.no_update) {
-                    held[r.outkeys[j]] = v;             // kept here, not written to the page
-                    out.push(dc.no_update);
-                } else {
-                    out.push(v);
-                }
+                out.push(v);
                 if (a >= 0 && v !== dc.no_update) {
                     vals[a] = v;
                     lists[a] = Object.assign({}, lists[a], {value: v});
@@ -148,7 +131,11 @@
     // reactions (this = the consts)
     // --------------------------------------------------------------------------------------
     /* the gates (dampviz/dashboard/gates.py): the open tab's gate gets the session, baselines,
-     * options, units, what the strip reads ("strip") and its own choices ("view") */
+     * options, units, what the strip reads ("strip") and its own choices ("view"); its kick
+     * store a new count unless a slider move made this change (a[7], the last move, among the
+     * triggers), which the move callback answers (framework.py). Output: the gates, then the
+     * kicks, in the spec's order. */
+    var kicks = 0;
     D.router = function () {
         var a = arguments, spec = this.gates, slots = this.SLOTS;
         var setup = a[0], baseline = a[1] === undefined ? null : a[1], pins = a[2] || {};
@@ -157,10 +144,12 @@
             return pins[k] && pins[k].session; }).map(function (k) {
             return {slot: k, session: pins[k].session, label: pins[k].label || ""}; });
         // a[6]: the kernels' flag (warmup.py): it only wakes the open tab's gate
-        var at = 7, nown = spec.reduce(function (n, v) { return n + v[1]; }, 0);
+        var c = window.dash_clientside.callback_context, moveId = this.MOVE_PROP;
+        var moved = ((c && c.triggered) || []).some(function (t) { return t.prop_id === moveId; });
+        var at = 8, nown = spec.reduce(function (n, v) { return n + v[1]; }, 0);
         // what the summary strip reads beside the session (it rides on every view's answer)
-        var strip = Array.prototype.slice.call(a, 7 + nown);
-        return spec.map(function (v) {
+        var strip = Array.prototype.slice.call(a, 8 + nown);
+        var gates = spec.map(function (v) {
             var own = Array.prototype.slice.call(a, at, at + v[1]);
             at += v[1];
             if (v[0] !== tab) { return nu(); }
@@ -169,39 +158,39 @@
             if (v[1] > 0) { g.view = own; }
             return g;
         });
+        var kick = gates.map(function (g) {
+            if (g === nu() || moved) { return nu(); }
+            kicks += 1;
+            return kicks;
+        });
+        return gates.concat(kick);
     };
 
     /* a slider moved (controls.py): its click on its axle's corners (or its corner) in the
-     * session, the axle and corner sliders kept in step, and the move (the prefetch's hint;
-     * "back": true where it undoes the last move on the same slider, a comparison of two
-     * clicks whose both answers the server has, not a walk worth one more click ahead) */
-    D.slider = function (axleVals, cornerVals, s, last) {
+     * session, and the move (the prefetch's hint; "back": true where it undoes the last move
+     * on the same slider, a comparison of two clicks whose both answers the server has, not a
+     * walk worth one more click ahead). The move callback (framework.py), sent on the same
+     * key press, answers the move; session.slider_move makes the same session and move on the
+     * server. The axle sliders are hidden while per corner is on, the corner sliders exist
+     * only then: neither shows the other's moves, nothing is kept in step. */
+    D.slider = function (_axleVals, _cornerVals, s, last) {
         var c = window.dash_clientside.callback_context, trig = c.triggered_id;
-        if (!trig || !s || typeof trig !== "object") { return [nu(), nu(), nu(), nu()]; }
+        if (!trig || !s || typeof trig !== "object") { return [nu(), nu()]; }
         var value = c.triggered[0].value;
         var AXLE = this.AXLE_OF;
         var corners = trig.axle ? Object.keys(AXLE).filter(function (k) {
             return AXLE[k] === trig.axle; }) : [trig.corner];
-        var cl = s.clicks.corners;
-        if (corners.every(function (k) { return cl[k].clicks[trig.adjuster] === value; })) {
-            return [nu(), nu(), nu(), nu()];
-        }
-        var was = cl[corners[0]].clicks[trig.adjuster];
+        // an axle slider shows its axle's first corner: that value is no move (a slider the
+        // server set, as per corner turns off, while the corners differ)
+        var was = s.clicks.corners[corners[0]].clicks[trig.adjuster];
+        if (was === value) { return [nu(), nu()]; }
         var move = {target: trig.axle || trig.corner, adjuster: trig.adjuster,
                     step: value > was ? 1 : -1};
         if (last && last.target === move.target && last.adjuster === move.adjuster &&
                 last.step === -move.step) { move.back = true; }
         var n = JSON.parse(JSON.stringify(s));
         corners.forEach(function (k) { n.clicks.corners[k].clicks[trig.adjuster] = value; });
-        var first = {front: "FL", rear: "RL"};
-        // only the sliders that show another value now are written (each write re-renders one)
-        var axles = c.inputs_list[0].map(function (x, i) {
-            var v = n.clicks.corners[first[x.id.axle]].clicks[x.id.adjuster];
-            return v === axleVals[i] ? nu() : v; });
-        var cors = c.inputs_list[1].map(function (x, i) {
-            var v = n.clicks.corners[x.id.corner].clicks[x.id.adjuster];
-            return v === cornerVals[i] ? nu() : v; });
-        return [n, axles, cors, move];
+        return [n, move];
     };
 
     /* the baseline slots: "Pin as baseline" fills the reference slot, "pin B" fills B, "x"

@@ -65,10 +65,12 @@ def layout_values(layout):
     return comps
 
 
-def callback_request(app, output_startswith, layout=None, values=None, changed=None):
+def callback_request(app, output_startswith, layout=None, values=None, changed=None,
+                     first_input=None):
     """Build the request body of the callback whose output string starts with
-    ``output_startswith`` from a fresh layout, with ``values`` {(id, prop): value} overriding
-    the layout's values and ``changed`` the list of "id.prop" that triggered it."""
+    ``output_startswith`` (and whose first input's id starts with ``first_input``, if given)
+    from a fresh layout, with ``values`` {(id, prop): value} overriding the layout's values and
+    ``changed`` the list of "id.prop" that triggered it."""
     import json
 
     values = values or {}
@@ -76,7 +78,8 @@ def callback_request(app, output_startswith, layout=None, values=None, changed=N
     comps = layout_values(layout)
     cb = next(c for c in app._callback_list if not c.get("clientside_function") and (
         c["output"].startswith(output_startswith)
-        or c["output"].startswith(".." + output_startswith)))
+        or c["output"].startswith(".." + output_startswith)) and (
+        first_input is None or str(c["inputs"][0]["id"]).startswith(first_input)))
 
     def val(cid_s, prop):
         if (cid_s, prop) in values:

@@ -210,20 +210,7 @@ if (!window.__progressWrapped) {
 }
 """
 
-_COUNT_JS = r"""
-window.__cb = [];
-if (!window.__wrapped) {
-  window.__wrapped = true;
-  var orig = window.fetch;
-  window.fetch = function (url, opts) {
-    var u = String(url && url.url ? url.url : url);
-    if (u.indexOf('_dash-update-component') >= 0) {
-      try { window.__cb.push(JSON.parse(opts.body).output); } catch (e) { window.__cb.push('?'); }
-    }
-    return orig.apply(this, arguments);
-  };
-}
-"""
+from test_dashboard_browser import _COUNT_JS  # noqa: E402 (what a request answered)
 
 
 def _requests_of(duo, action):

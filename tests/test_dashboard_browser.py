@@ -498,16 +498,31 @@ def test_clicksteps(dash_duo):
     no_console_errors(dash_duo)
 
 
-_COUNT_JS = """
+_COUNT_JS = r"""
 window.__cb = [];
 if (!window.__fetchWrapped) {
     window.__fetchWrapped = true;
     var orig = window.fetch;
     window.fetch = function (url, opts) {
-        if (String(url).indexOf('_dash-update-component') >= 0) {
-            try { window.__cb.push(JSON.parse(opts.body).output); } catch (e) {}
+        var u = String(url && url.url ? url.url : url), p = orig.apply(this, arguments);
+        if (u.indexOf('_dash-update-component') < 0) { return p; }
+        var body = null, at = window.__cb.length;
+        try { body = JSON.parse(opts.body); window.__cb.push(body.output); }
+        catch (e) { window.__cb.push('?'); }
+        // the move callback (framework.py) declares every view's outputs and answers only the
+        // open tab's: it is recorded as what it answered
+        var first = body && body.inputs && body.inputs[0];
+        if (first && first.length !== undefined) { first = first[0]; }
+        if (first && typeof first.id === 'object' && first.id.type === 'click') {
+            var list = window.__cb;
+            p.then(function (r) { return r.clone().text(); }).then(function (t) {
+                var ans = t ? (JSON.parse(t).response || {}) : {};
+                list[at] = '..' + Object.keys(ans).map(function (id) {
+                    return Object.keys(ans[id]).map(function (k) { return id + '.' + k; })
+                        .join('...'); }).join('...') + '..';
+            }).catch(function () {});
         }
-        return orig.apply(this, arguments);
+        return p;
     };
 }
 """

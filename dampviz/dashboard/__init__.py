@@ -33,7 +33,7 @@ from . import (background, cache, controls, files, ids, messages, persistence, p
 from . import session as sess
 from . import newvehicle, uploads
 from .framework import install
-from .gates import gate_store
+from .gates import gate_store, kick_store
 from .views import criterion, curves, frf, histograms, laptime, optimise, rig, sheet
 from .views import help as help_view
 from .views import spectrum
@@ -74,7 +74,7 @@ def build_layout():
     stores += [dcc.Store(id=i) for i in (
         ids.STORE_BASELINE, ids.STORE_LAST_MOVE, ids.STORE_LOG_KEY, ids.STORE_LOG_NAME, ids.STORE_RMAP, ids.STORE_PENDING,
         ids.STORE_CLICKSTEPS, ids.STORE_RIG_ITERATION)]
-    stores += [gate_store(v.name) for v in VIEWS]
+    stores += [gate_store(v.name) for v in VIEWS] + [kick_store(v.name) for v in VIEWS]
     stores += persistence.stores()
     stores += warmup.layout()
     stores += laptime.stores()

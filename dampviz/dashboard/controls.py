@@ -25,8 +25,8 @@ from .session import SLOTS
 from .style import SLOT_DASH_NAMES, upload_box
 from .histchoices import zone_fields
 
-AXLE_SLIDERS = {"type": ids.CLICK, "axle": ALL, "adjuster": ALL}
-CORNER_SLIDERS = {"type": ids.CLICK, "corner": ALL, "adjuster": ALL}
+AXLE_SLIDERS = ids.AXLE_SLIDERS
+CORNER_SLIDERS = ids.CORNER_SLIDERS
 DIRECT_INPUTS = {"type": ids.DIRECT, "axle": ALL, "param": ALL}
 VEHICLE_INPUTS = {"type": ids.VEH, "field": ALL}
 
@@ -361,20 +361,18 @@ def register(app, reactions):
                                                              "UNPIN_SLOT")})
     panelunits.register(app, reactions)
     # first of the browser's reactions (reactions.py): a slider move sets its click on its
-    # axle's corners (or its corner) in the session and keeps the axle and corner sliders in
-    # step, nothing leaving the browser; the new session reaches the view gates, persistence
-    # and the stale notes in the same clientside call
+    # axle's corners (or its corner) in the session and records the move, nothing leaving the
+    # browser; the new session reaches the view gates, persistence and the stale notes in the
+    # same clientside call. The move's answer is the move callback's (framework.py), sent on
+    # the same key press. Neither writes a slider: a callback whose inputs are outputs of
+    # another pending callback waits for it, and these two must run at once. (The axle
+    # sliders are hidden while per corner is on and shown again from the session as it turns
+    # off; the corner sliders exist only while it is on.)
     reactions.react(
         clientside("slider"), [Output(ids.STORE_SETUP, "data", allow_duplicate=True),
-                               Output(AXLE_SLIDERS, "value", allow_duplicate=True),
-                               Output(CORNER_SLIDERS, "value", allow_duplicate=True),
                                Output(ids.STORE_LAST_MOVE, "data")],
         [Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value")],
         [State(ids.STORE_SETUP, "data"), State(ids.STORE_LAST_MOVE, "data")], initial=False)
-    # the last move (the prefetch's hint) is read by the gates' router and the next move only:
-    # kept in the browser, not written to its store (a write per move is a store update before
-    # the request)
-    reactions.hold(ids.STORE_LAST_MOVE, "data")
     # the option controls, gathered into the options store (validated on the server when read)
     app.clientside_callback(
         clientside("options"), Output(ids.STORE_OPTIONS, "data"),
@@ -487,7 +485,9 @@ HANDLERS = {
                                  set()),
     ids.VEH: lambda s, t, v: (_vehicle_field(s, t, v), set()),
     ids.RADIO_MODE: lambda s, t, v: (sess.set_mode(s, _same(v, s["mode"])), set()),
-    ids.CHECK_PER_CORNER: lambda s, t, v: (sess.set_per_corner(s, "on" in (v or [])), set()),
+    # per corner off: the axle sliders (hidden while it was on) show the session again
+    ids.CHECK_PER_CORNER: lambda s, t, v: (sess.set_per_corner(s, "on" in (v or [])),
+                                           set() if "on" in (v or []) else {"axle_sliders"}),
     ids.RADIO_DIRECT_AT: lambda s, t, v: (sess.set_direct_at(s, _same(v, s["direct_at"])),
                                           {"direct"}),
     ids.BUTTON_RESET: lambda s, t, v: (sess.reset(s), {"sliders", "direct"}),
@@ -564,6 +564,10 @@ def _ids(name):
 def _sync_controls(out, new, old, sync):
     """Fill ``out`` with what the controls must show of session ``new`` (``sync`` names the
     groups to rewrite; selectors are set where they differ from ``old``)."""
+    if "axle_sliders" in sync:
+        clicks = sess.clicks_of(new)
+        out["axle_value"] = [clicks[dv.AXLE_CORNERS[i["axle"]][0]][i["adjuster"]]
+                             for i in _ids("axle_value")]
     if "sliders" in sync:
         clicks, ranges = sess.clicks_of(new), sess.ranges_of(new)
         for group in ("axle", "corner"):

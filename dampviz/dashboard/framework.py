@@ -10,9 +10,17 @@ way for every view:
   the baselines, the options, the units, the view's ``gate_inputs`` and what the joined summary
   strip reads. A slider move therefore sends no request for a hidden view, and opening a tab
   sends one;
-* **its one server callback**, on the gate and the view's ``inputs``, answering the view's
-  outputs and the outputs of the :class:`Join` (the summary strip and the slider readouts), so a
-  slider move is one request and one repaint;
+* **its one server callback**, on its kick store (``kick-<name>``) and the view's ``inputs``,
+  with the gate as a State, answering the view's outputs and the outputs of the :class:`Join`
+  (the summary strip and the slider readouts). The browser bumps the kick with every gate write
+  but a slider move's;
+* **its place in the move callback** (:func:`_install_move`), the one server callback on the
+  click sliders: it answers a slider move for the open tab's view, with the gate the router
+  writes for that move (:func:`_gate_of`, from the same stores, the session moved by
+  :func:`~dampviz.dashboard.session.slider_move`), through the same memo, prefetch and sent
+  store. It runs in the key press's own renderer cycle, beside the composed clientside
+  callback (neither writes what the other reads, so the renderer holds neither back): one
+  request and one repaint per move, sent without waiting for the gate;
 * **its answer memo** (``answer:<name>`` in the :mod:`memo` registry): a view is a pure function
   of what its request carries, so an answer given once (a move back, an undo) is given again
   without running any view code;
@@ -39,7 +47,10 @@ The recipe for a new view is in ``docs/developing.md``.
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Callable, Sequence
+
+import dampviz as dv
 
 from dash import Input, Output, State, callback_context, dcc, html, no_update
 from dash._callback import NoUpdate
@@ -47,9 +58,11 @@ from dash._utils import split_callback_id
 from dash.exceptions import PreventUpdate
 
 from . import ids, memo, prefetch, warmup
+from . import session as sess
 from .reactions import Reactions
-from .gates import (gate_baselines, gate_input, gate_units, gate_view, read_gate,
+from .gates import (gate_baselines, gate_units, gate_view, kick_input, read_gate,
                     router_reaction)
+from .session import SLOTS
 
 __all__ = ["View", "Gate", "Join", "Page", "install", "ANSWER_BYTES"]
 
@@ -323,10 +336,14 @@ class Page:
 
 
 def _output_ids():
-    """The callback's output ids (lists for pattern outputs), the triggers first."""
+    """The callback's output ids (lists for pattern outputs), the triggers first (a view's kick
+    named as its gate, so that an answer's key is the same whichever callback gave it)."""
     out = [[x["id"] for x in o] if isinstance(o, list) else o["id"]
            for o in callback_context.outputs_list]
-    return [sorted(t["prop_id"] for t in callback_context.triggered or []), *out]
+    trig = [t["prop_id"] for t in callback_context.triggered or []]
+    trig = [ids.GATE_PREFIX + p[len(ids.KICK_PREFIX):] if p.startswith(ids.KICK_PREFIX) else p
+            for p in trig]
+    return [sorted(trig), *out]
 
 
 def preparing(outputs, listed):
@@ -391,44 +408,159 @@ def _digest(value):
     return memo.digest(value)[:24]
 
 
+def _respond(view, join, args, out_ids, shown, shown_join):
+    """(the view's own values, the join's, the view's sent store, the join's sent store) of the
+    answer to ``args`` (the gate's data, then the view's input values): memoised, the next
+    click prefetched, what the browser shows already left unsent. ``out_ids``: the triggers,
+    then the view's output ids, then the join's (:func:`_output_ids`)."""
+    n_own = len(view.outputs) + len(view.live_outputs)
+    res = view.answer(join, args, out_ids)
+    prefetch.after_answer(view, join, args, out_ids)
+    *mine, sent = view.unsent(view.with_live(res, args)[:n_own],
+                              view.answer_key(join, args, out_ids), shown)
+    n_join = len(join.outputs())
+    theirs, sent_join = _join_unsent(join, res[len(view.outputs):],
+                                     out_ids[len(out_ids) - n_join:] if n_join else [], shown_join)
+    return mine, theirs, sent, sent_join
+
+
 def _install_view(app, view, join):
-    """The view's one server callback: its outputs and the join's, on its gate and inputs, and
-    its sent store (written and read back, the last output and the last State)."""
+    """The view's one server callback: its outputs and the join's, on its kick store and its
+    inputs, with its gate and its sent store (written and read back) as States."""
     outs = [*view.outputs, *view.live_outputs, *join.outputs()]
 
-    n_own = len(view.outputs) + len(view.live_outputs)
-
-    def run(*args):
-        *args, shown, shown_join = args
-        if args[0] is None:                     # the gate never written: nothing to draw yet
+    def run(_kick, *args):
+        *args, g, shown, shown_join = args
+        args = (g, *args)
+        if g is None:                           # the gate never written: nothing to draw yet
             raise PreventUpdate
         prefetch.request_started()              # the engineer's request before any guess
         if not warmup.ready():                  # the kernels still load: say so, keep nothing
             # the browser then shows "preparing": the next answer sends everything
             return (*preparing(outs, callback_context.outputs_list[:-2]), {}, no_update)
-        out_ids = _output_ids()[:-2]
-        res = view.answer(join, args, out_ids)
-        prefetch.after_answer(view, join, args, out_ids)
-        *mine, sent = view.unsent(view.with_live(res, args)[:n_own],
-                                  view.answer_key(join, args, out_ids), shown)
-        theirs, sent_join = _join_unsent(join, res[len(view.outputs):], out_ids[-len(outs) + n_own:]
-                                         if len(outs) > n_own else [], shown_join)
+        mine, theirs, sent, sent_join = _respond(view, join, args, _output_ids()[:-2], shown,
+                                                 shown_join)
         return (*mine, *theirs, sent, sent_join)
     run.__name__ = f"update_{view.name}"
     # the join's outputs are shared by every view (allow_duplicate): never at page load; the
     # gate's first write runs it
     app.callback(*outs, Output(view.sent, "data"), Output(JOIN_SENT, "data", allow_duplicate=True),
-                 gate_input(view.name), *view.inputs, State(view.sent, "data"),
-                 State(JOIN_SENT, "data"), prevent_initial_call=True)(run)
+                 kick_input(view.name), *view.inputs, State(view.gate, "data"),
+                 State(view.sent, "data"), State(JOIN_SENT, "data"),
+                 prevent_initial_call=True)(run)
+    return app._callback_list[-1]["output"]
+
+
+def _dup(o):
+    """Output ``o`` as one more writer's (``allow_duplicate``)."""
+    return Output(o.component_id, o.component_property, allow_duplicate=True)
+
+
+def _dep_key(d):
+    cid = d.component_id
+    return (json.dumps(cid, sort_keys=True, default=str) if isinstance(cid, dict) else cid,
+            d.component_property)
+
+
+def _listed_ids(entry):
+    """An output's id (a list of ids for a pattern output) from the callback context's
+    outputs_list entry."""
+    return [x["id"] for x in entry] if isinstance(entry, list) else entry["id"]
+
+
+def _gate_of(setup, baseline, pins, options, units, strip, view_values=None):
+    """A gate's data as the router (assets/dampviz.js) makes it, from the stores' values."""
+    pins = pins if isinstance(pins, dict) else {}
+    baselines = [{"slot": k, "session": pins[k]["session"], "label": pins[k].get("label") or ""}
+                 for k in SLOTS if isinstance(pins.get(k), dict) and pins[k].get("session")]
+    g = {"setup": setup, "baseline": baseline, "baselines": baselines,
+         "units": "imperial" if units == "imperial" else "si", "options": options,
+         "strip": list(strip)}
+    if view_values is not None:
+        g["view"] = list(view_values)
+    return g
+
+
+def _install_move(app, views, join):
+    """The slider move's one server callback (see the module's notes): on the click sliders,
+    it answers the open tab's view for the session with the move made. Returns its output
+    string."""
+    by_tab = {v.tab: i for i, v in enumerate(views)}
+    j_in, j_st = join.deps()
+    strip_deps = [State(d.component_id, d.component_property) for d in (*j_in, *j_st)]
+    keys = [_dep_key(d) for d in strip_deps]
+    at_move = keys.index((ids.STORE_LAST_MOVE, "data")) if (ids.STORE_LAST_MOVE, "data") in keys \
+        else None
+    fixed = [State(ids.TABS, "value"), State(ids.STORE_SETUP, "data"),
+             State(ids.STORE_LAST_MOVE, "data"), State(ids.STORE_BASELINE, "data"),
+             State(ids.STORE_BASELINES, "data"), State(ids.STORE_OPTIONS, "data"),
+             State(ids.RADIO_UNITS, "value")]
+    states = [*fixed, *strip_deps, State(JOIN_SENT, "data")]
+    outputs, slot = [], {}
+
+    def out_slot(o):
+        k = _dep_key(o)
+        if k not in slot:
+            slot[k] = len(outputs)
+            outputs.append(_dup(o))
+        return slot[k]
+    plan = []                        # per view: (state indices, output slots, sent slot)
+    for v in views:
+        first = len(states)
+        states += [State(d.component_id, d.component_property)
+                   for d in (*v.gate_inputs, *v.inputs)] + [State(v.sent, "data")]
+        own = [out_slot(o) for o in (*v.outputs, *v.live_outputs)]
+        plan.append((first, own, out_slot(Output(v.sent, "data"))))
+    join_slots = [out_slot(o) for o in join.outputs()]
+    join_sent = out_slot(Output(JOIN_SENT, "data"))
+    n_fixed, n_strip = len(fixed), len(strip_deps)
+
+    def move(_axle_vals, _corner_vals, *args):
+        tab, s, last, baseline, pins, options, units = args[:n_fixed]
+        strip = list(args[n_fixed:n_fixed + n_strip])
+        shown_join = args[n_fixed + n_strip]
+        trig = callback_context.triggered_id
+        value = (callback_context.triggered or [{}])[0].get("value")
+        new, mv = sess.slider_move(s, trig, value, last)
+        if new is None or tab not in by_tab:    # the session shows it: a slider the server set
+            raise PreventUpdate
+        prefetch.request_started()              # the engineer's request before any guess
+        listed = callback_context.outputs_list
+        out = [no_update] * len(outputs)
+        view = views[by_tab[tab]]
+        first, own, sent_slot = plan[by_tab[tab]]
+        n_gate = len(view.gate_inputs)
+        values = args[first:first + n_gate + len(view.inputs) + 1]
+        *values, shown = values
+        if not warmup.ready():                  # as the view's callback answers then
+            slots = (*own, *join_slots)
+            for i, v in zip(slots, preparing([outputs[i] for i in slots],
+                                             [listed[i] for i in slots])):
+                out[i] = v
+            out[sent_slot] = {}
+            return out
+        if at_move is not None:
+            strip[at_move] = mv
+        g = _gate_of(new, baseline, pins, options, units, strip,
+                     values[:n_gate] if n_gate else None)
+        vargs = (g, *values[n_gate:])
+        out_ids = [[f"{view.gate}.data"], *[_listed_ids(listed[i]) for i in own],
+                   *[_listed_ids(listed[i]) for i in join_slots]]
+        mine, theirs, sent, sent_j = _respond(view, join, vargs, out_ids, shown, shown_join)
+        for i, v in zip((*own, *join_slots, sent_slot, join_sent), (*mine, *theirs, sent, sent_j)):
+            out[i] = v
+        return out
+    app.callback(*outputs, Input(ids.AXLE_SLIDERS, "value"), Input(ids.CORNER_SLIDERS, "value"),
+                 *states, prevent_initial_call=True)(move)
     return app._callback_list[-1]["output"]
 
 
 def _written_elsewhere(app, mine):
-    """"id.property" of every output of the app's callbacks but the one whose output string
-    is ``mine`` (a view's own callback)."""
+    """"id.property" of every output of the app's callbacks but those whose output strings are
+    in ``mine`` (a view's own callback and the move callback, which answers as it does)."""
     out = set()
     for cb in app._callback_list:
-        if cb["output"] == mine:
+        if cb["output"] in mine:
             continue
         got = split_callback_id(cb["output"])
         for o in (got if isinstance(got, list) else [got]):
@@ -438,8 +570,8 @@ def _written_elsewhere(app, mine):
 
 def _mark_skippable(app, views, own):
     """Each view's outputs no other callback writes (:attr:`View.skippable`): only those may be
-    left unsent when the browser already shows their value. ``own``: {view name: its
-    callback's output string}."""
+    left unsent when the browser already shows their value. ``own``: {view name: the output
+    strings of the callbacks that answer for it}."""
     for v in views:
         other = _written_elsewhere(app, own[v.name])
         v.skippable[:] = [i for i, k in enumerate(v.output_keys())
@@ -507,9 +639,12 @@ def install(app, parts, views, join=None) -> Page:
         part.register(app, reactions)
     own = {}
     for v in views:
-        own[v.name] = _install_view(app, v, join)
+        own[v.name] = {_install_view(app, v, join)}
         if v.callbacks is not None:
             v.callbacks(app, reactions)
+    moves = _install_move(app, views, join)
+    for v in views:
+        own[v.name].add(moves)
     router_reaction(reactions, [(v.name, v.tab, v.gate_inputs) for v in views], *join.deps())
     owned = {v.gate for v in views}
     for gate, where in _gates_read(app, reactions).items():

@@ -1,10 +1,12 @@
 """The gates that keep hidden views quiet: what a gate carries, how it is read, and the one
 clientside reaction that writes them.
 
-A view's server callback takes its gate store (:func:`gate_input`) instead of the session
-stores: the gate is written in the browser, by one clientside reaction (:func:`router_reaction`),
-only while the view's tab is open, so a slider move sends no request for a hidden view, and
-opening a tab sends one (:mod:`dampviz.dashboard.framework` makes a gate for every view).
+A view's server callback reads its gate store (a State) instead of the session stores, and runs
+on its kick store (:func:`kick_input`): both are written in the browser, by one clientside
+reaction (:func:`router_reaction`), only while the view's tab is open, so a change sends no
+request for a hidden view, and opening a tab sends one (:mod:`dampviz.dashboard.framework` makes
+a gate and a kick for every view). A slider move writes the open gate but no kick: the move
+callback answers it.
 """
 
 from __future__ import annotations
@@ -28,29 +30,44 @@ def gate_store(name):
     return dcc.Store(id=ids.gate(name), storage_type="memory")
 
 
+def kick_store(name):
+    """The view's kick store (in the layout once per view): the Input of its server callback."""
+    return dcc.Store(id=ids.kick(name), storage_type="memory")
+
+
 def router_reaction(reactions, gates, strip_inputs=(), strip_states=()):
     """Register the one clientside reaction that writes every gate (``router`` in
     assets/dampviz.js): the open tab's gate gets the session, baselines, options, units, what
     the summary strip reads ("strip") and its own choices ("view"); the others get no_update.
-    One callback per change instead of one per view keeps the renderer's work per slider move
-    small; the kernels' flag (:mod:`warmup`) rewrites the open tab's gate when it turns true, so
-    a view that answered "preparing" draws. ``gates`` = [(view name, tab id, the view's
-    gate_inputs)], in tab order; the strip's values (``strip_inputs`` then ``strip_states``)
-    ride in every gate as its "strip" list."""
+    The open tab's kick store (:func:`kick_input`, its view callback's trigger) gets a new count
+    too, unless the change is a slider move (the slider reaction wrote the last move in the
+    same call): the move callback answers that (:mod:`dampviz.dashboard.framework`). One
+    callback per change instead of one per view keeps the renderer's work per change small; the
+    kernels' flag (:mod:`warmup`) rewrites the open tab's gate when it turns true, so a view that
+    answered "preparing" draws. ``gates`` = [(view name, tab id, the view's gate_inputs)], in
+    tab order; the strip's values (``strip_inputs`` then ``strip_states``) ride in every gate as
+    its "strip" list."""
     gates = [(n, tab, list(vi)) for n, tab, vi in gates]
     reactions.const("gates", [[tab, len(vi)] for _n, tab, vi in gates])
     reactions.const("SLOTS", list(SLOTS))
+    reactions.const("MOVE_PROP", f"{ids.STORE_LAST_MOVE}.data")
     reactions.react(
-        clientside("router"), [Output(ids.gate(n), "data") for n, _t, _v in gates],
+        clientside("router"), [*[Output(ids.gate(n), "data") for n, _t, _v in gates],
+                               *[Output(ids.kick(n), "data") for n, _t, _v in gates]],
         [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
          Input(ids.STORE_BASELINES, "data"), Input(ids.STORE_OPTIONS, "data"),
          Input(ids.RADIO_UNITS, "value"), Input(ids.TABS, "value"),
-         Input(ids.STORE_KERNELS, "data"),
+         Input(ids.STORE_KERNELS, "data"), Input(ids.STORE_LAST_MOVE, "data"),
          *[i for _n, _t, vi in gates for i in vi], *strip_inputs], list(strip_states))
 
 
 def gate_input(name):
     return Input(ids.gate(name), "data")
+
+
+def kick_input(name):
+    """The Input of a view's own server callback (its gate is a State of it)."""
+    return Input(ids.kick(name), "data")
 
 
 def read_gate(g):

@@ -6,8 +6,12 @@ docs/dashboard.md names the ones to keep.
 
 from __future__ import annotations
 
+from dash import ALL
+
 # --- ids that automation relies on ----------------------------------------------------------------
 CLICK = "click"                       # pattern type of the click sliders
+AXLE_SLIDERS = {"type": CLICK, "axle": ALL, "adjuster": ALL}      # every axle click slider
+CORNER_SLIDERS = {"type": CLICK, "corner": ALL, "adjuster": ALL}  # every corner click slider
 GRAPH_FRF = "graph-frf"
 GRAPH_CRITERION = "graph-criterion"
 GRAPH_RIG = "graph-rig"
@@ -83,6 +87,16 @@ def gate(view: str) -> str:
     """Id of a view's gate store: it holds the session, baseline and options, and is written
     (in the browser) only while the view's tab is open, so a hidden view sends no request."""
     return GATE_PREFIX + view
+
+
+KICK_PREFIX = "kick-"
+
+
+def kick(view: str) -> str:
+    """Id of a view's kick store: the Input of the view's own server callback, bumped (in the
+    browser) whenever the view's gate changes for any reason but a slider move, which the move
+    callback answers instead (:mod:`dampviz.dashboard.framework`)."""
+    return KICK_PREFIX + view
 
 
 SENT_PREFIX = "sent-"

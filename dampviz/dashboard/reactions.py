@@ -17,10 +17,6 @@ after the two requests. So the parts register their clientside *reactions* here
   otherwise), and a value one reaction writes reaches the later ones that read it, as a trigger
   (the slider's new session wakes the view gates and persistence; a gate wakes its view's stale
   note), all within the same call;
-* an output :meth:`Reactions.hold` names is held in the browser instead of written: the later
-  reactions (and the next calls) read the value, the page is not updated (each write is a
-  store update; the last slider move is read by the gates' router and the next move's slider
-  reaction only);
 * while a reaction runs, ``dash_clientside.callback_context`` is its own: ``triggered``,
   ``triggered_id``, ``inputs_list`` and ``states_list`` list only its inputs and states, so a
   reaction is written exactly like a clientside callback of its own.
@@ -100,7 +96,6 @@ class Reactions:
 
     def __init__(self):
         self._reg = []
-        self._held = set()
         self._consts = {}
         self._spec = None
         self.built = False
@@ -115,14 +110,6 @@ class Reactions:
         if name in self._consts and self._consts[name] != value:
             raise ValueError(f"reactions: constant {name!r} given two values")
         self._consts[name] = value
-
-    def hold(self, component_id, prop):
-        """Keep the output (``component_id``, ``prop``) of a reaction in the browser, never
-        written to the page: the reactions that read it (as an Input or State) get the last
-        value written, as if it were written. Only for what no other callback reads."""
-        if self.built:
-            raise RuntimeError(f"reactions: hold({component_id!r}) after build()")
-        self._held.add((component_id, prop))
 
     def client_data(self) -> dict:
         """The client store's data: {"consts": ..., "reactions": the composed callback's spec}."""
@@ -169,13 +156,12 @@ class Reactions:
         if self.built:
             raise RuntimeError("reactions: build() called twice")
         self.built = True
-        self._spec = _build(app, self._reg, self._held)
+        self._spec = _build(app, self._reg)
 
 
-def _build(app, registered, held=frozenset()):
+def _build(app, registered):
     """Compose ``registered`` reactions into one clientside callback (:class:`Reactions`);
-    returns the spec the composed function reads (from the client store). ``held``: the
-    (id, property) of outputs kept in the browser (:meth:`Reactions.hold`)."""
+    returns the spec the composed function reads (from the client store)."""
     reg = _ordered(registered)
     if not reg:
         return []
@@ -203,7 +189,7 @@ def _build(app, registered, held=frozenset()):
     outputs, spec, seen = [], [], set()
     for r in reg:
         own = r["inputs"] + r["states"]
-        feeds, outkeys, kept = [], [], []
+        feeds, outkeys = [], []
         for o in r["outputs"]:
             k = _key(o)
             if k in seen:
@@ -213,13 +199,11 @@ def _build(app, registered, held=frozenset()):
             pattern = isinstance(o.component_id, dict)
             feeds.append(-1 if pattern or k not in pos else pos[k])
             outkeys.append(f"{k[0]}.{k[1]}")
-            kept.append(not pattern and (o.component_id, o.component_property) in held)
         spec.append({"ns": r["js"].namespace, "fn": r["js"].function_name,
                      "args": [pos[_key(d)] for d in own], "nin": len(r["inputs"]),
                      "ins": list(range(len(r["inputs"]))),
                      "desc": [_desc(d) for d in own], "nout": len(r["outputs"]),
-                     "feeds": feeds, "outkeys": outkeys, "initial": r["initial"],
-                     **({"held": kept} if any(kept) else {})})
+                     "feeds": feeds, "outkeys": outkeys, "initial": r["initial"]})
     initial = any(r["initial"] for r in reg)
     dup = any(getattr(o, "allow_duplicate", False) for o in outputs)
     # "initial_duplicate": Dash's word for a first call of a callback that shares an output;

@@ -330,6 +330,56 @@ def set_mode(s, mode):
     return with_setups(s, mode=mode)
 
 
+def slider_move(s, slider, value, last=None):
+    """A click slider moved: (the session with ``value`` on its axle's corners or its corner,
+    the move ``{"target", "adjuster", "step"}``), or (None, None) where the session already
+    shows ``value`` there (a slider the server wrote; an axle slider shows its axle's first
+    corner). The move carries ``"back": True`` when it
+    undoes ``last`` (the move before) on the same slider. The browser's ``slider`` reaction
+    (assets/dampviz.js) makes the same session and move from the same values.
+
+    Parameters
+    ----------
+    s : dict
+        The session before the move.
+    slider : dict
+        The slider's id: ``{"type": "click", "axle" | "corner", "adjuster"}``.
+    value : int
+        The click the slider shows now [clicks from closed].
+    last : dict or None
+        The move before (the last-move store).
+    """
+    if not isinstance(slider, dict) or not isinstance(s, dict):
+        raise DampvizError("slider move: a click slider's id and the session are needed")
+    adj = slider.get("adjuster")
+    if "axle" in slider:
+        corners = [k for k, a in dv.AXLE_OF.items() if a == slider["axle"]]
+    else:
+        corners = [slider.get("corner")] if slider.get("corner") in dv.CORNERS else []
+    if not corners or adj not in dv.ADJUSTERS:
+        raise DampvizError(f"slider move: not a click slider: {_short(slider)}")
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise DampvizError(f"slider move: {adj} must be a whole number of clicks, got "
+                           f"{_short(value)}")
+    try:
+        shown = [s["clicks"]["corners"][k]["clicks"][adj] for k in corners]
+    except (KeyError, TypeError):
+        raise DampvizError("slider move: the session has no clicks for that slider") from None
+    if not all(isinstance(v, int) for v in shown):
+        raise DampvizError(f"slider move: the session's {adj} clicks are not whole numbers")
+    if shown[0] == value:                   # an axle slider shows its axle's first corner
+        return None, None
+    target = slider.get("axle") or slider["corner"]
+    move = {"target": target, "adjuster": adj, "step": 1 if value > shown[0] else -1}
+    if isinstance(last, dict) and last.get("target") == target and \
+            last.get("adjuster") == adj and last.get("step") == -move["step"]:
+        move["back"] = True
+    new = copy.deepcopy(s)
+    for k in corners:
+        new["clicks"]["corners"][k]["clicks"][adj] = value
+    return new, move
+
+
 def set_per_corner(s, on):
     return with_setups(s, per_corner=bool(on))
 

@@ -36,62 +36,104 @@ def test_canon_is_key_order_free_and_one_helper(client):
     assert defs == 1                               # session.js uses dampviz.js's
 
 
-def test_the_router_fills_only_the_open_tabs_gate(client):
+def test_the_router_fills_only_the_open_tabs_gate_and_kicks_it_unless_a_slider_moved(client):
     consts = client["consts"]
     spec = consts["gates"]
     n_view = sum(n for _t, n in spec)
     s = sess.default_session()
     pins = {"A": {"session": s, "label": "pinned"}, "B": None, "C": None}
-    args = [s, s, pins, {"road": "iso-c"}, "imperial", ids.TAB_RIG, True] + [None] * n_view + ["x"]
-    (gates,) = call("router", args, this=consts)
+    move = {"target": "front", "adjuster": "ls_bump", "step": 1}
+    args = [s, s, pins, {"road": "iso-c"}, "imperial", ids.TAB_RIG, True, move] + \
+        [None] * n_view + ["x", move]
     tabs = [t for t, _n in spec]
-    assert len(gates) == len(tabs)
-    for tab, g in zip(tabs, gates):
+    other = {"triggered": [{"prop_id": f"{ids.STORE_SETUP}.data", "value": s}]}
+    moved = {"triggered": [{"prop_id": f"{ids.STORE_LAST_MOVE}.data", "value": move},
+                           {"prop_id": f"{ids.STORE_SETUP}.data", "value": s}]}
+    (out,) = call("router", args, this=consts, ctx=other)
+    (again,) = call("router", args, this=consts, ctx=other)   # a new process: counts restart
+    (after_move,) = call("router", args, this=consts, ctx=moved)
+    assert len(out) == 2 * len(tabs)
+    gates, kicks = out[:len(tabs)], out[len(tabs):]
+    for tab, g, k in zip(tabs, gates, kicks):
         if tab != ids.TAB_RIG:
-            assert g == "NU"
+            assert g == "NU" and k == "NU"
     g = gates[tabs.index(ids.TAB_RIG)]
-    assert g["units"] == "imperial" and g["setup"] == s and g["strip"] == ["x"]
+    assert g["units"] == "imperial" and g["setup"] == s and g["strip"] == ["x", move]
     assert g["baselines"] == [{"slot": "A", "session": s, "label": "pinned"}]
     assert "view" not in g                         # the rig has no gate_inputs
+    assert kicks[tabs.index(ids.TAB_RIG)] == 1 and again == out
+    # a slider move: the gate is written (the stale notes read it), the view is not kicked
+    # (the move callback answers it)
+    assert after_move[:len(tabs)] == gates and after_move[len(tabs):] == ["NU"] * len(tabs)
+    # the server's gate for the move callback is the router's, key for key
+    from dampviz.dashboard.framework import _gate_of
+    assert _gate_of(s, s, pins, {"road": "iso-c"}, "imperial", ["x", move]) == g
 
 
-def test_an_axle_slider_moves_both_corners_and_records_the_move(client):
-    s = sess.default_session()
-    was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+def _sliders(s):
     axles = [{"id": {"type": ids.CLICK, "axle": ax, "adjuster": a}}
              for ax in ("front", "rear") for a in dv.ADJUSTERS]
     corners = [{"id": {"type": ids.CLICK, "corner": c, "adjuster": a}}
                for c in dv.CORNERS for a in dv.ADJUSTERS]
-    ctx = {"triggered_id": {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"},
-           "triggered": [{"prop_id": "x", "value": was + 1}],
-           "inputs_list": [axles, corners]}
     axle_vals = [s["clicks"]["corners"]["FL" if x["id"]["axle"] == "front" else "RL"]["clicks"][
         x["id"]["adjuster"]] for x in axles]
-    axle_vals[0] = was + 1                          # the slider shows its new value already
     corner_vals = [s["clicks"]["corners"][x["id"]["corner"]]["clicks"][x["id"]["adjuster"]]
                    for x in corners]
-    ((new, ax, co, move),) = call("slider", [axle_vals, corner_vals, s, None], ctx=ctx,
-                                  this=client["consts"])
+    return axles, corners, axle_vals, corner_vals
+
+
+def test_an_axle_slider_moves_both_corners_and_records_the_move_as_the_server_does(client):
+    s = sess.default_session()
+    was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    axles, corners, axle_vals, corner_vals = _sliders(s)
+    front = {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"}
+    ctx = {"triggered_id": front, "triggered": [{"prop_id": "x", "value": was + 1}],
+           "inputs_list": [axles, corners]}
+    axle_vals[0] = was + 1                          # the slider shows its new value already
+    ((new, move),) = call("slider", [axle_vals, corner_vals, s, None], ctx=ctx,
+                          this=client["consts"])
     for c in dv.CORNERS:
         want = was + 1 if c in ("FL", "FR") else s["clicks"]["corners"][c]["clicks"]["ls_bump"]
         assert new["clicks"]["corners"][c]["clicks"]["ls_bump"] == want
     assert move == {"target": "front", "adjuster": "ls_bump", "step": 1}
-    assert ax == ["NU"] * len(axles)                # nothing else shows another value
-    changed = [i for i, v in enumerate(co) if v != "NU"]
-    assert [corners[i]["id"]["corner"] for i in changed] == ["FL", "FR"]
-    assert [co[i] for i in changed] == [was + 1, was + 1]
+    assert (new, move) == sess.slider_move(s, front, was + 1, None)     # the move callback's
     # the same slider one click back: a comparison of two clicks, marked so ("back": no
     # prefetch of one more click that way); the same way again, or another slider: a walk
-    ((_, _, _, back),) = call("slider", [axle_vals, corner_vals, s, move], ctx=dict(
-        ctx, triggered=[{"prop_id": "x", "value": was - 1}]), this=client["consts"])
+    back_ctx = dict(ctx, triggered=[{"prop_id": "x", "value": was - 1}])
+    ((_, back),) = call("slider", [axle_vals, corner_vals, s, move], ctx=back_ctx,
+                        this=client["consts"])
     assert back == {"target": "front", "adjuster": "ls_bump", "step": -1, "back": True}
-    ((_, _, _, again),) = call("slider", [axle_vals, corner_vals, s, move], ctx=ctx,
-                               this=client["consts"])
-    assert again == move
+    assert sess.slider_move(s, front, was - 1, move)[1] == back
+    ((_, again),) = call("slider", [axle_vals, corner_vals, s, move], ctx=ctx,
+                         this=client["consts"])
+    assert again == move == sess.slider_move(s, front, was + 1, move)[1]
     other = {"target": "front", "adjuster": "hs_bump", "step": -1}
-    ((_, _, _, walk),) = call("slider", [axle_vals, corner_vals, s, other], ctx=dict(
-        ctx, triggered=[{"prop_id": "x", "value": was - 1}]), this=client["consts"])
+    ((_, walk),) = call("slider", [axle_vals, corner_vals, s, other], ctx=back_ctx,
+                        this=client["consts"])
     assert walk == {"target": "front", "adjuster": "ls_bump", "step": -1}
+    assert sess.slider_move(s, front, was - 1, other)[1] == walk
+
+
+def test_a_slider_the_server_sets_to_the_session_is_no_move(client):
+    """Per corner off: the axle slider is set to its first corner's click while the corners
+    differ; neither the browser nor the move callback takes that for a move."""
+    s = sess.default_session()
+    fl = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    s["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] = fl + 2
+    front = {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"}
+    axles, corners, axle_vals, corner_vals = _sliders(s)
+    ctx = {"triggered_id": front, "triggered": [{"prop_id": "x", "value": fl}],
+           "inputs_list": [axles, corners]}
+    ((new, move),) = call("slider", [axle_vals, corner_vals, s, None], ctx=ctx,
+                          this=client["consts"])
+    assert new == "NU" and move == "NU"
+    assert sess.slider_move(s, front, fl, None) == (None, None)
+    # a corner slider: its own click
+    fr = {"type": ids.CLICK, "corner": "FR", "adjuster": "ls_bump"}
+    new, move = sess.slider_move(s, fr, fl, None)
+    assert move == {"target": "FR", "adjuster": "ls_bump", "step": -1}
+    assert new["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] == fl
+    assert new["clicks"]["corners"]["FL"]["clicks"]["ls_bump"] == fl
 
 
 def test_pins_fill_the_reference_slot_and_the_label_names_it(client):

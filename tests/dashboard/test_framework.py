@@ -47,7 +47,12 @@ def test_a_view_is_one_declaration_and_one_line_in_the_list(monkeypatch):
     assert {"tab-toy", "gate-toy", "toy-out"} <= found
     cb = next(c for c in app._callback_list if c["output"].startswith("..toy-out.children"))
     assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"]
-    assert [i["id"] for i in cb["inputs"]] == ["gate-toy", "toy-scale"]
+    assert [i["id"] for i in cb["inputs"]] == ["kick-toy", "toy-scale"]
+    assert ["gate-toy", "sent-toy"] == [s["id"] for s in cb["state"]][:2]
+    # the move callback answers the toy too while its tab is open
+    move = next(c for c in app._callback_list if c["inputs"][0]["id"].startswith('{"adjuster"'))
+    assert "..toy-out.children@" in "..." + move["output"] + "..."
+    assert {"toy-scale", "sent-toy"} <= {s["id"] for s in move["state"]}
     router = next(r for r in app.dampviz.reactions
                   if any(o.component_id == "gate-toy" for o in r["outputs"]))
     assert router["js"].function_name == "router"
@@ -141,11 +146,13 @@ def test_every_tab_is_a_view_with_its_own_gate():
     names = [v.name for v in app.dampviz.views]
     assert names == ["frf", "criterion", "rig", "curves", "hist", "spectrum", "laptime", "optimise",
                      "sheet", "zeta", "help"]          # issue 26: damping ratios, help
-    gated = [c for c in app._callback_list if not c.get("clientside_function")
-             and any(str(i["id"]).startswith(ids.GATE_PREFIX) for i in c["inputs"])]
-    assert sorted(i["id"] for c in gated for i in c["inputs"]
-                  if str(i["id"]).startswith(ids.GATE_PREFIX)) == sorted(
-        ids.gate(n) for n in names)
+    kicked = [c for c in app._callback_list if not c.get("clientside_function")
+              and any(str(i["id"]).startswith(ids.KICK_PREFIX) for i in c["inputs"])]
+    assert sorted(i["id"] for c in kicked for i in c["inputs"]
+                  if str(i["id"]).startswith(ids.KICK_PREFIX)) == sorted(
+        ids.kick(n) for n in names)
+    for c, n in zip(kicked, names):                 # each reads its own gate (a State)
+        assert [s["id"] for s in c["state"]].count(ids.gate(n)) == 1
     assert all(f"answer:{n}" in memo.registry() for n in names)
 
 

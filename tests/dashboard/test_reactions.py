@@ -196,16 +196,22 @@ def test_the_app_runs_one_clientside_callback_per_session_change():
         assert (ids.gate(name), "data") in outs, name
     assert (ids.STORE_SETUP, "data") in outs and (ids.STORE_PERSIST, "data") in outs
     assert server == []              # the views (and with them the strip) read their gates
-    # one answer per move: every server callback of a view's gate answers the strip too
-    gated = [cb for cb in app._callback_list if not cb.get("clientside_function")
-             and any(str(i["id"]).startswith("gate-") for i in cb["inputs"])]
-    gates = {i["id"] for cb in gated for i in cb["inputs"] if str(i["id"]).startswith("gate-")}
-    assert gates == {ids.gate(n) for n in ("frf", "criterion", "rig", "curves", "hist",
+    # one answer per change: every view's server callback (on its kick, with its gate) and
+    # the move callback answer the strip too
+    kicked = [cb for cb in app._callback_list if not cb.get("clientside_function")
+              and any(str(i["id"]).startswith(ids.KICK_PREFIX) for i in cb["inputs"])]
+    kicks = {i["id"] for cb in kicked for i in cb["inputs"]
+             if str(i["id"]).startswith(ids.KICK_PREFIX)}
+    assert kicks == {ids.kick(n) for n in ("frf", "criterion", "rig", "curves", "hist",
                                            "spectrum", "laptime", "sheet", "optimise", "zeta",
                                            "help")}         # issue 26
-    for cb in gated:
+    for cb in kicked:
         assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"], cb["output"][:80]
-        assert sum(str(i["id"]).startswith("gate-") for i in cb["inputs"]) == 1
+        assert sum(str(i["id"]).startswith(ids.KICK_PREFIX) for i in cb["inputs"]) == 1
+        assert sum(str(s["id"]).startswith(ids.GATE_PREFIX) for s in cb["state"]) == 1
+    move = [cb for cb in app._callback_list if not cb.get("clientside_function")
+            and any(str(i["id"]).startswith('{"adjuster"') for i in cb["inputs"])]
+    assert len(move) == 1 and f"{ids.SUMMARY_STRIP}.children@" in move[0]["output"]
 
 
 @need_node
@@ -226,36 +232,3 @@ def test_a_reader_runs_after_the_writer_whatever_the_registration_order():
     assert r["out"] == ["g2", "g2/7"]
 
 
-@need_node
-def test_a_held_output_is_read_as_written_but_never_written_to_the_page():
-    """Reactions.hold: the slider's last move is kept in the browser. The reaction that writes
-    it answers no_update to the page, and the reactions that read it get the value, in the
-    same call (as a trigger) and in later calls (as a State)."""
-    rx = reactions.Reactions()
-    rx.react(toy("X"), [Output("h", "data")], [Input("a", "value")], initial=False)
-    rx.react(toy("Y"), [Output("out", "children")], [Input("b", "value")], [State("h", "data")],
-             initial=False)
-    rx.hold("h", "data")
-    _js, outputs, ins, sts, _kw = _composed(rx)
-    names = [(d.component_id, d.component_property) for d in (*ins, *sts)]
-    spec = rx.client_data()
-
-    def args(a, b):
-        vals = {("a", "value"): a, ("b", "value"): b}
-        return [vals.get(k) for k in names] + [spec]
-    body = f"""
-    var D = window.dash_clientside.dampviz, got = [];
-    function call(trig, a) {{
-        window.dash_clientside.callback_context = {{triggered: trig, inputs_list: [], states_list: [],
-            inputs: {{}}, states: {{}}, outputs_list: []}};
-        return D.composed.apply(null, a);
-    }}
-    got.push(call([{{prop_id: "a.value", value: 1}}], {json.dumps(args(1, None))}));
-    got.push(call([{{prop_id: "b.value", value: 2}}], {json.dumps(args(1, 2))}));
-    out(got);
-    """
-    first, second = run(body, extra=TOYS.replace("Y: function (b) { return 'y' + b; }",
-                                                 "Y: function (b, h) { return 'y' + b + h; }"))
-    keys = [(o.component_id, o.component_property) for o in outputs]
-    assert first[keys.index(("h", "data"))] == "NU"          # never written to the page
-    assert second[keys.index(("out", "children"))] == "y2x1"  # ... yet read as written
