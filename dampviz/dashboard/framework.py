@@ -443,7 +443,7 @@ def _install_view(app, view, join):
         return (*mine, *theirs, sent, sent_join)
     run.__name__ = f"update_{view.name}"
     # the join's outputs are shared by every view (allow_duplicate): never at page load; the
-    # gate's first write runs it
+    # first kick (the gate's first write) runs it
     app.callback(*outs, Output(view.sent, "data"), Output(JOIN_SENT, "data", allow_duplicate=True),
                  kick_input(view.name), *view.inputs, State(view.gate, "data"),
                  State(view.sent, "data"), State(JOIN_SENT, "data"),
@@ -457,6 +457,7 @@ def _dup(o):
 
 
 def _dep_key(d):
+    """(id, property) of a dependency, a pattern id as sorted JSON: one output listed once."""
     cid = d.component_id
     return (json.dumps(cid, sort_keys=True, default=str) if isinstance(cid, dict) else cid,
             d.component_property)
