@@ -133,7 +133,7 @@
     /* the gates (dampviz/dashboard/gates.py): the open tab's gate gets the session, baselines,
      * options, units, what the strip reads ("strip") and its own choices ("view"); its kick
      * store a new count unless a slider move made this change (a[7], the last move, among the
-     * triggers), which the move callback answers (framework.py). Output: the gates, then the
+     * triggers), which the answer callback answers (framework.py). Output: the gates, then the
      * kicks, in the spec's order. */
     var kicks = 0;
     D.router = function () {
@@ -169,7 +169,7 @@
     /* a slider moved (controls.py): its click on its axle's corners (or its corner) in the
      * session, and the move (the prefetch's hint; "back": true where it undoes the last move
      * on the same slider, a comparison of two clicks whose both answers the server has, not a
-     * walk worth one more click ahead). The move callback (framework.py), sent on the same
+     * walk worth one more click ahead). The answer callback (framework.py), sent on the same
      * key press, answers the move; session.slider_move makes the same session and move on the
      * server. The axle sliders are hidden while per corner is on, the corner sliders exist
      * only then: neither shows the other's moves, nothing is kept in step. */

@@ -65,21 +65,29 @@ def layout_values(layout):
     return comps
 
 
-def callback_request(app, output_startswith, layout=None, values=None, changed=None,
-                     first_input=None):
-    """Build the request body of the callback whose output string starts with
-    ``output_startswith`` (and whose first input's id starts with ``first_input``, if given)
-    from a fresh layout, with ``values`` {(id, prop): value} overriding the layout's values and
-    ``changed`` the list of "id.prop" that triggered it."""
+def callback_request(app, output_startswith, layout=None, values=None, changed=None):
+    """Build the request body of the callback with an output starting with
+    ``output_startswith`` from a fresh layout, with ``values`` {(id, prop): value} overriding
+    the layout's values and ``changed`` the list of "id.prop" that triggered it. A view's
+    output names the answer callback (the one server callback of every view, on the sliders
+    and the views' kicks: dampviz/dashboard/framework.py); a trigger ``gate-<name>.data`` there
+    is that view's gate written (as its kick is)."""
     import json
 
     values = values or {}
     layout = layout or app.layout()
     comps = layout_values(layout)
-    cb = next(c for c in app._callback_list if not c.get("clientside_function") and (
-        c["output"].startswith(output_startswith)
-        or c["output"].startswith(".." + output_startswith)) and (
-        first_input is None or str(c["inputs"][0]["id"]).startswith(first_input)))
+    servers = [c for c in app._callback_list if not c.get("clientside_function")]
+
+    def parts(c):
+        out = c["output"]
+        return out[2:-2].split("...") if out.startswith("..") else [out]
+
+    answer = [c for c in servers if any(str(i["id"]).startswith("kick-") for i in c["inputs"])]
+    part = output_startswith[2:] if output_startswith.startswith("..") else output_startswith
+    cb = next((c for c in answer if any(p.startswith(part) for p in parts(c))),
+              None) or next(c for c in servers if c["output"].startswith(output_startswith)
+                            or c["output"].startswith(".." + output_startswith))
 
     def val(cid_s, prop):
         if (cid_s, prop) in values:

@@ -509,7 +509,7 @@ if (!window.__fetchWrapped) {
         var body = null, at = window.__cb.length;
         try { body = JSON.parse(opts.body); window.__cb.push(body.output); }
         catch (e) { window.__cb.push('?'); }
-        // the move callback (framework.py) declares every view's outputs and answers only the
+        // the answer callback (framework.py) declares every view's outputs and answers only the
         // open tab's: it is recorded as what it answered
         var first = body && body.inputs && body.inputs[0];
         if (first && first.length !== undefined) { first = first[0]; }

@@ -363,7 +363,7 @@ def register(app, reactions):
     # first of the browser's reactions (reactions.py): a slider move sets its click on its
     # axle's corners (or its corner) in the session and records the move, nothing leaving the
     # browser; the new session reaches the view gates, persistence and the stale notes in the
-    # same clientside call. The move's answer is the move callback's (framework.py), sent on
+    # same clientside call. The move is answered by the answer callback (framework.py), sent on
     # the same key press. Neither writes a slider: a callback whose inputs are outputs of
     # another pending callback waits for it, and these two must run at once. (The axle
     # sliders are hidden while per corner is on and shown again from the session as it turns

@@ -10,17 +10,17 @@ way for every view:
   the baselines, the options, the units, the view's ``gate_inputs`` and what the joined summary
   strip reads. A slider move therefore sends no request for a hidden view, and opening a tab
   sends one;
-* **its one server callback**, on its kick store (``kick-<name>``) and the view's ``inputs``,
-  with the gate as a State, answering the view's outputs and the outputs of the :class:`Join`
-  (the summary strip and the slider readouts). The browser bumps the kick with every gate write
-  but a slider move's;
-* **its place in the move callback** (:func:`_install_move`), the one server callback on the
-  click sliders: it answers a slider move for the open tab's view, with the gate the router
-  writes for that move (:func:`_gate_of`, from the same stores, the session moved by
-  :func:`~dampviz.dashboard.session.slider_move`), through the same memo, prefetch and sent
-  store. It runs in the key press's own renderer cycle, beside the composed clientside
-  callback (neither writes what the other reads, so the renderer holds neither back): one
-  request and one repaint per move, sent without waiting for the gate;
+* **its place in the answer callback** (:func:`_install_answer`), the ONE server callback of
+  every view: it declares every view's outputs and the :class:`Join`'s (the summary strip and
+  the slider readouts), runs on the click sliders, on every view's kick store (``kick-<name>``,
+  bumped in the browser with every gate write but a slider move's) and on every view's own
+  ``inputs``, and routes by the trigger. A slider move goes to the open tab's view, with the
+  gate the router writes for that move (:func:`_gate_of`, from the same stores, the session
+  moved by :func:`~dampviz.dashboard.session.slider_move`): it runs in the key press's own
+  renderer cycle, beside the composed clientside callback (neither writes what the other
+  reads, so the renderer holds neither back). A kick, or a view's own Input, goes to that view
+  with its gate. Being one callback, a newer request supersedes an older one still in flight
+  (Dash's rule, per callback): a slow answer never lands after a fast one;
 * **its answer memo** (``answer:<name>`` in the :mod:`memo` registry): a view is a pure function
   of what its request carries, so an answer given once (a move back, an undo) is given again
   without running any view code;
@@ -335,17 +335,6 @@ class Page:
     reactions: Reactions
 
 
-def _output_ids():
-    """The callback's output ids (lists for pattern outputs), the triggers first (a view's kick
-    named as its gate, so that an answer's key is the same whichever callback gave it)."""
-    out = [[x["id"] for x in o] if isinstance(o, list) else o["id"]
-           for o in callback_context.outputs_list]
-    trig = [t["prop_id"] for t in callback_context.triggered or []]
-    trig = [ids.GATE_PREFIX + p[len(ids.KICK_PREFIX):] if p.startswith(ids.KICK_PREFIX) else p
-            for p in trig]
-    return [sorted(trig), *out]
-
-
 def preparing(outputs, listed):
     """What a view's callback answers while the numba kernels load (:mod:`warmup`): its figures
     and texts say "preparing", every other output (and every pattern output) stays.
@@ -412,7 +401,7 @@ def _respond(view, join, args, out_ids, shown, shown_join):
     """(the view's own values, the join's, the view's sent store, the join's sent store) of the
     answer to ``args`` (the gate's data, then the view's input values): memoised, the next
     click prefetched, what the browser shows already left unsent. ``out_ids``: the triggers,
-    then the view's output ids, then the join's (:func:`_output_ids`)."""
+    then the view's output ids, then the join's."""
     n_own = len(view.outputs) + len(view.live_outputs)
     res = view.answer(join, args, out_ids)
     prefetch.after_answer(view, join, args, out_ids)
@@ -422,33 +411,6 @@ def _respond(view, join, args, out_ids, shown, shown_join):
     theirs, sent_join = _join_unsent(join, res[len(view.outputs):],
                                      out_ids[len(out_ids) - n_join:] if n_join else [], shown_join)
     return mine, theirs, sent, sent_join
-
-
-def _install_view(app, view, join):
-    """The view's one server callback: its outputs and the join's, on its kick store and its
-    inputs, with its gate and its sent store (written and read back) as States."""
-    outs = [*view.outputs, *view.live_outputs, *join.outputs()]
-
-    def run(_kick, *args):
-        *args, g, shown, shown_join = args
-        args = (g, *args)
-        if g is None:                           # the gate never written: nothing to draw yet
-            raise PreventUpdate
-        prefetch.request_started()              # the engineer's request before any guess
-        if not warmup.ready():                  # the kernels still load: say so, keep nothing
-            # the browser then shows "preparing": the next answer sends everything
-            return (*preparing(outs, callback_context.outputs_list[:-2]), {}, no_update)
-        mine, theirs, sent, sent_join = _respond(view, join, args, _output_ids()[:-2], shown,
-                                                 shown_join)
-        return (*mine, *theirs, sent, sent_join)
-    run.__name__ = f"update_{view.name}"
-    # the join's outputs are shared by every view (allow_duplicate): never at page load; the
-    # first kick (the gate's first write) runs it
-    app.callback(*outs, Output(view.sent, "data"), Output(JOIN_SENT, "data", allow_duplicate=True),
-                 kick_input(view.name), *view.inputs, State(view.gate, "data"),
-                 State(view.sent, "data"), State(JOIN_SENT, "data"),
-                 prevent_initial_call=True)(run)
-    return app._callback_list[-1]["output"]
 
 
 def _dup(o):
@@ -482,21 +444,68 @@ def _gate_of(setup, baseline, pins, options, units, strip, view_values=None):
     return g
 
 
-def _install_move(app, views, join):
-    """The slider move's one server callback (see the module's notes): on the click sliders,
-    it answers the open tab's view for the session with the move made. Returns its output
-    string."""
+def _triggers():
+    """{prop_id: component id} of what triggered the running callback."""
+    return dict(callback_context.triggered_prop_ids or {})
+
+
+class _Deps:
+    """The answer callback's dependencies, each listed once (Inputs first, then States), and
+    where each one's value sits in the callback's arguments."""
+
+    def __init__(self):
+        self.inputs, self.states, self._at = [], [], {}
+
+    def add(self, d, as_input):
+        k = _dep_key(d)
+        if k not in self._at:
+            (self.inputs if as_input else self.states).append((k, d))
+            self._at[k] = None
+        return k
+
+    def freeze(self):
+        """The callback's Inputs then States; :meth:`pos` then gives argument positions."""
+        deps = [Input(d.component_id, d.component_property) for _k, d in self.inputs] + \
+               [State(d.component_id, d.component_property) for _k, d in self.states]
+        for i, (k, _d) in enumerate([*self.inputs, *self.states]):
+            self._at[k] = i
+        return deps
+
+    def pos(self, d):
+        return self._at[_dep_key(d)]
+
+
+def _install_answer(app, views, join):
+    """The one server callback that answers every view (see the module's notes). Returns its
+    output string."""
     by_tab = {v.tab: i for i, v in enumerate(views)}
     j_in, j_st = join.deps()
-    strip_deps = [State(d.component_id, d.component_property) for d in (*j_in, *j_st)]
-    keys = [_dep_key(d) for d in strip_deps]
-    at_move = keys.index((ids.STORE_LAST_MOVE, "data")) if (ids.STORE_LAST_MOVE, "data") in keys \
-        else None
+    deps = _Deps()
+    sliders = [Input(ids.AXLE_SLIDERS, "value"), Input(ids.CORNER_SLIDERS, "value")]
+    kicks = [kick_input(v.name) for v in views]
+    for d in (*sliders, *kicks):
+        deps.add(d, True)
+    for v in views:
+        for d in v.inputs:
+            if isinstance(d, Input):
+                deps.add(d, True)
     fixed = [State(ids.TABS, "value"), State(ids.STORE_SETUP, "data"),
              State(ids.STORE_LAST_MOVE, "data"), State(ids.STORE_BASELINE, "data"),
              State(ids.STORE_BASELINES, "data"), State(ids.STORE_OPTIONS, "data"),
              State(ids.RADIO_UNITS, "value")]
-    states = [*fixed, *strip_deps, State(JOIN_SENT, "data")]
+    strip_deps = [State(d.component_id, d.component_property) for d in (*j_in, *j_st)]
+    for d in (*fixed, *strip_deps, State(JOIN_SENT, "data")):
+        deps.add(d, False)
+    for v in views:
+        for d in (*v.gate_inputs, *v.inputs, State(v.gate, "data"), State(v.sent, "data")):
+            deps.add(d, False)
+    callback_deps = deps.freeze()
+    at_fixed = [deps.pos(d) for d in fixed]
+    at_strip = [deps.pos(d) for d in strip_deps]
+    at_move = next((i for i, d in enumerate(strip_deps)
+                    if _dep_key(d) == (ids.STORE_LAST_MOVE, "data")), None)
+    at_join_sent = deps.pos(State(JOIN_SENT, "data"))
+
     outputs, slot = [], {}
 
     def out_slot(o):
@@ -505,60 +514,99 @@ def _install_move(app, views, join):
             slot[k] = len(outputs)
             outputs.append(_dup(o))
         return slot[k]
-    plan = []                        # per view: (state indices, output slots, sent slot)
+    # the kicks are declared (never written) so that a kick written by the composed reaction
+    # in the key press's cycle does not hold this callback back (an input that is a callback's
+    # own output is not waited for: the renderer's getReadyCallbacks)
     for v in views:
-        first = len(states)
-        states += [State(d.component_id, d.component_property)
-                   for d in (*v.gate_inputs, *v.inputs)] + [State(v.sent, "data")]
-        own = [out_slot(o) for o in (*v.outputs, *v.live_outputs)]
-        plan.append((first, own, out_slot(Output(v.sent, "data"))))
+        out_slot(Output(ids.kick(v.name), "data"))
+    plan = []
+    for v in views:
+        plan.append({
+            "own": [out_slot(o) for o in (*v.outputs, *v.live_outputs)],
+            "sent": out_slot(Output(v.sent, "data")),
+            "gate_inputs": [deps.pos(d) for d in v.gate_inputs],
+            "inputs": [deps.pos(d) for d in v.inputs],
+            "gate": deps.pos(State(v.gate, "data")),
+            "shown": deps.pos(State(v.sent, "data")),
+            "kick": {f"{ids.kick(v.name)}.data", f"{v.gate}.data"},
+            "mine": {f"{d.component_id}.{d.component_property}" for d in v.inputs
+                     if isinstance(d, Input)}})
     join_slots = [out_slot(o) for o in join.outputs()]
     join_sent = out_slot(Output(JOIN_SENT, "data"))
-    n_fixed, n_strip = len(fixed), len(strip_deps)
 
-    def move(_axle_vals, _corner_vals, *args):
-        tab, s, last, baseline, pins, options, units = args[:n_fixed]
-        strip = list(args[n_fixed:n_fixed + n_strip])
-        shown_join = args[n_fixed + n_strip]
-        trig = callback_context.triggered_id
-        value = (callback_context.triggered or [{}])[0].get("value")
-        new, mv = sess.slider_move(s, trig, value, last)
-        if new is None or tab not in by_tab:    # the session shows it: a slider the server set
+    def route(args, trig):
+        """(view index, gate data, the triggers the answer is keyed by) or None (no answer)."""
+        tab = args[at_fixed[0]]
+        open_i = by_tab.get(tab)
+        moved = [t for t, cid in trig.items()
+                 if isinstance(cid, dict) and cid.get("type") == ids.CLICK]
+        if moved and open_i is not None:
+            s, last = args[at_fixed[1]], args[at_fixed[2]]
+            value = next(t["value"] for t in callback_context.triggered
+                         if t["prop_id"] == moved[0])
+            new, mv = sess.slider_move(s, trig[moved[0]], value, last)
+            if new is not None:                 # a move: the gate the router writes for it
+                p = plan[open_i]
+                strip = [args[i] for i in at_strip]
+                if at_move is not None:
+                    strip[at_move] = mv
+                baseline, pins, options, units = (args[i] for i in at_fixed[3:])
+                own = [args[i] for i in p["gate_inputs"]]
+                g = _gate_of(new, baseline, pins, options, units, strip,
+                             own if own else None)
+                return open_i, g, [f"{views[open_i].gate}.data"]
+            # No move against the session this request carries: a slider a server callback
+            # set (a restore, an undo; the router's kick follows), or a request the renderer
+            # built after the composed reaction had already written the move (its session,
+            # and the open gate with it, then show the move). Either way the open gate is
+            # answered as it stands: a newer request (the kick's) supersedes this one.
+            return open_i, args[plan[open_i]["gate"]], [f"{views[open_i].gate}.data"]
+        hit = [i for i, p in enumerate(plan) if p["kick"] & set(trig)]
+        if not hit:
+            hit = [i for i, p in enumerate(plan) if p["mine"] & set(trig)]
+        if not hit:
+            return None
+        vi = open_i if open_i in hit else hit[0]
+        p = plan[vi]
+        keyed = sorted(f"{views[vi].gate}.data" if t in p["kick"] else t
+                       for t in trig if t in p["kick"] or t in p["mine"])
+        return vi, args[p["gate"]], keyed
+
+    def answer(*args):
+        got = route(args, _triggers())
+        if got is None:
             raise PreventUpdate
+        vi, g, keyed = got
+        if g is None:                           # the gate never written: nothing to draw yet
+            raise PreventUpdate
+        view, p = views[vi], plan[vi]
         prefetch.request_started()              # the engineer's request before any guess
         listed = callback_context.outputs_list
         out = [no_update] * len(outputs)
-        view = views[by_tab[tab]]
-        first, own, sent_slot = plan[by_tab[tab]]
-        n_gate = len(view.gate_inputs)
-        values = args[first:first + n_gate + len(view.inputs) + 1]
-        *values, shown = values
-        if not warmup.ready():                  # as the view's callback answers then
-            slots = (*own, *join_slots)
+        if not warmup.ready():                  # the kernels still load: say so, keep nothing
+            # the browser then shows "preparing": the next answer sends everything
+            slots = (*p["own"], *join_slots)
             for i, v in zip(slots, preparing([outputs[i] for i in slots],
                                              [listed[i] for i in slots])):
                 out[i] = v
-            out[sent_slot] = {}
+            out[p["sent"]] = {}
             return out
-        if at_move is not None:
-            strip[at_move] = mv
-        g = _gate_of(new, baseline, pins, options, units, strip,
-                     values[:n_gate] if n_gate else None)
-        vargs = (g, *values[n_gate:])
-        out_ids = [[f"{view.gate}.data"], *[_listed_ids(listed[i]) for i in own],
+        vargs = (g, *[args[i] for i in p["inputs"]])
+        out_ids = [keyed, *[_listed_ids(listed[i]) for i in p["own"]],
                    *[_listed_ids(listed[i]) for i in join_slots]]
-        mine, theirs, sent, sent_j = _respond(view, join, vargs, out_ids, shown, shown_join)
-        for i, v in zip((*own, *join_slots, sent_slot, join_sent), (*mine, *theirs, sent, sent_j)):
+        mine, theirs, sent, sent_j = _respond(view, join, vargs, out_ids, args[p["shown"]],
+                                              args[at_join_sent])
+        for i, v in zip((*p["own"], *join_slots, p["sent"], join_sent),
+                        (*mine, *theirs, sent, sent_j)):
             out[i] = v
         return out
-    app.callback(*outputs, Input(ids.AXLE_SLIDERS, "value"), Input(ids.CORNER_SLIDERS, "value"),
-                 *states, prevent_initial_call=True)(move)
+    app.callback(*outputs, *callback_deps, prevent_initial_call=True)(answer)
     return app._callback_list[-1]["output"]
 
 
 def _written_elsewhere(app, mine):
     """"id.property" of every output of the app's callbacks but those whose output strings are
-    in ``mine`` (a view's own callback and the move callback, which answers as it does)."""
+    in ``mine`` (the answer callback, which answers every view)."""
     out = set()
     for cb in app._callback_list:
         if cb["output"] in mine:
@@ -638,14 +686,11 @@ def install(app, parts, views, join=None) -> Page:
     reactions = Reactions()
     for part in parts:
         part.register(app, reactions)
-    own = {}
     for v in views:
-        own[v.name] = {_install_view(app, v, join)}
         if v.callbacks is not None:
             v.callbacks(app, reactions)
-    moves = _install_move(app, views, join)
-    for v in views:
-        own[v.name].add(moves)
+    answers = _install_answer(app, views, join)
+    own = {v.name: {answers} for v in views}
     router_reaction(reactions, [(v.name, v.tab, v.gate_inputs) for v in views], *join.deps())
     owned = {v.gate for v in views}
     for gate, where in _gates_read(app, reactions).items():

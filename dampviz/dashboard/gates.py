@@ -1,12 +1,13 @@
 """The gates that keep hidden views quiet: what a gate carries, how it is read, and the one
 clientside reaction that writes them.
 
-A view's server callback reads its gate store (a State) instead of the session stores, and runs
-on its kick store (:func:`kick_input`): both are written in the browser, by one clientside
-reaction (:func:`router_reaction`), only while the view's tab is open, so a change sends no
-request for a hidden view, and opening a tab sends one (:mod:`dampviz.dashboard.framework` makes
-a gate and a kick for every view). A slider move writes the open gate but no kick: the move
-callback answers it.
+The answer callback (every view's one server callback) reads a view's gate store (a State)
+instead of the session stores, and runs on the view's kick store (:func:`kick_input`): both are
+written in the browser, by one clientside reaction (:func:`router_reaction`), only while the
+view's tab is open, so a change sends no request for a hidden view, and opening a tab sends one
+(:mod:`dampviz.dashboard.framework` makes a gate and a kick for every view). A slider move
+writes the open gate but no kick: the answer callback, an Input of which the slider is, answers
+it from the same stores.
 """
 
 from __future__ import annotations
@@ -39,9 +40,9 @@ def router_reaction(reactions, gates, strip_inputs=(), strip_states=()):
     """Register the one clientside reaction that writes every gate (``router`` in
     assets/dampviz.js): the open tab's gate gets the session, baselines, options, units, what
     the summary strip reads ("strip") and its own choices ("view"); the others get no_update.
-    The open tab's kick store (:func:`kick_input`, its view callback's trigger) gets a new count
-    too, unless the change is a slider move (the slider reaction wrote the last move in the
-    same call): the move callback answers that (:mod:`dampviz.dashboard.framework`). One
+    The open tab's kick store (:func:`kick_input`, the answer callback's trigger for it) gets
+    a new count too, unless the change is a slider move (the slider reaction wrote the last
+    move in the same call): the answer callback answers that (:mod:`dampviz.dashboard.framework`). One
     callback per change instead of one per view keeps the renderer's work per change small; the
     kernels' flag (:mod:`warmup`) rewrites the open tab's gate when it turns true, so a view that
     answered "preparing" draws. ``gates`` = [(view name, tab id, the view's gate_inputs)], in

@@ -63,9 +63,9 @@ def test_the_router_fills_only_the_open_tabs_gate_and_kicks_it_unless_a_slider_m
     assert "view" not in g                         # the rig has no gate_inputs
     assert kicks[tabs.index(ids.TAB_RIG)] == 1 and again == out
     # a slider move: the gate is written (the stale notes read it), the view is not kicked
-    # (the move callback answers it)
+    # (the answer callback answers it)
     assert after_move[:len(tabs)] == gates and after_move[len(tabs):] == ["NU"] * len(tabs)
-    # the server's gate for the move callback is the router's, key for key
+    # the server's gate for the answer callback is the router's, key for key
     from dampviz.dashboard.framework import _gate_of
     assert _gate_of(s, s, pins, {"road": "iso-c"}, "imperial", ["x", move]) == g
 
@@ -96,7 +96,7 @@ def test_an_axle_slider_moves_both_corners_and_records_the_move_as_the_server_do
         want = was + 1 if c in ("FL", "FR") else s["clicks"]["corners"][c]["clicks"]["ls_bump"]
         assert new["clicks"]["corners"][c]["clicks"]["ls_bump"] == want
     assert move == {"target": "front", "adjuster": "ls_bump", "step": 1}
-    assert (new, move) == sess.slider_move(s, front, was + 1, None)     # the move callback's
+    assert (new, move) == sess.slider_move(s, front, was + 1, None)     # the answer callback's
     # the same slider one click back: a comparison of two clicks, marked so ("back": no
     # prefetch of one more click that way); the same way again, or another slider: a walk
     back_ctx = dict(ctx, triggered=[{"prop_id": "x", "value": was - 1}])
@@ -116,7 +116,7 @@ def test_an_axle_slider_moves_both_corners_and_records_the_move_as_the_server_do
 
 def test_a_slider_the_server_sets_to_the_session_is_no_move(client):
     """Per corner off: the axle slider is set to its first corner's click while the corners
-    differ; neither the browser nor the move callback takes that for a move."""
+    differ; neither the browser nor the answer callback takes that for a move."""
     s = sess.default_session()
     fl = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
     s["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] = fl + 2

@@ -45,14 +45,18 @@ def test_a_view_is_one_declaration_and_one_line_in_the_list(monkeypatch):
     layout = app.layout()
     found = {c.id for _p, c in layout._traverse_with_paths() if isinstance(getattr(c, "id", None), str)}
     assert {"tab-toy", "gate-toy", "toy-out"} <= found
-    cb = next(c for c in app._callback_list if c["output"].startswith("..toy-out.children"))
+    # the one answer callback (every view's) answers the toy, with the strip joined, on the
+    # toy's kick and its own Input, its gate and sent store among the States
+    answer = [c for c in app._callback_list
+              if "..toy-out.children@" in "..." + c["output"] + "..."]
+    assert len(answer) == 1
+    cb = answer[0]
     assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"]
-    assert [i["id"] for i in cb["inputs"]] == ["kick-toy", "toy-scale"]
-    assert ["gate-toy", "sent-toy"] == [s["id"] for s in cb["state"]][:2]
-    # the move callback answers the toy too while its tab is open
-    move = next(c for c in app._callback_list if c["inputs"][0]["id"].startswith('{"adjuster"'))
-    assert "..toy-out.children@" in "..." + move["output"] + "..."
-    assert {"toy-scale", "sent-toy"} <= {s["id"] for s in move["state"]}
+    assert {"kick-toy", "toy-scale"} <= {i["id"] for i in cb["inputs"]}
+    assert cb["inputs"][0]["id"].startswith('{"adjuster"')        # the click sliders
+    assert {"gate-toy", "sent-toy"} <= {s["id"] for s in cb["state"]}
+    assert not any(c is not cb and not c.get("clientside_function")
+                   and "toy-out" in c["output"] for c in app._callback_list)
     router = next(r for r in app.dampviz.reactions
                   if any(o.component_id == "gate-toy" for o in r["outputs"]))
     assert router["js"].function_name == "router"

@@ -1,7 +1,7 @@
-"""The move callback (dampviz/dashboard/framework.py): a click slider's move answered in the same
-renderer cycle as the key press, for the open tab's view, exactly as that view's own callback
-answers the gate the router then writes; a slider the server set is no move; a bad request is
-a message, never a 500."""
+"""The answer callback (dampviz/dashboard/framework.py): a click slider's move answered in the
+same renderer cycle as the key press, for the open tab's view, exactly as the same callback
+answers that view's kick with the gate the router then writes; a slider the server set is no
+move; a bad request is a message, never a 500."""
 
 from __future__ import annotations
 
@@ -22,12 +22,14 @@ FRONT_LS = {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"}
 FRONT_LS_STR = json.dumps(FRONT_LS, sort_keys=True, separators=(",", ":"))
 
 
-def _move_body(app, value, tab=ids.TAB_FRF, last=None, s=None):
+def _move_body(app, value, tab=ids.TAB_FRF, last=None, s=None, gate=None):
     values = {(FRONT_LS_STR, "value"): value, (ids.TABS, "value"): tab,
               (ids.STORE_LAST_MOVE, "data"): last}
     if s is not None:
         values[(ids.STORE_SETUP, "data")] = s
-    return callback_request(app, "graph-frf.figure", values=values, first_input='{"adjuster"',
+    if gate is not None:
+        values[(ids.gate("frf"), "data")] = gate
+    return callback_request(app, "graph-frf.figure", values=values,
                             changed=[f"{FRONT_LS_STR}.value"])
 
 
@@ -63,7 +65,7 @@ def test_a_move_is_answered_as_the_views_callback_answers_the_routers_gate(app, 
     answers.clear()
     g = _router_gate(app, new, move)
     body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g},
-                            changed=[f"{ids.kick('frf')}.data"], first_input=ids.KICK_PREFIX)
+                            changed=[f"{ids.kick('frf')}.data"])
     r = client.post("/_dash-update-component", json=body)
     assert r.status_code == 200
     viewed = r.get_json()["response"]
@@ -85,18 +87,40 @@ def test_the_move_goes_to_the_open_tab(app, client):
     assert "graph-rig" in ans and "graph-frf" not in ans and ids.SUMMARY_STRIP in ans
 
 
-def test_a_slider_the_server_set_is_no_move(app, client):
-    """A restore, an undo or per corner turning off writes the sliders from the session: the
-    move callback sends nothing (the router's kick makes the view answer)."""
+def test_a_slider_the_server_set_is_no_move(app, client, monkeypatch):
+    """A restore, an undo or per corner turning off writes the sliders from the session: no
+    move is made of it. The open gate is answered as it stands (nothing before it is written):
+    the router's kick follows with the new gate, and a request the renderer built after the
+    composed reaction had already written the move (its session then shows the move) still
+    draws the move, from the gate the reaction wrote."""
+    monkeypatch.setenv("DAMPVIZ_PREFETCH", "0")
     s = sess.default_session()
     was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
     r = client.post("/_dash-update-component", json=_move_body(app, was))
-    assert r.status_code == 204
+    assert r.status_code == 204                     # no gate yet: nothing to draw
     # the axle slider shows its first corner: corners that differ are not levelled
     s2 = json.loads(json.dumps(s))
     s2["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] = was + 2
     r = client.post("/_dash-update-component", json=_move_body(app, was, s=s2))
     assert r.status_code == 204
+    g = _router_gate(app, s2, None)
+    answers = memo.registry()["answer:frf"]
+    answers.clear()
+    r = client.post("/_dash-update-component", json=_move_body(app, was, s=s2, gate=g))
+    assert r.status_code == 200
+    as_set = r.get_json()["response"]
+    # ... the very answer of the router's kick with that gate, under the same memo key
+    body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g},
+                            changed=[f"{ids.kick('frf')}.data"])
+    kicked = client.post("/_dash-update-component", json=body).get_json()["response"]
+    assert kicked["graph-frf"]["figure"] == as_set["graph-frf"]["figure"]
+    assert kicked["frf-info"] == as_set["frf-info"]
+    assert len(answers) == 1
+    # ... and it drew the gate's corners as they are (FR two clicks above FL), not levelled
+    body = callback_request(app, "graph-frf.figure", values={
+        (ids.gate("frf"), "data"): _router_gate(app, s, None)}, changed=[f"{ids.kick('frf')}.data"])
+    level = client.post("/_dash-update-component", json=body).get_json()["response"]
+    assert level["graph-frf"]["figure"] != as_set["graph-frf"]["figure"]
 
 
 @pytest.mark.parametrize("value", ["5", 2.5, True, None, [3], 10 ** 9])
@@ -126,7 +150,7 @@ def test_slider_move_refuses_what_is_not_a_click_slider():
 def test_neither_callback_of_a_move_waits_for_the_other(app):
     """The renderer holds a callback back while one of its inputs (other than its own outputs)
     may be written by a pending callback, directly or down the chain. A slider move requests
-    the composed reaction and the move callback; if either waited for the other the request
+    the composed reaction and the answer callback; if either waited for the other the request
     would leave one renderer cycle later (the cost this callback exists to save)."""
     from dash._utils import split_callback_id
 
@@ -166,7 +190,7 @@ def test_neither_callback_of_a_move_waits_for_the_other(app):
 
     slider = (FRONT_LS, "value")
     requested = [c for c in cbs if any(match(slider, i) for i in c["ins"])]
-    assert len(requested) == 2                     # the composed reaction, the move callback
+    assert len(requested) == 2                     # the composed reaction, the answer callback
     for c in requested:
         others = [o for d in requested if d is not c for o in downstream(d)]
         waits = [i for i in c["ins"] if not any(match(i, o) for o in c["outs"])
