@@ -514,11 +514,14 @@ def _install_answer(app, views, join):
             slot[k] = len(outputs)
             outputs.append(_dup(o))
         return slot[k]
-    # the kicks are declared (never written) so that a kick written by the composed reaction
-    # in the key press's cycle does not hold this callback back (an input that is a callback's
-    # own output is not waited for: the renderer's getReadyCallbacks)
+    # The kicks are declared (never written), as plain outputs, so that the composed reaction,
+    # pending in the key press's cycle and writing them, does not hold this callback back: the
+    # renderer (getReadyCallbacks) does not wait on an input that is the callback's own output,
+    # compared as "id.property" with any "@<hash>" of allow_duplicate kept, so the reaction
+    # writes them with allow_duplicate and this callback without.
     for v in views:
-        out_slot(Output(ids.kick(v.name), "data"))
+        slot[_dep_key(Output(ids.kick(v.name), "data"))] = len(outputs)
+        outputs.append(Output(ids.kick(v.name), "data"))
     plan = []
     for v in views:
         plan.append({

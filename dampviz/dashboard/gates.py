@@ -54,7 +54,8 @@ def router_reaction(reactions, gates, strip_inputs=(), strip_states=()):
     reactions.const("MOVE_PROP", f"{ids.STORE_LAST_MOVE}.data")
     reactions.react(
         clientside("router"), [*[Output(ids.gate(n), "data") for n, _t, _v in gates],
-                               *[Output(ids.kick(n), "data") for n, _t, _v in gates]],
+                               *[Output(ids.kick(n), "data", allow_duplicate=True)
+                                 for n, _t, _v in gates]],
         [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
          Input(ids.STORE_BASELINES, "data"), Input(ids.STORE_OPTIONS, "data"),
          Input(ids.RADIO_UNITS, "value"), Input(ids.TABS, "value"),

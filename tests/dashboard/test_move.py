@@ -154,9 +154,12 @@ def test_neither_callback_of_a_move_waits_for_the_other(app):
     would leave one renderer cycle later (the cost this callback exists to save)."""
     from dash._utils import split_callback_id
 
+    # "id.property" as the renderer compares them: an allow_duplicate output keeps its
+    # "@<hash>", so it neither leads the walk on to the callbacks that read it nor exempts a
+    # callback's own input
     def deps(spec):
-        return [(json.loads(d["id"]) if d["id"].startswith("{") else d["id"],
-                 d["property"].split("@")[0]) for d in spec]
+        return [(json.loads(d["id"]) if d["id"].startswith("{") else d["id"], d["property"])
+                for d in spec]
 
     cbs = []
     for c in app._callback_list:
@@ -191,8 +194,24 @@ def test_neither_callback_of_a_move_waits_for_the_other(app):
     slider = (FRONT_LS, "value")
     requested = [c for c in cbs if any(match(slider, i) for i in c["ins"])]
     assert len(requested) == 2                     # the composed reaction, the answer callback
+    # every pending callback's subsequent outputs count, the candidate's own among them
+    touched = [o for d in requested for o in downstream(d)]
     for c in requested:
-        others = [o for d in requested if d is not c for o in downstream(d)]
         waits = [i for i in c["ins"] if not any(match(i, o) for o in c["outs"])
-                 and any(match(i, o) for o in others)]
+                 and any(match(i, o) for o in touched)]
         assert waits == []
+    # the check can fail: were the kicks written by the composed reaction without
+    # allow_duplicate and declared "@<hash>" by the answer callback (its first version), the
+    # answer callback would wait for the reaction, one renderer cycle later
+    def kick(o):
+        return str(o[0]).startswith(ids.KICK_PREFIX)
+    reaction, answer = sorted(requested, key=lambda c: any(kick(i) for i in c["ins"]))
+    reaction = {"ins": reaction["ins"], "outs": [(o[0], o[1].split("@")[0]) if kick(o) else o
+                                                for o in reaction["outs"]]}
+    answer = {"ins": answer["ins"], "outs": [(o[0], o[1] + "@dup") if kick(o) else o
+                                            for o in answer["outs"]]}
+    cbs[:] = [reaction, answer, *[c for c in cbs if c not in requested]]
+    touched = [o for d in (reaction, answer) for o in downstream(d)]
+    waits = [i for i in answer["ins"] if not any(match(i, o) for o in answer["outs"])
+             and any(match(i, o) for o in touched)]
+    assert waits and all(kick(i) for i in waits)
