@@ -215,3 +215,25 @@ def test_neither_callback_of_a_move_waits_for_the_other(app):
     waits = [i for i in answer["ins"] if not any(match(i, o) for o in answer["outs"])
              and any(match(i, o) for o in touched)]
     assert waits and all(kick(i) for i in waits)
+
+
+def test_no_callback_writes_a_views_own_input(app):
+    """The answer callback answers every view, so a request of it supersedes its request still
+    in flight, whatever view either is for. A view's own Input is a trigger of it: were one
+    written by a callback while its tab is hidden (a restore, a background job), that request
+    could drop the open view's answer in flight. Today only the engineer changes them, on
+    their own tab; a callback writing one must go through the view's gate (``gate_inputs``)."""
+    from dash import Input
+    from dash._utils import split_callback_id
+
+    own = {(json.dumps(d.component_id, sort_keys=True) if isinstance(d.component_id, dict)
+            else d.component_id, d.component_property)
+           for v in app.dampviz.views for d in v.inputs if isinstance(d, Input)}
+    assert (ids.FRF_DOFS, "value") in own                  # the check sees the views' Inputs
+    written = set()
+    for c in app._callback_list:
+        got = split_callback_id(c["output"])
+        for o in (got if isinstance(got, list) else [got]):
+            written.add((o["id"], o["property"].split("@")[0]))
+    assert (ids.STORE_SETUP, "data") in written            # ... and what callbacks write
+    assert own & written == set()
