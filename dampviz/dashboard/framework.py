@@ -457,11 +457,11 @@ class _Deps:
         self.inputs, self.states, self._at = [], [], {}
 
     def add(self, d, as_input):
+        """List ``d`` (an Input where ``as_input``), unless it is listed already."""
         k = _dep_key(d)
         if k not in self._at:
             (self.inputs if as_input else self.states).append((k, d))
             self._at[k] = None
-        return k
 
     def freeze(self):
         """The callback's Inputs then States; :meth:`pos` then gives argument positions."""
@@ -472,6 +472,7 @@ class _Deps:
         return deps
 
     def pos(self, d):
+        """The position of ``d``'s value in the callback's arguments (after :meth:`freeze`)."""
         return self._at[_dep_key(d)]
 
 
