@@ -80,9 +80,17 @@
         return a === b || ((a === null || a === undefined) && (b === null || b === undefined));
     }
 
+    function sameDeep(a, b) {                  // any value written again unchanged
+        return same(a, b) || (a !== null && b !== null && typeof a === "object" &&
+                              typeof b === "object" && canon(a) === canon(b));
+    }
+
     /* Run the reactions of the spec (the client store's "reactions", the last argument): a
      * reaction runs when one of its inputs triggered the call (or on the first call, if it
-     * asks), sees its own callback context, and what it writes reaches the later ones. */
+     * asks), sees its own callback context, and what it writes reaches the later ones. An
+     * output nothing listens to (the spec's "side", reactions.py) is not a declared output:
+     * it is written with set_props, and only when its value changes. A call that changes no
+     * declared output prevents the update (no store update at all). */
     D.composed = function () {
         var dc = window.dash_clientside, outer = dc.callback_context;
         var vals = Array.prototype.slice.call(arguments);
@@ -90,12 +98,14 @@
         var lists = outer.inputs_list.concat(outer.states_list || []);
         var trig = (outer.triggered || []).filter(function (t) { return t.prop_id !== "."; });
         var first = !trig.length;              // the page's first call
-        var out = [];
+        var out = [], side = {}, sideOrder = [];
         R.forEach(function (r) {
             var mine = trig.filter(function (t) {
                 return r.ins.some(function (i) { return hit(r.desc[i], t.prop_id); }); });
             if (!(mine.length || (first && r.initial))) {
-                for (var k = 0; k < r.nout; k++) { out.push(dc.no_update); }
+                for (var k = 0; k < r.nout; k++) {
+                    if (!(r.side && r.side[k])) { out.push(dc.no_update); }
+                }
                 return;
             }
             var own = r.args.map(function (i) { return vals[i]; });
@@ -111,12 +121,17 @@
             var list = r.nout === 1 ? [res] : res;
             for (var j = 0; j < r.nout; j++) {
                 var v = list ? list[j] : dc.no_update;
-                var a = r.feeds[j];
-                if (a >= 0 && v !== dc.no_update && (v === null || typeof v !== "object") &&
-                        same(v, vals[a])) {
+                var a = r.feeds[j], so = r.side && r.side[j];
+                if (a >= 0 && v !== dc.no_update && (so ? sameDeep(v, vals[a]) :
+                        (v === null || typeof v !== "object") && same(v, vals[a]))) {
                     v = dc.no_update;
                 }
-                out.push(v);
+                if (!so) {
+                    out.push(v);
+                } else if (v !== dc.no_update) {
+                    if (!side[so[0]]) { side[so[0]] = {}; sideOrder.push(so[0]); }
+                    side[so[0]][so[1]] = v;
+                }
                 if (a >= 0 && v !== dc.no_update) {
                     vals[a] = v;
                     lists[a] = Object.assign({}, lists[a], {value: v});
@@ -124,6 +139,8 @@
                 }
             }
         });
+        sideOrder.forEach(function (id) { dc.set_props(id, side[id]); });
+        if (out.every(function (v) { return v === dc.no_update; })) { throw dc.PreventUpdate; }
         return out;
     };
 

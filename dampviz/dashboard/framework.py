@@ -608,10 +608,11 @@ def _install_answer(app, views, join):
     return app._callback_list[-1]["output"]
 
 
-def _written_elsewhere(app, mine):
+def _written_elsewhere(app, mine, side=()):
     """"id.property" of every output of the app's callbacks but those whose output strings are
-    in ``mine`` (the answer callback, which answers every view)."""
-    out = set()
+    in ``mine`` (the answer callback, which answers every view), and of the reactions' ``side``
+    outputs (written with set_props, :meth:`Reactions.side_outputs`)."""
+    out = set(side)
     for cb in app._callback_list:
         if cb["output"] in mine:
             continue
@@ -621,12 +622,13 @@ def _written_elsewhere(app, mine):
     return out
 
 
-def _mark_skippable(app, views, own):
-    """Each view's outputs no other callback writes (:attr:`View.skippable`): only those may be
-    left unsent when the browser already shows their value. ``own``: {view name: the output
-    strings of the callbacks that answer for it}."""
+def _mark_skippable(app, views, own, side=()):
+    """Each view's outputs no other callback or reaction writes (:attr:`View.skippable`): only
+    those may be left unsent when the browser already shows their value. ``own``: {view name:
+    the output strings of the callbacks that answer for it}; ``side``: the reactions' outputs
+    written with set_props."""
     for v in views:
-        other = _written_elsewhere(app, own[v.name])
+        other = _written_elsewhere(app, own[v.name], side)
         v.skippable[:] = [i for i, k in enumerate(v.output_keys())
                           if v.skip_unchanged and k not in other and not k.startswith("{")]
 
@@ -702,7 +704,7 @@ def install(app, parts, views, join=None) -> Page:
             raise ValueError(f"install: {gate} is read by {where}, but no view owns that gate "
                              f"(a view must be a View in the views list)")
     reactions.build(app)
-    _mark_skippable(app, views, own)
+    _mark_skippable(app, views, own, reactions.side_outputs())
     # Dash validates the callbacks against the first layout function's value, kept from the
     # first assignment: forget it, so the layout with the client store is the one validated
     app.validation_layout = None

@@ -98,6 +98,7 @@ class Reactions:
         self._reg = []
         self._consts = {}
         self._spec = None
+        self._side = set()
         self.built = False
 
     def const(self, name, value):
@@ -157,6 +158,33 @@ class Reactions:
             raise RuntimeError("reactions: build() called twice")
         self.built = True
         self._spec = _build(app, self._reg)
+        self._side = {f"{o[0]}.{o[1]}" for r in self._spec for o in r["side"] if o}
+
+    def side_outputs(self) -> set:
+        """"id.property" of the outputs the composed function writes with
+        ``dash_clientside.set_props`` (:func:`_side_outputs`), after :meth:`build`."""
+        if not self.built:
+            raise RuntimeError("reactions: side_outputs() before build()")
+        return set(self._side)
+
+
+def _side_outputs(app, reg):
+    """The (id, property) of the reactions' outputs nothing listens to: a plain id that is an
+    Input of no callback of ``app`` and of no reaction (a note's text, a class name, a flag, a
+    gate only the answer callback reads as a State). The composed function writes these with
+    ``dash_clientside.set_props``, and only when they change, instead of declaring them as
+    outputs: the renderer makes a store update for every declared output's component on every
+    call, written or not (``handleClientside``), and each walks every mounted component."""
+    heard = {_key(i) for r in reg for i in r["inputs"]}
+    for cb in getattr(app, "_callback_list", []):
+        for d in cb.get("inputs", []):
+            cid = d["id"]
+            heard.add((cid if not cid.startswith("{") else json.dumps(json.loads(cid),
+                                                                       sort_keys=True),
+                       d["property"]))
+    return {_key(o) for r in reg for o in r["outputs"]
+            if not isinstance(o.component_id, dict) and not getattr(o, "allow_duplicate", False)
+            and _key(o) not in heard}
 
 
 def _build(app, registered):
@@ -186,16 +214,23 @@ def _build(app, registered):
     order = [d for d in args if _key(d) in is_input] + \
             [d for d in args if _key(d) not in is_input]
     pos = {_key(d): i for i, d in enumerate(order)}
+    side = _side_outputs(app, reg)
+    if all(_key(o) in side for r in reg for o in r["outputs"]):
+        side = set()                         # a callback declares at least one output
     outputs, spec, seen = [], [], set()
     for r in reg:
         own = r["inputs"] + r["states"]
-        feeds, outkeys = [], []
+        feeds, outkeys, sides = [], [], []
         for o in r["outputs"]:
             k = _key(o)
             if k in seen:
                 raise ValueError(f"reactions: output {k} written by two reactions")
             seen.add(k)
-            outputs.append(o)
+            if k in side:
+                sides.append([o.component_id, o.component_property])
+            else:
+                outputs.append(o)
+                sides.append(None)
             pattern = isinstance(o.component_id, dict)
             feeds.append(-1 if pattern or k not in pos else pos[k])
             outkeys.append(f"{k[0]}.{k[1]}")
@@ -203,7 +238,8 @@ def _build(app, registered):
                      "args": [pos[_key(d)] for d in own], "nin": len(r["inputs"]),
                      "ins": list(range(len(r["inputs"]))),
                      "desc": [_desc(d) for d in own], "nout": len(r["outputs"]),
-                     "feeds": feeds, "outkeys": outkeys, "initial": r["initial"]})
+                     "feeds": feeds, "outkeys": outkeys, "side": sides,
+                     "initial": r["initial"]})
     initial = any(r["initial"] for r in reg)
     dup = any(getattr(o, "allow_duplicate", False) for o in outputs)
     # "initial_duplicate": Dash's word for a first call of a callback that shares an output;

@@ -18,11 +18,22 @@ from dampviz.dashboard import create_app, ids, reactions
 from clientside import need_node, run
 
 
-def _composed(rx):
+#: every output of the toys, listened to by a server callback of the toy app (so declared)
+TOY_HEARD = (("out", "children"), ("out-ctx", "children"), ("out2", "children"),
+             ("p-id", "children"), ("p-n", "children"), ("p-vals", "children"),
+             ("x", "children"), ("y", "children"), ("note", "children"))
+
+
+def _composed(rx, heard=TOY_HEARD):
     """(function, outputs, inputs, states, kwargs) of the one clientside callback
-    Reactions.build makes (the states end with the client store)."""
+    Reactions.build makes (the states end with the client store), in an app where a server
+    callback listens to ``heard`` ((id, property) pairs): an output nobody listens to is
+    written with set_props instead of being declared."""
     got = []
     app = dash.Dash(__name__)
+    if heard:
+        app.callback(Output("sink", "children"), [Input(i, p) for i, p in heard])(
+            lambda *a: None)
     app.clientside_callback = lambda js, *deps, **kw: got.append((js, *deps, kw))
     rx.build(app)
     assert len(got) == 1
@@ -57,7 +68,7 @@ def toy(name):
     return ClientsideFunction("test", name)
 
 
-def _run(rx, args, triggered, inputs_list, states_list=()):
+def _run(rx, args, triggered, inputs_list, states_list=(), extra=TOYS):
     """Call the composed function (assets/dampviz.js) in Node with a mock dash_clientside and
     ``rx``'s client store as the last argument (the arguments not given are None);
     no_update -> "NU"."""
@@ -66,12 +77,20 @@ def _run(rx, args, triggered, inputs_list, states_list=()):
     window.dash_clientside.callback_context = {{triggered: {json.dumps(triggered)},
         inputs_list: {json.dumps(list(inputs_list))}, states_list: {json.dumps(list(states_list))},
         inputs: {{}}, states: {{}}, outputs_list: []}};
-    var res = window.dash_clientside.dampviz.composed.apply(null,
-        {json.dumps(args + [rx.client_data()])});
+    var side = [];
+    window.dash_clientside.set_props = function (id, props) {{ side.push([id, props]); }};
+    var res;
+    try {{
+        res = window.dash_clientside.dampviz.composed.apply(null,
+            {json.dumps(args + [rx.client_data()])});
+    }} catch (e) {{
+        if (e !== window.dash_clientside.PreventUpdate) {{ throw e; }}
+        res = "PreventUpdate";
+    }}
     var ctxBack = window.dash_clientside.callback_context.triggered !== undefined;
-    out({{out: res, ctxBack: ctxBack}});
+    out({{out: res, ctxBack: ctxBack, side: side}});
     """
-    return run(body, extra=TOYS)
+    return run(body, extra=extra)
 
 
 def _toy():
@@ -175,7 +194,76 @@ def test_first_call_and_pattern_triggers():
     # another pattern's trigger does not wake D
     other = json.dumps({"i": 2, "type": "z"}, separators=(",", ":")) + ".value"
     r = _run(rx, [5, {"n": 1}, 0, [3, 4]], [{"prop_id": other, "value": 4}], lists)
-    assert r["out"] == ["NU"] * 7
+    assert r["out"] == "PreventUpdate"          # nothing written: no store update at all
+
+
+def _sided():
+    """A: the typed value into the store (heard by B); B: the store into a text and a style
+    nobody listens to (written with set_props)."""
+    rx = reactions.Reactions()
+    rx.react(toy("A"), [Output("s", "data")], [Input("a", "value")], [State("s", "data")],
+             initial=False)
+    rx.react(ClientsideFunction("test", "styled"),
+             [Output("note", "children"), Output("note", "style"), Output("heard", "children")],
+             [Input("s", "data")], initial=False)
+    return rx
+
+
+STYLED = TOYS + """
+window.dash_clientside.test.styled = function (s) {
+    return ['n=' + s.n, {display: s.n > 2 ? 'none' : 'block'}, 'h' + s.n]; };
+"""
+
+
+@need_node
+def test_an_output_nobody_listens_to_is_set_only_when_it_changes():
+    rx = _sided()
+    _js, outputs, ins, sts, _kw = _composed(rx, heard=[("heard", "children")])
+    # the note's text and style are not declared outputs (each declared output's component is
+    # a store update on every call, written or not), but States: their values are compared
+    assert [(o.component_id, o.component_property) for o in outputs] == [
+        ("s", "data"), ("heard", "children")]
+    assert rx.side_outputs() == {"note.children", "note.style"}
+    keys = [(x.component_id, x.component_property) for x in [*ins, *sts]]
+    lists = [{"id": "a", "property": "value", "value": 5}]
+
+    def call(current):
+        vals = {("a", "value"): 5, ("s", "data"): {"n": 1}, **current}
+        return _run(rx, [vals.get(k) for k in keys], [{"prop_id": "a.value", "value": 5}],
+                    lists, extra=STYLED)
+
+    # everything new: the declared outputs returned, the note set in one call (both props)
+    r = call({})
+    assert r["out"] == [{"n": 5, "was": 1}, "h5"]
+    assert r["side"] == [["note", {"children": "n=5", "style": {"display": "none"}}]]
+    # the note shows this already (its style an object equal in value): not set again
+    r = call({("note", "children"): "n=5", ("note", "style"): {"display": "none"},
+             ("heard", "children"): "h5"})
+    assert r["side"] == [] and r["out"] == [{"n": 5, "was": 1}, "NU"]
+    # only the style differs: only the style is set
+    r = call({("note", "children"): "n=5", ("note", "style"): {"display": "block"},
+             ("heard", "children"): "h5"})
+    assert r["side"] == [["note", {"style": {"display": "none"}}]]
+
+
+def test_the_apps_side_outputs_are_heard_by_nothing_and_never_skipped():
+    """The app's reactions' outputs written with set_props are Inputs of no callback and of
+    no reaction, never pattern ids, and count as written elsewhere for the views (a view
+    leaves an output unsent only when nothing else writes it)."""
+    app = create_app(warm=False)
+    side = app.dampviz.reactions.side_outputs()
+    assert {f"{ids.RIG_CLICKSTEPS_TABLE}.style", f"{ids.gate('frf')}.data"} <= side
+    heard = {f"{i['id']}.{i['property']}" for cb in app._callback_list for i in cb["inputs"]}
+    heard |= {f"{i.component_id}.{i.component_property}" for r in app.dampviz.reactions
+              for i in r["inputs"]}
+    assert not side & heard
+    composed = [cb for cb in app._callback_list
+                if (cb.get("clientside_function") or {}).get("function_name") == "composed"]
+    assert len(composed) == 1
+    assert not any(f"{k}" in composed[0]["output"].split("...") for k in side)
+    for v in app.dampviz.views:
+        keys = v.output_keys()
+        assert not any(keys[i] in side for i in v.skippable), v.name
 
 
 def test_the_app_runs_one_clientside_callback_per_session_change():
