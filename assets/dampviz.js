@@ -149,9 +149,9 @@
     // --------------------------------------------------------------------------------------
     /* the gates (dampviz/dashboard/gates.py): the open tab's gate gets the session, baselines,
      * options, units, what the strip reads ("strip") and its own choices ("view"); its kick
-     * store a new count unless a slider move made this change (a[7], the last move, among the
-     * triggers), which the answer callback answers (framework.py). Output: the gates, then the
-     * kicks, in the spec's order. */
+     * store the open view's name and a new count, unless a slider move made this change (a[7],
+     * the last move, among the triggers), which the answer callback answers (framework.py).
+     * Output: the gates, in the spec's order, then the kick. */
     var kicks = 0;
     D.router = function () {
         var a = arguments, spec = this.gates, slots = this.SLOTS;
@@ -175,12 +175,13 @@
             if (v[1] > 0) { g.view = own; }
             return g;
         });
-        var kick = gates.map(function (g) {
-            if (g === nu() || moved) { return nu(); }
+        var open = spec.filter(function (v, i) { return gates[i] !== nu(); })[0];
+        var kick = nu();
+        if (open && !moved) {
             kicks += 1;
-            return kicks;
-        });
-        return gates.concat(kick);
+            kick = {view: open[2], n: kicks};
+        }
+        return gates.concat([kick]);
     };
 
     /* a slider moved (controls.py): its click on its axle's corners (or its corner) in the

@@ -83,7 +83,7 @@ def callback_request(app, output_startswith, layout=None, values=None, changed=N
         out = c["output"]
         return out[2:-2].split("...") if out.startswith("..") else [out]
 
-    answer = [c for c in servers if any(str(i["id"]).startswith("kick-") for i in c["inputs"])]
+    answer = [c for c in servers if any(i["id"] == "kick" for i in c["inputs"])]
     part = output_startswith[2:] if output_startswith.startswith("..") else output_startswith
     cb = next((c for c in answer if any(p.startswith(part) for p in parts(c))),
               None) or next(c for c in servers if c["output"].startswith(output_startswith)

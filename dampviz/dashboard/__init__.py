@@ -74,7 +74,7 @@ def build_layout():
     stores += [dcc.Store(id=i) for i in (
         ids.STORE_BASELINE, ids.STORE_LAST_MOVE, ids.STORE_LOG_KEY, ids.STORE_LOG_NAME, ids.STORE_RMAP, ids.STORE_PENDING,
         ids.STORE_CLICKSTEPS, ids.STORE_RIG_ITERATION)]
-    stores += [gate_store(v.name) for v in VIEWS] + [kick_store(v.name) for v in VIEWS]
+    stores += [gate_store(v.name) for v in VIEWS] + [kick_store()]
     stores += persistence.stores()
     stores += warmup.layout()
     stores += laptime.stores()

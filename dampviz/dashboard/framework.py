@@ -12,8 +12,8 @@ way for every view:
   sends one;
 * **its place in the answer callback** (:func:`_install_answer`), the ONE server callback of
   every view: it declares every view's outputs and the :class:`Join`'s (the summary strip and
-  the slider readouts), runs on the click sliders, on every view's kick store (``kick-<name>``,
-  bumped in the browser with every gate write but a slider move's) and on every view's own
+  the slider readouts), runs on the click sliders, on the kick store (``kick``, naming the open
+  view, bumped in the browser with every gate write but a slider move's) and on every view's own
   ``inputs``, and routes by the trigger. A slider move goes to the open tab's view, with the
   gate the router writes for that move (:func:`_gate_of`, from the same stores, the session
   moved by :func:`~dampviz.dashboard.session.slider_move`): it runs in the key press's own
@@ -483,8 +483,8 @@ def _install_answer(app, views, join):
     j_in, j_st = join.deps()
     deps = _Deps()
     sliders = [Input(ids.AXLE_SLIDERS, "value"), Input(ids.CORNER_SLIDERS, "value")]
-    kicks = [kick_input(v.name) for v in views]
-    for d in (*sliders, *kicks):
+    kick = kick_input()
+    for d in (*sliders, kick):
         deps.add(d, True)
     for v in views:
         for d in v.inputs:
@@ -515,14 +515,15 @@ def _install_answer(app, views, join):
             slot[k] = len(outputs)
             outputs.append(_dup(o))
         return slot[k]
-    # The kicks are declared (never written), as plain outputs, so that the composed reaction,
-    # pending in the key press's cycle and writing them, does not hold this callback back: the
+    # The kick is declared (never written), as a plain output, so that the composed reaction,
+    # pending in the key press's cycle and writing it, does not hold this callback back: the
     # renderer (getReadyCallbacks) does not wait on an input that is the callback's own output,
     # compared as "id.property" with any "@<hash>" of allow_duplicate kept, so the reaction
-    # writes them with allow_duplicate and this callback without.
-    for v in views:
-        slot[_dep_key(Output(ids.kick(v.name), "data"))] = len(outputs)
-        outputs.append(Output(ids.kick(v.name), "data"))
+    # writes it with allow_duplicate and this callback without.
+    slot[_dep_key(Output(ids.KICK, "data"))] = len(outputs)
+    outputs.append(Output(ids.KICK, "data"))
+    at_kick = deps.pos(kick)
+    by_name = {v.name: i for i, v in enumerate(views)}
     plan = []
     for v in views:
         plan.append({
@@ -532,7 +533,7 @@ def _install_answer(app, views, join):
             "inputs": [deps.pos(d) for d in v.inputs],
             "gate": deps.pos(State(v.gate, "data")),
             "shown": deps.pos(State(v.sent, "data")),
-            "kick": {f"{ids.kick(v.name)}.data", f"{v.gate}.data"},
+            "kick": {f"{v.gate}.data"},
             "mine": {f"{d.component_id}.{d.component_property}" for d in v.inputs
                      if isinstance(d, Input)}})
     join_slots = [out_slot(o) for o in join.outputs()]
@@ -565,15 +566,20 @@ def _install_answer(app, views, join):
             # and the open gate with it, then show the move). Either way the open gate is
             # answered as it stands: a newer request (the kick's) supersedes this one.
             return open_i, args[plan[open_i]["gate"]], [f"{views[open_i].gate}.data"]
-        hit = [i for i, p in enumerate(plan) if p["kick"] & set(trig)]
+        fired = set(trig)
+        if f"{ids.KICK}.data" in fired:         # the kick names its view: as its gate's trigger
+            fired.discard(f"{ids.KICK}.data")
+            k = args[at_kick]
+            if isinstance(k, dict) and k.get("view") in by_name:
+                fired.add(f"{views[by_name[k['view']]].gate}.data")
+        hit = [i for i, p in enumerate(plan) if p["kick"] & fired]
         if not hit:
-            hit = [i for i, p in enumerate(plan) if p["mine"] & set(trig)]
+            hit = [i for i, p in enumerate(plan) if p["mine"] & fired]
         if not hit:
             return None
         vi = open_i if open_i in hit else hit[0]
         p = plan[vi]
-        keyed = sorted(f"{views[vi].gate}.data" if t in p["kick"] else t
-                       for t in trig if t in p["kick"] or t in p["mine"])
+        keyed = sorted(t for t in fired if t in p["kick"] or t in p["mine"])
         return vi, args[p["gate"]], keyed
 
     def answer(*args):

@@ -2,12 +2,12 @@
 clientside reaction that writes them.
 
 The answer callback (every view's one server callback) reads a view's gate store (a State)
-instead of the session stores, and runs on the view's kick store (:func:`kick_input`): both are
-written in the browser, by one clientside reaction (:func:`router_reaction`), only while the
-view's tab is open, so a change sends no request for a hidden view, and opening a tab sends one
-(:mod:`dampviz.dashboard.framework` makes a gate and a kick for every view). A slider move
-writes the open gate but no kick: the answer callback, an Input of which the slider is, answers
-it from the same stores.
+instead of the session stores, and runs on the kick store (:func:`kick_input`, naming the view
+it kicks): both are written in the browser, by one clientside reaction (:func:`router_reaction`),
+only for the open tab's view, so a change sends no request for a hidden view, and opening a tab
+sends one (:mod:`dampviz.dashboard.framework` makes a gate for every view, and the one kick).
+A slider move writes the open gate but no kick: the answer callback, an Input of which the
+slider is, answers it from the same stores.
 """
 
 from __future__ import annotations
@@ -31,17 +31,19 @@ def gate_store(name):
     return dcc.Store(id=ids.gate(name), storage_type="memory")
 
 
-def kick_store(name):
-    """The view's kick store (in the layout once per view): the Input of its server callback."""
-    return dcc.Store(id=ids.kick(name), storage_type="memory")
+def kick_store():
+    """The kick store (in the layout once): {"view": the view's name, "n": a count}, the
+    answer callback's trigger for the view it names. One store for every view: each store a
+    reaction declares is a store update on every call of the composed callback."""
+    return dcc.Store(id=ids.KICK, storage_type="memory")
 
 
 def router_reaction(reactions, gates, strip_inputs=(), strip_states=()):
     """Register the one clientside reaction that writes every gate (``router`` in
     assets/dampviz.js): the open tab's gate gets the session, baselines, options, units, what
     the summary strip reads ("strip") and its own choices ("view"); the others get no_update.
-    The open tab's kick store (:func:`kick_input`, the answer callback's trigger for it) gets
-    a new count too, unless the change is a slider move (the slider reaction wrote the last
+    The kick store (:func:`kick_input`, the answer callback's trigger) gets the open view's name
+    and a new count too, unless the change is a slider move (the slider reaction wrote the last
     move in the same call): the answer callback answers that (:mod:`dampviz.dashboard.framework`). One
     callback per change instead of one per view keeps the renderer's work per change small; the
     kernels' flag (:mod:`warmup`) rewrites the open tab's gate when it turns true, so a view that
@@ -49,13 +51,12 @@ def router_reaction(reactions, gates, strip_inputs=(), strip_states=()):
     tab order; the strip's values (``strip_inputs`` then ``strip_states``) ride in every gate as
     its "strip" list."""
     gates = [(n, tab, list(vi)) for n, tab, vi in gates]
-    reactions.const("gates", [[tab, len(vi)] for _n, tab, vi in gates])
+    reactions.const("gates", [[tab, len(vi), n] for n, tab, vi in gates])
     reactions.const("SLOTS", list(SLOTS))
     reactions.const("MOVE_PROP", f"{ids.STORE_LAST_MOVE}.data")
     reactions.react(
         clientside("router"), [*[Output(ids.gate(n), "data") for n, _t, _v in gates],
-                               *[Output(ids.kick(n), "data", allow_duplicate=True)
-                                 for n, _t, _v in gates]],
+                               Output(ids.KICK, "data", allow_duplicate=True)],
         [Input(ids.STORE_SETUP, "data"), Input(ids.STORE_BASELINE, "data"),
          Input(ids.STORE_BASELINES, "data"), Input(ids.STORE_OPTIONS, "data"),
          Input(ids.RADIO_UNITS, "value"), Input(ids.TABS, "value"),
@@ -67,9 +68,10 @@ def gate_input(name):
     return Input(ids.gate(name), "data")
 
 
-def kick_input(name):
-    """The Input of a view's own server callback (its gate is a State of it)."""
-    return Input(ids.kick(name), "data")
+def kick_input():
+    """The answer callback's Input for a view's gate written by anything but a slider move:
+    the kick store, naming the view (its gate is a State of the callback)."""
+    return Input(ids.KICK, "data")
 
 
 def read_gate(g):

@@ -89,14 +89,10 @@ def gate(view: str) -> str:
     return GATE_PREFIX + view
 
 
-KICK_PREFIX = "kick-"
-
-
-def kick(view: str) -> str:
-    """Id of a view's kick store: the Input of the view's own server callback, bumped (in the
-    browser) whenever the view's gate changes for any reason but a slider move, which the move
-    callback answers instead (:mod:`dampviz.dashboard.framework`)."""
-    return KICK_PREFIX + view
+#: the kick store: {"view": name, "n": count}, written (in the browser) whenever the open view's
+#: gate changes for any reason but a slider move, which the answer callback answers from the
+#: slider itself (:mod:`dampviz.dashboard.framework`); one store for every view
+KICK = "kick"
 
 
 SENT_PREFIX = "sent-"

@@ -39,32 +39,32 @@ def test_canon_is_key_order_free_and_one_helper(client):
 def test_the_router_fills_only_the_open_tabs_gate_and_kicks_it_unless_a_slider_moved(client):
     consts = client["consts"]
     spec = consts["gates"]
-    n_view = sum(n for _t, n in spec)
+    n_view = sum(n for _t, n, _name in spec)
     s = sess.default_session()
     pins = {"A": {"session": s, "label": "pinned"}, "B": None, "C": None}
     move = {"target": "front", "adjuster": "ls_bump", "step": 1}
     args = [s, s, pins, {"road": "iso-c"}, "imperial", ids.TAB_RIG, True, move] + \
         [None] * n_view + ["x", move]
-    tabs = [t for t, _n in spec]
+    tabs = [t for t, _n, _name in spec]
     other = {"triggered": [{"prop_id": f"{ids.STORE_SETUP}.data", "value": s}]}
     moved = {"triggered": [{"prop_id": f"{ids.STORE_LAST_MOVE}.data", "value": move},
                            {"prop_id": f"{ids.STORE_SETUP}.data", "value": s}]}
     (out,) = call("router", args, this=consts, ctx=other)
     (again,) = call("router", args, this=consts, ctx=other)   # a new process: counts restart
     (after_move,) = call("router", args, this=consts, ctx=moved)
-    assert len(out) == 2 * len(tabs)
-    gates, kicks = out[:len(tabs)], out[len(tabs):]
-    for tab, g, k in zip(tabs, gates, kicks):
+    assert len(out) == len(tabs) + 1               # every gate, then the one kick
+    gates, kick = out[:len(tabs)], out[-1]
+    for tab, g in zip(tabs, gates):
         if tab != ids.TAB_RIG:
-            assert g == "NU" and k == "NU"
+            assert g == "NU"
     g = gates[tabs.index(ids.TAB_RIG)]
     assert g["units"] == "imperial" and g["setup"] == s and g["strip"] == ["x", move]
     assert g["baselines"] == [{"slot": "A", "session": s, "label": "pinned"}]
     assert "view" not in g                         # the rig has no gate_inputs
-    assert kicks[tabs.index(ids.TAB_RIG)] == 1 and again == out
+    assert kick == {"view": "rig", "n": 1} and again == out   # the kick names the open view
     # a slider move: the gate is written (the stale notes read it), the view is not kicked
     # (the answer callback answers it)
-    assert after_move[:len(tabs)] == gates and after_move[len(tabs):] == ["NU"] * len(tabs)
+    assert after_move[:len(tabs)] == gates and after_move[-1] == "NU"
     # the server's gate for the answer callback is the router's, key for key
     from dampviz.dashboard.framework import _gate_of
     assert _gate_of(s, s, pins, {"road": "iso-c"}, "imperial", ["x", move]) == g

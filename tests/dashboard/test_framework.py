@@ -52,7 +52,7 @@ def test_a_view_is_one_declaration_and_one_line_in_the_list(monkeypatch):
     assert len(answer) == 1
     cb = answer[0]
     assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"]
-    assert {"kick-toy", "toy-scale"} <= {i["id"] for i in cb["inputs"]}
+    assert {ids.KICK, "toy-scale"} <= {i["id"] for i in cb["inputs"]}
     assert cb["inputs"][0]["id"].startswith('{"adjuster"')        # the click sliders
     assert {"gate-toy", "sent-toy"} <= {s["id"] for s in cb["state"]}
     assert not any(c is not cb and not c.get("clientside_function")
@@ -60,7 +60,7 @@ def test_a_view_is_one_declaration_and_one_line_in_the_list(monkeypatch):
     router = next(r for r in app.dampviz.reactions
                   if any(o.component_id == "gate-toy" for o in r["outputs"]))
     assert router["js"].function_name == "router"
-    assert app.dampviz.reactions.client_data()["consts"]["gates"][-1] == ["tab-toy", 0]
+    assert app.dampviz.reactions.client_data()["consts"]["gates"][-1] == ["tab-toy", 0, "toy"]
     assert found >= {ids.STORE_CLIENT}            # the constants the browser's functions read
     # ... and the layout Dash validates the callbacks against (the renderer refuses a callback
     # whose State is missing there)
@@ -151,12 +151,10 @@ def test_every_tab_is_a_view_with_its_own_gate():
     assert names == ["frf", "criterion", "rig", "curves", "hist", "spectrum", "laptime", "optimise",
                      "sheet", "zeta", "help"]          # issue 26: damping ratios, help
     kicked = [c for c in app._callback_list if not c.get("clientside_function")
-              and any(str(i["id"]).startswith(ids.KICK_PREFIX) for i in c["inputs"])]
-    assert sorted(i["id"] for c in kicked for i in c["inputs"]
-                  if str(i["id"]).startswith(ids.KICK_PREFIX)) == sorted(
-        ids.kick(n) for n in names)
-    for c, n in zip(kicked, names):                 # each reads its own gate (a State)
-        assert [s["id"] for s in c["state"]].count(ids.gate(n)) == 1
+              and any(i["id"] == ids.KICK for i in c["inputs"])]
+    assert len(kicked) == 1                         # the answer callback, on the one kick
+    for n in names:                                 # it reads each view's own gate (a State)
+        assert [s["id"] for s in kicked[0]["state"]].count(ids.gate(n)) == 1
     assert all(f"answer:{n}" in memo.registry() for n in names)
 
 

@@ -20,6 +20,8 @@ from dashboard_fixtures import app, client  # noqa: F401 (fixtures)
 
 FRONT_LS = {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"}
 FRONT_LS_STR = json.dumps(FRONT_LS, sort_keys=True, separators=(",", ":"))
+#: the kick the router writes for the FRF view
+KICK_FRF = {"view": "frf", "n": 1}
 
 
 def _move_body(app, value, tab=ids.TAB_FRF, last=None, s=None, gate=None):
@@ -64,8 +66,9 @@ def test_a_move_is_answered_as_the_views_callback_answers_the_routers_gate(app, 
     answers = memo.registry()["answer:frf"]
     answers.clear()
     g = _router_gate(app, new, move)
-    body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g},
-                            changed=[f"{ids.kick('frf')}.data"])
+    body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g,
+                                                                   (ids.KICK, "data"): KICK_FRF},
+                            changed=[f"{ids.KICK}.data"])
     r = client.post("/_dash-update-component", json=body)
     assert r.status_code == 200
     viewed = r.get_json()["response"]
@@ -110,15 +113,17 @@ def test_a_slider_the_server_set_is_no_move(app, client, monkeypatch):
     assert r.status_code == 200
     as_set = r.get_json()["response"]
     # ... the very answer of the router's kick with that gate, under the same memo key
-    body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g},
-                            changed=[f"{ids.kick('frf')}.data"])
+    body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g,
+                                                                   (ids.KICK, "data"): KICK_FRF},
+                            changed=[f"{ids.KICK}.data"])
     kicked = client.post("/_dash-update-component", json=body).get_json()["response"]
     assert kicked["graph-frf"]["figure"] == as_set["graph-frf"]["figure"]
     assert kicked["frf-info"] == as_set["frf-info"]
     assert len(answers) == 1
     # ... and it drew the gate's corners as they are (FR two clicks above FL), not levelled
     body = callback_request(app, "graph-frf.figure", values={
-        (ids.gate("frf"), "data"): _router_gate(app, s, None)}, changed=[f"{ids.kick('frf')}.data"])
+        (ids.gate("frf"), "data"): _router_gate(app, s, None), (ids.KICK, "data"): KICK_FRF},
+        changed=[f"{ids.KICK}.data"])
     level = client.post("/_dash-update-component", json=body).get_json()["response"]
     assert level["graph-frf"]["figure"] != as_set["graph-frf"]["figure"]
 
@@ -200,11 +205,11 @@ def test_neither_callback_of_a_move_waits_for_the_other(app):
         waits = [i for i in c["ins"] if not any(match(i, o) for o in c["outs"])
                  and any(match(i, o) for o in touched)]
         assert waits == []
-    # the check can fail: were the kicks written by the composed reaction without
+    # the check can fail: were the kick written by the composed reaction without
     # allow_duplicate and declared "@<hash>" by the answer callback (its first version), the
     # answer callback would wait for the reaction, one renderer cycle later
     def kick(o):
-        return str(o[0]).startswith(ids.KICK_PREFIX)
+        return o[0] == ids.KICK
     reaction, answer = sorted(requested, key=lambda c: any(kick(i) for i in c["ins"]))
     reaction = {"ins": reaction["ins"], "outs": [(o[0], o[1].split("@")[0]) if kick(o) else o
                                                 for o in reaction["outs"]]}

@@ -284,20 +284,17 @@ def test_the_app_runs_one_clientside_callback_per_session_change():
         assert (ids.gate(name), "data") in outs, name
     assert (ids.STORE_SETUP, "data") in outs and (ids.STORE_PERSIST, "data") in outs
     assert server == []              # the views (and with them the strip) read their gates
-    # one answer per change: the one answer callback, on the sliders and every view's kick,
-    # answers every view and the strip with it
+    # one answer per change: the one answer callback, on the sliders and the kick (which names
+    # the view it kicks), answers every view and the strip with it
     kicked = [cb for cb in app._callback_list if not cb.get("clientside_function")
-              and any(str(i["id"]).startswith(ids.KICK_PREFIX) for i in cb["inputs"])]
+              and any(i["id"] == ids.KICK for i in cb["inputs"])]
     assert len(kicked) == 1
     cb = kicked[0]
-    kicks = {i["id"] for i in cb["inputs"] if str(i["id"]).startswith(ids.KICK_PREFIX)}
-    assert kicks == {ids.kick(n) for n in ("frf", "criterion", "rig", "curves", "hist",
-                                           "spectrum", "laptime", "sheet", "optimise", "zeta",
-                                           "help")}         # issue 26
     assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"]
     assert cb["inputs"][0]["id"].startswith('{"adjuster"')
     assert {str(s["id"]) for s in cb["state"] if str(s["id"]).startswith(ids.GATE_PREFIX)} == \
-        {ids.gate(n) for n in (k[len(ids.KICK_PREFIX):] for k in kicks)}
+        {ids.gate(n) for n in ("frf", "criterion", "rig", "curves", "hist", "spectrum",
+                               "laptime", "sheet", "optimise", "zeta", "help")}   # issue 26
     move = [c for c in app._callback_list if not c.get("clientside_function")
             and any(str(i["id"]).startswith('{"adjuster"') for i in c["inputs"])]
     assert move == [cb]
