@@ -8,11 +8,17 @@ after the two requests. So the parts register their clientside *reactions* here
 (:meth:`Reactions.react`), and :meth:`Reactions.build` composes them into one callback:
 
 * its inputs and states are the union of the reactions' (each once), its outputs their
-  concatenation (an output belongs to one reaction);
+  concatenation (an output belongs to one reaction), but for the outputs nothing listens to
+  (an Input of no callback and of no reaction: a stale note, a flag, a gate only read as a
+  State): those are written with ``dash_clientside.set_props``, and only when their value
+  changes (:func:`_side_outputs`), since the renderer makes a store update for every declared
+  output's component on every call, written or not; a call that changes no declared output
+  prevents the update;
 * a reaction runs when one of its own inputs triggered the call (or on the page's first call,
   if it asks for one) and otherwise answers ``no_update`` for all its outputs;
 * a text, class name, flag or number written again unchanged is not written (every output's
-  current value is a State of the composed callback): each write costs a store update;
+  current value is a State of the composed callback), nor is an unheard output equal in value
+  (a style): each write costs a store update;
 * a reaction runs after every reaction that writes what it reads (registration order
   otherwise), and a value one reaction writes reaches the later ones that read it, as a trigger
   (the slider's new session wakes the view gates and persistence; a gate wakes its view's stale
