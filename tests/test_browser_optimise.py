@@ -246,8 +246,7 @@ def test_optimise_moves(dash_duo):
     time.sleep(0.5)
     sent = dash_duo.driver.execute_script("return window.__cb;")
     assert len(sent) <= 3, sent
-    # the move's one answer writes the view's "what the browser shows" store (sent-optimise); no
-    # output of the optimiser itself (its table, result, progress or the nearest clicks)
-    assert not any("optimise" in o.replace("sent-optimise", "") or "nearest" in o
-                   for o in sent), sent
+    # the move's one answer writes the "what the browser shows" store (sent); no output of the
+    # optimiser itself (its table, result, progress or the nearest clicks)
+    assert not any("optimise" in o or "nearest" in o for o in sent), sent
     _no_console_errors(dash_duo)

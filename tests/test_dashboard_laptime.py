@@ -228,8 +228,8 @@ def test_view_waits_for_the_button_then_draws_then_marks_stale(app, client, s, b
     # the sliders moved: the figures stay (not in the response), the info says so
     resp = _view(app, client, {"setup": b, "baseline": None, "options": o,
                                "view": [lt]}).get_json()["response"]
-    # (and the view's record of what the browser shows, sent-laptime: framework.py)
-    assert set(resp) - {ids.sent("laptime")} == {ids.LAPTIME_INFO}
+    # (and the record of what the browser shows, the sent store: framework.py)
+    assert set(resp) - {ids.SENT} == {ids.LAPTIME_INFO}
     assert "has moved since" in resp[ids.LAPTIME_INFO]["children"]
 
 

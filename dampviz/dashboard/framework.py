@@ -26,8 +26,9 @@ way for every view:
   without running any view code;
 * **its prefetch**: after an answer is sent, :mod:`prefetch` computes the answer for one more
   click the way the last slider move went (``View.prefetch``);
-* **its sent store** (``sent-<name>``): the digests of the outputs the browser shows, written
-  by the view's callback and read back by it as a State. An output whose value is the one the
+* **the sent store** (``sent``, one for the page): the digests of the outputs the browser
+  shows, every view's and the strip's, written by the answer callback and read back by it as
+  a State. An output whose value is the one the
   browser already shows is answered ``no_update``: not sent, not re-rendered (a figure the move
   did not change costs no ``Plotly.react``). Only outputs no other callback writes are skipped
   (:func:`install` finds them); the answer memo keeps whole answers.
@@ -155,7 +156,7 @@ class Join:
     def stable(self, output_id) -> bool:
         """True if the component ``output_id`` (an id of :meth:`outputs`, a dict for an item
         of a pattern output) lives as long as the page, so that an answer may leave it unsent
-        when the browser already shows its value (the join's sent store, ``sent-join``).
+        when the browser already shows its value (the sent store, ``sent``).
         Components that callbacks re-create (a panel re-rendered) must answer False."""
         return False
 
@@ -254,11 +255,6 @@ class View:
         """The id of the view's gate store."""
         return ids.gate(self.name)
 
-    @property
-    def sent(self) -> str:
-        """The id of the view's sent store (the digests of what the browser shows)."""
-        return ids.sent(self.name)
-
     def output_keys(self):
         """"id.property" of each of :attr:`outputs` then :attr:`live_outputs`."""
         return [f"{o.component_id}.{o.component_property}"
@@ -267,8 +263,8 @@ class View:
     def unsent(self, res, key, shown):
         """``res`` (an answer with its live values, :meth:`with_live`) with every
         :attr:`skippable` output whose digest is the one in ``shown`` (the sent store's data:
-        what the browser shows) replaced by ``no_update``, and the sent store's new data
-        (``no_update`` when it stays). ``key``: the answer's memo key (the digests of the
+        what the browser shows, every view's) replaced by ``no_update``, and the sent store's
+        new data (``no_update`` when it stays). ``key``: the answer's memo key (the digests of the
         view's own outputs are memoised under it)."""
         if not self.skippable:
             return (*res, no_update)
@@ -353,15 +349,10 @@ def preparing(outputs, listed):
     return out
 
 
-#: the join's sent store: the digests of the join's outputs the browser shows (every view's
-#: callback writes it; :meth:`Join.stable` says which outputs may be left unsent)
-JOIN_SENT = ids.sent("join")
-
-
 def _join_unsent(join, values, out_ids, shown):
     """The join's ``values`` (one per :meth:`Join.outputs`; a list for a pattern output, its
     items' ids in ``out_ids``) with every :meth:`Join.stable` one whose digest is the one in
-    ``shown`` (the join's sent store) replaced by ``no_update``, and the store's new data."""
+    ``shown`` (the sent store) replaced by ``no_update``, and the store's new data."""
     import json
     shown = shown if isinstance(shown, dict) else {}
     new, out = dict(shown), []
@@ -397,20 +388,21 @@ def _digest(value):
     return memo.digest(value)[:24]
 
 
-def _respond(view, join, args, out_ids, shown, shown_join):
-    """(the view's own values, the join's, the view's sent store, the join's sent store) of the
-    answer to ``args`` (the gate's data, then the view's input values): memoised, the next
-    click prefetched, what the browser shows already left unsent. ``out_ids``: the triggers,
-    then the view's output ids, then the join's."""
+def _respond(view, join, args, out_ids, shown):
+    """(the view's own values, the join's, the sent store's new data) of the answer to ``args``
+    (the gate's data, then the view's input values): memoised, the next click prefetched, what
+    the browser shows (``shown``, the sent store) already left unsent. ``out_ids``: the
+    triggers, then the view's output ids, then the join's."""
     n_own = len(view.outputs) + len(view.live_outputs)
     res = view.answer(join, args, out_ids)
     prefetch.after_answer(view, join, args, out_ids)
     *mine, sent = view.unsent(view.with_live(res, args)[:n_own],
                               view.answer_key(join, args, out_ids), shown)
     n_join = len(join.outputs())
+    base = sent if isinstance(sent, dict) else shown
     theirs, sent_join = _join_unsent(join, res[len(view.outputs):],
-                                     out_ids[len(out_ids) - n_join:] if n_join else [], shown_join)
-    return mine, theirs, sent, sent_join
+                                     out_ids[len(out_ids) - n_join:] if n_join else [], base)
+    return mine, theirs, (sent_join if isinstance(sent_join, dict) else sent)
 
 
 def _dup(o):
@@ -495,17 +487,17 @@ def _install_answer(app, views, join):
              State(ids.STORE_BASELINES, "data"), State(ids.STORE_OPTIONS, "data"),
              State(ids.RADIO_UNITS, "value")]
     strip_deps = [State(d.component_id, d.component_property) for d in (*j_in, *j_st)]
-    for d in (*fixed, *strip_deps, State(JOIN_SENT, "data")):
+    for d in (*fixed, *strip_deps, State(ids.SENT, "data")):
         deps.add(d, False)
     for v in views:
-        for d in (*v.gate_inputs, *v.inputs, State(v.gate, "data"), State(v.sent, "data")):
+        for d in (*v.gate_inputs, *v.inputs, State(v.gate, "data")):
             deps.add(d, False)
     callback_deps = deps.freeze()
     at_fixed = [deps.pos(d) for d in fixed]
     at_strip = [deps.pos(d) for d in strip_deps]
     at_move = next((i for i, d in enumerate(strip_deps)
                     if _dep_key(d) == (ids.STORE_LAST_MOVE, "data")), None)
-    at_join_sent = deps.pos(State(JOIN_SENT, "data"))
+    at_sent = deps.pos(State(ids.SENT, "data"))
 
     outputs, slot = [], {}
 
@@ -528,16 +520,14 @@ def _install_answer(app, views, join):
     for v in views:
         plan.append({
             "own": [out_slot(o) for o in (*v.outputs, *v.live_outputs)],
-            "sent": out_slot(Output(v.sent, "data")),
             "gate_inputs": [deps.pos(d) for d in v.gate_inputs],
             "inputs": [deps.pos(d) for d in v.inputs],
             "gate": deps.pos(State(v.gate, "data")),
-            "shown": deps.pos(State(v.sent, "data")),
             "kick": {f"{v.gate}.data"},
             "mine": {f"{d.component_id}.{d.component_property}" for d in v.inputs
                      if isinstance(d, Input)}})
     join_slots = [out_slot(o) for o in join.outputs()]
-    join_sent = out_slot(Output(JOIN_SENT, "data"))
+    sent_slot = out_slot(Output(ids.SENT, "data"))
 
     def route(args, trig):
         """(view index, gate data, the triggers the answer is keyed by) or None (no answer)."""
@@ -599,15 +589,13 @@ def _install_answer(app, views, join):
             for i, v in zip(slots, preparing([outputs[i] for i in slots],
                                              [listed[i] for i in slots])):
                 out[i] = v
-            out[p["sent"]] = {}
+            out[sent_slot] = {}                 # what the browser shows is not known now
             return out
         vargs = (g, *[args[i] for i in p["inputs"]])
         out_ids = [keyed, *[_listed_ids(listed[i]) for i in p["own"]],
                    *[_listed_ids(listed[i]) for i in join_slots]]
-        mine, theirs, sent, sent_j = _respond(view, join, vargs, out_ids, args[p["shown"]],
-                                              args[at_join_sent])
-        for i, v in zip((*p["own"], *join_slots, p["sent"], join_sent),
-                        (*mine, *theirs, sent, sent_j)):
+        mine, theirs, sent = _respond(view, join, vargs, out_ids, args[at_sent])
+        for i, v in zip((*p["own"], *join_slots, sent_slot), (*mine, *theirs, sent)):
             out[i] = v
         return out
     app.callback(*outputs, *callback_deps, prevent_initial_call=True)(answer)
@@ -654,17 +642,16 @@ def _gates_read(app, reactions):
     return out
 
 
-def _with_client_store(layout, data, views=()):
+def _with_client_store(layout, data):
     """``layout`` (a component or a function of none giving one) with the client store
     (``store-client``: the constants and the composed reactions that ``assets/dampviz.js``
-    reads) and the views' sent stores as the first children of its root."""
+    reads) and the sent store as the first children of its root."""
     if layout is None:
         raise ValueError("install: set app.layout first (install adds the client store to it)")
 
     def with_store(root):
         stores = [dcc.Store(id=ids.STORE_CLIENT, data=data, storage_type="memory"),
-                  dcc.Store(id=JOIN_SENT, data={}, storage_type="memory"),
-                  *[dcc.Store(id=v.sent, data={}, storage_type="memory") for v in views]]
+                  dcc.Store(id=ids.SENT, data={}, storage_type="memory")]
         kids = getattr(root, "children", None)
         if isinstance(root, html.Div) and isinstance(kids, (list, tuple)):
             root.children = [*stores, *kids]
@@ -714,7 +701,7 @@ def install(app, parts, views, join=None) -> Page:
     # Dash validates the callbacks against the first layout function's value, kept from the
     # first assignment: forget it, so the layout with the client store is the one validated
     app.validation_layout = None
-    app.layout = _with_client_store(app.layout, reactions.client_data(), views)
+    app.layout = _with_client_store(app.layout, reactions.client_data())
     page = Page(views=views, join=join, reactions=reactions)
     app.dampviz = page
     return page

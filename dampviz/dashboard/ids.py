@@ -95,13 +95,10 @@ def gate(view: str) -> str:
 KICK = "kick"
 
 
-SENT_PREFIX = "sent-"
-
-
-def sent(view: str) -> str:
-    """Id of a view's sent store: the digests of the outputs its last answer drew (written by
-    its server callback, read back as a State, so an unchanged output is not sent again)."""
-    return SENT_PREFIX + view
+#: the sent store: {"id.property": digest} of the outputs the answers drew, every view's and the
+#: strip's (written by the answer callback, read back as a State, so an unchanged output is not
+#: sent again); one store for the whole page
+SENT = "sent"
 
 # --- top selectors -----------------------------------------------------------------------------------
 SELECT_VEHICLE = "select-vehicle"

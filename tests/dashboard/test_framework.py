@@ -54,7 +54,7 @@ def test_a_view_is_one_declaration_and_one_line_in_the_list(monkeypatch):
     assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"]
     assert {ids.KICK, "toy-scale"} <= {i["id"] for i in cb["inputs"]}
     assert cb["inputs"][0]["id"].startswith('{"adjuster"')        # the click sliders
-    assert {"gate-toy", "sent-toy"} <= {s["id"] for s in cb["state"]}
+    assert {"gate-toy", ids.SENT} <= {s["id"] for s in cb["state"]}
     assert not any(c is not cb and not c.get("clientside_function")
                    and "toy-out" in c["output"] for c in app._callback_list)
     router = next(r for r in app.dampviz.reactions
@@ -198,10 +198,11 @@ def test_no_javascript_in_python_strings():
 
 
 def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
-    """A view's answer carries the digests of its outputs in its sent store; asked again with
-    that store as the browser then holds it, the unchanged outputs are answered no_update (not
-    sent, not re-rendered), and a changed one is sent with its new digest. Outputs that other
-    callbacks also write (the strip, the R map, the band line) are always sent."""
+    """An answer carries the digests of its outputs in the sent store (one for the page, every
+    view's and the strip's); asked again with that store as the browser then holds it, the
+    unchanged outputs are answered no_update (not sent, not re-rendered), and a changed one is
+    sent with its new digest. Outputs that other callbacks also write (the R map, the band
+    line) are always sent."""
     import json
     from conftest import strip_request
 
@@ -210,27 +211,26 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
 
     def ask(gate, sent, view="rig", out="graph-rig.figure"):
         body = callback_request(app, out, values={(ids.gate(view), "data"): gate,
-                                                  (ids.sent(view), "data"): sent},
+                                                  (ids.SENT, "data"): sent},
                                 changed=[f"{ids.gate(view)}.data"])
         r = client.post("/_dash-update-component", json=body)
         assert r.status_code == 200
         return json.loads(r.data)["response"]
 
     first = ask(g, {})
-    assert {"graph-rig", "graph-rig-sweep", ids.SUMMARY_STRIP, ids.sent("rig")} <= set(first)
-    sent = first[ids.sent("rig")]["data"]
-    assert set(sent) == {"graph-rig.figure", "graph-rig-sweep.figure",
-                         f"{ids.RIG_TIME_OUT}.children"}
+    assert {"graph-rig", "graph-rig-sweep", ids.SUMMARY_STRIP, ids.SENT} <= set(first)
+    sent = first[ids.SENT]["data"]
+    assert {"graph-rig.figure", "graph-rig-sweep.figure",
+            f"{ids.RIG_TIME_OUT}.children", ids.SUMMARY_STRIP + ".children"} <= set(sent)
     again = ask(g, sent)
-    assert not {"graph-rig", "graph-rig-sweep", ids.sent("rig")} & set(again)
-    assert ids.SUMMARY_STRIP in again              # the join's store was not given
-    # the join (the strip and the axle readouts) has its own store, shared by every view
-    joined = first[ids.sent("join")]["data"]
-    assert ids.SUMMARY_STRIP + ".children" in joined
+    assert not {"graph-rig", "graph-rig-sweep", ids.SUMMARY_STRIP, ids.SENT} & set(again)
+    assert ids.SUMMARY_STRIP in ask(g, {k: v for k, v in sent.items()
+                                        if not k.startswith(ids.SUMMARY_STRIP)})
+    # the strip's digest serves every view's answer (the strip is the same component)
     body = callback_request(app, "graph-histogram.figure", changed=[f"{ids.gate('hist')}.data"],
                             values={(ids.gate("hist"), "data"): dict(
                                 g, view=_hist_view_values(app)),
-                                    (ids.sent("join"), "data"): joined})
+                                    (ids.SENT, "data"): sent})
     hist_answer = json.loads(client.post("/_dash-update-component", json=body).data)["response"]
     assert "graph-histogram" in hist_answer and ids.SUMMARY_STRIP not in hist_answer
     # another setup: the figure and the info change, and their digests with them
@@ -238,12 +238,14 @@ def test_an_output_the_browser_already_shows_is_not_sent_again(app, client):
     was = g["setup"]["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
     s2 = with_clicks(g["setup"], "front", "ls_bump", was + 1)
     moved = ask({**g, "setup": s2}, sent)
-    assert "graph-rig" in moved and moved[ids.sent("rig")]["data"] != sent
+    assert "graph-rig" in moved and moved[ids.SENT]["data"] != sent
     # a browser that shows something else (a reload: an empty store) gets everything
     assert "graph-rig" in ask(g, None)
-    # a view whose outputs all change with every move keeps no store (its write would cost)
+    # a view whose outputs all change with every move keeps no digests (the store's write
+    # would cost): its answer sends its figure and leaves the store as it is
     frf = next(v for v in app.dampviz.views if v.name == "frf")
-    assert frf.skippable == [] and ids.sent("frf") not in ask(g, {}, "frf", "graph-frf.figure")
+    frf_answer = ask(g, sent, "frf", "graph-frf.figure")
+    assert frf.skippable == [] and "graph-frf" in frf_answer and ids.SENT not in frf_answer
     # what other callbacks write too is never skipped
     hist = next(v for v in app.dampviz.views if v.name == "hist")
     keys = hist.output_keys()

@@ -57,7 +57,7 @@ def test_a_move_is_answered_as_the_views_callback_answers_the_routers_gate(app, 
     r = client.post("/_dash-update-component", json=_move_body(app, was + 1))
     assert r.status_code == 200, r.get_data(as_text=True)[:300]
     moved = r.get_json()["response"]
-    assert {"graph-frf", "frf-info", ids.SUMMARY_STRIP, ids.sent("join")} <= set(moved)
+    assert {"graph-frf", "frf-info", ids.SUMMARY_STRIP, ids.SENT} <= set(moved)
     assert not {"graph-rig", "graph-histogram", "graph-criterion"} & set(moved)   # one view
     new, move = sess.slider_move(s, FRONT_LS, was + 1, None)
     assert move == {"target": "front", "adjuster": "ls_bump", "step": 1}
