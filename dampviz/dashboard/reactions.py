@@ -182,12 +182,9 @@ def _side_outputs(app, reg):
     outputs: the renderer makes a store update for every declared output's component on every
     call, written or not (``handleClientside``), and each walks every mounted component."""
     heard = {_key(i) for r in reg for i in r["inputs"]}
-    for cb in getattr(app, "_callback_list", []):
-        for d in cb.get("inputs", []):
-            cid = d["id"]
-            heard.add((cid if not cid.startswith("{") else json.dumps(json.loads(cid),
-                                                                       sort_keys=True),
-                       d["property"]))
+    for cb in getattr(app, "_callback_list", []):   # a pattern Input hears no plain id
+        heard.update((d["id"], d["property"]) for d in cb.get("inputs", [])
+                     if not d["id"].startswith("{"))
     return {_key(o) for r in reg for o in r["outputs"]
             if not isinstance(o.component_id, dict) and not getattr(o, "allow_duplicate", False)
             and _key(o) not in heard}
