@@ -523,7 +523,7 @@ def _install_answer(app, views, join):
             "gate_inputs": [deps.pos(d) for d in v.gate_inputs],
             "inputs": [deps.pos(d) for d in v.inputs],
             "gate": deps.pos(State(v.gate, "data")),
-            "kick": {f"{v.gate}.data"},
+            "gated": {f"{v.gate}.data"},      # its gate written (or kicked, see route)
             "mine": {f"{d.component_id}.{d.component_property}" for d in v.inputs
                      if isinstance(d, Input)}})
     join_slots = [out_slot(o) for o in join.outputs()]
@@ -562,14 +562,14 @@ def _install_answer(app, views, join):
             k = args[at_kick]
             if isinstance(k, dict) and k.get("view") in by_name:
                 fired.add(f"{views[by_name[k['view']]].gate}.data")
-        hit = [i for i, p in enumerate(plan) if p["kick"] & fired]
+        hit = [i for i, p in enumerate(plan) if p["gated"] & fired]
         if not hit:
             hit = [i for i, p in enumerate(plan) if p["mine"] & fired]
         if not hit:
             return None
         vi = open_i if open_i in hit else hit[0]
         p = plan[vi]
-        keyed = sorted(t for t in fired if t in p["kick"] or t in p["mine"])
+        keyed = sorted(t for t in fired if t in p["gated"] or t in p["mine"])
         return vi, args[p["gate"]], keyed
 
     def answer(*args):

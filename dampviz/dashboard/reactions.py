@@ -180,7 +180,10 @@ def _side_outputs(app, reg):
     gate only the answer callback reads as a State). The composed function writes these with
     ``dash_clientside.set_props``, and only when they change, instead of declaring them as
     outputs: the renderer makes a store update for every declared output's component on every
-    call, written or not (``handleClientside``), and each walks every mounted component."""
+    call, written or not (``handleClientside``), and each walks every mounted component.
+    An output another callback also writes (``allow_duplicate``: the histogram band's poll
+    flag, switched off by a reaction and on by the answer with most moves) stays declared: a
+    value written on most calls costs one store update declared, three with set_props."""
     heard = {_key(i) for r in reg for i in r["inputs"]}
     for cb in getattr(app, "_callback_list", []):   # a pattern Input hears no plain id
         heard.update((d["id"], d["property"]) for d in cb.get("inputs", [])

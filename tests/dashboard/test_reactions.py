@@ -260,7 +260,11 @@ def test_the_apps_side_outputs_are_heard_by_nothing_and_never_skipped():
     composed = [cb for cb in app._callback_list
                 if (cb.get("clientside_function") or {}).get("function_name") == "composed"]
     assert len(composed) == 1
-    assert not any(f"{k}" in composed[0]["output"].split("...") for k in side)
+    from dash._utils import split_callback_id
+    declared = {f"{o['id']}.{o['property'].split('@')[0]}"
+                for o in split_callback_id(composed[0]["output"])}
+    assert (ids.STORE_SETUP + ".data") in declared and (ids.KICK + ".data") in declared
+    assert not side & declared
     for v in app.dampviz.views:
         keys = v.output_keys()
         assert not any(keys[i] in side for i in v.skippable), v.name
