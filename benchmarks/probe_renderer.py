@@ -115,7 +115,12 @@ def probe(driver, url, tab, moves):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
 
+    from selenium.webdriver.support.ui import WebDriverWait
+
     driver.get(url)
+    # a first start compiles the kernels in the background: wait for the page's layout
+    WebDriverWait(driver, 180).until(lambda d: d.find_elements(
+        By.ID, "slider-bare" if tab == "bare" else tab))
     bb._settle(driver, timeout=120)
     if tab != "bare":
         driver.find_element(By.ID, tab).click()

@@ -193,6 +193,26 @@ def _side_outputs(app, reg):
             and _key(o) not in heard}
 
 
+def _written_only_here(app, reg):
+    """The (id, property) of plain ids that only the reactions write: an output of a reaction
+    and of no callback of ``app`` (the server sets none of them with ``dash.set_props``
+    either: ``tests/dashboard/test_reactions.py`` checks the dashboard's source). The composed
+    callback lists these as States, not Inputs: a value the composed call writes reaches the
+    reactions that read it within that call (as a trigger), so a call of the composed
+    callback by its own output could only be dropped, which the renderer does after the
+    bookkeeping of requesting it (a slider move wrote three such values: the session, the
+    last move and the open gate). The session and the baselines, which server callbacks also
+    write, stay Inputs."""
+    from dash._utils import split_callback_id
+    mine = {_key(o) for r in reg for o in r["outputs"] if not isinstance(o.component_id, dict)}
+    elsewhere = set()
+    for cb in getattr(app, "_callback_list", []):
+        outs = split_callback_id(cb.get("output", ""))
+        for o in outs if isinstance(outs, list) else [outs]:
+            elsewhere.add((o["id"], o["property"].split("@")[0]))
+    return mine - elsewhere
+
+
 def _build(app, registered):
     """Compose ``registered`` reactions into one clientside callback (:class:`Reactions`);
     returns the spec the composed function reads (from the client store)."""
@@ -213,8 +233,9 @@ def _build(app, registered):
             if not isinstance(o.component_id, dict) and _key(o) not in known:
                 known.add(_key(o))
                 args.append(State(o.component_id, o.component_property))
-    # an argument that is an input of any reaction is an Input of the composed callback
-    is_input = {k for r in reg for k in map(_key, r["inputs"])}
+    # an argument that is an input of any reaction is an Input of the composed callback, but
+    # for one only the reactions write (:func:`_written_only_here`): a State
+    is_input = {k for r in reg for k in map(_key, r["inputs"])} - _written_only_here(app, reg)
     ins = [Input(d.component_id, d.component_property) for d in args if _key(d) in is_input]
     sts = [State(d.component_id, d.component_property) for d in args if _key(d) not in is_input]
     order = [d for d in args if _key(d) in is_input] + \

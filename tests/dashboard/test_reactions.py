@@ -24,16 +24,22 @@ TOY_HEARD = (("out", "children"), ("out-ctx", "children"), ("out2", "children"),
              ("x", "children"), ("y", "children"), ("note", "children"))
 
 
-def _composed(rx, heard=TOY_HEARD):
+def _composed(rx, heard=TOY_HEARD, written=(("s", "data"),)):
     """(function, outputs, inputs, states, kwargs) of the one clientside callback
     Reactions.build makes (the states end with the client store), in an app where a server
     callback listens to ``heard`` ((id, property) pairs): an output nobody listens to is
-    written with set_props instead of being declared."""
+    written with set_props instead of being declared; and where another server callback
+    also writes ``written`` (as the session store is, by a restore): a reaction's input that
+    only reactions write is a State of the composed callback."""
     got = []
     app = dash.Dash(__name__)
     if heard:
         app.callback(Output("sink", "children"), [Input(i, p) for i, p in heard])(
             lambda *a: None)
+    if written:
+        app.callback([Output(i, p, allow_duplicate=True) for i, p in written],
+                     Input("restore", "n_clicks"), prevent_initial_call=True)(
+            lambda *a: [None] * len(written))
     app.clientside_callback = lambda js, *deps, **kw: got.append((js, *deps, kw))
     rx.build(app)
     assert len(got) == 1
@@ -121,6 +127,47 @@ def test_one_callback_with_the_union_of_inputs():
     assert [(x.component_id, x.component_property) for x in sts] == [
         (o.component_id, o.component_property) for o in outputs[1:]]
     assert kw["prevent_initial_call"] is False       # B asks for the page's first call
+
+
+@need_node
+def test_an_input_only_reactions_write_is_a_state_and_still_reaches_the_next_reaction():
+    """s.data, which only A writes, is no Input of the composed callback (the renderer would
+    only request the callback again on its own output, then drop the circular call), yet B,
+    which reads it, still runs on A's new value within the call."""
+    rx = _toy()
+    _js, outputs, ins, sts, _kw = _composed(rx, written=())
+    keys_in = [(i.component_id, i.component_property) for i in ins]
+    keys_st = [(x.component_id, x.component_property) for x in sts]
+    assert ("s", "data") not in keys_in and keys_st[0] == ("s", "data")
+    assert keys_in[:2] == [("a", "value"), ("c", "value")]
+    # the arguments: a, c, the pattern's values, then s and the other outputs' values
+    lists = [TOY_LISTS[0], TOY_LISTS[2], TOY_LISTS[3], TOY_LISTS[1]]
+    r = _run(rx, [5, 0, [3, 4], {"n": 1}], [{"prop_id": "a.value", "value": 5}], lists)
+    assert r["out"] == [{"n": 5, "was": 1}, "got 5", "s.data", "NU", "NU", "NU", "NU"]
+
+
+def test_the_composed_callback_hears_the_session_but_not_the_last_move_or_the_gates():
+    """In the app: the session and the baselines, which server callbacks also write, are
+    Inputs of the composed callback; the last move, the chosen baseline and the gates, which
+    only reactions write, are not (nor does any server code set them with set_props)."""
+    import pathlib
+    import re
+    app = create_app(warm=False)
+    composed = [cb for cb in app._callback_list
+                if (cb.get("clientside_function") or {}).get("function_name") == "composed"]
+    heard = {f"{i['id']}.{i['property']}" for i in composed[0]["inputs"]}
+    assert {ids.STORE_SETUP + ".data", ids.STORE_BASELINES + ".data"} <= heard
+    only = {ids.STORE_LAST_MOVE, ids.STORE_BASELINE, ids.gate("hist"), ids.gate("rig"),
+            ids.gate("optimise")}
+    assert not {f"{i}.data" for i in only} & heard
+    src = "\n".join(p.read_text() for p in pathlib.Path(reactions.__file__).parent.rglob("*.py"))
+    targets = set(re.findall(r"set_props\(\s*([A-Za-z_.]+)", src))
+    names = {n for n in dir(ids) if isinstance(getattr(ids, n), str)
+             and getattr(ids, n) in only}
+    assert names and not {f"ids.{n}" for n in names} & targets
+    assert not any("gate" in t for t in targets)
+    from dampviz.dashboard import persistence
+    assert not only & set(persistence.OPTION_CONTROLS.values())
 
 
 def test_an_output_belongs_to_one_reaction():
