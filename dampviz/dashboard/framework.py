@@ -55,12 +55,11 @@ import dampviz as dv
 
 from dash import Input, Output, State, callback_context, dcc, html, no_update
 from dash._callback import NoUpdate
-from dash._utils import split_callback_id
 from dash.exceptions import PreventUpdate
 
 from . import ids, memo, prefetch, warmup
 from . import session as sess
-from .reactions import Reactions
+from .reactions import Reactions, written_by_callbacks
 from .gates import (gate_baselines, gate_units, gate_view, kick_input, read_gate,
                     router_reaction)
 from .session import SLOTS
@@ -606,14 +605,7 @@ def _written_elsewhere(app, mine, side=()):
     """"id.property" of every output of the app's callbacks but those whose output strings are
     in ``mine`` (the answer callback, which answers every view), and of the reactions' ``side``
     outputs (written with set_props, :meth:`Reactions.side_outputs`)."""
-    out = set(side)
-    for cb in app._callback_list:
-        if cb["output"] in mine:
-            continue
-        got = split_callback_id(cb["output"])
-        for o in (got if isinstance(got, list) else [got]):
-            out.add(f"{o['id']}.{o['property'].split('@')[0]}")
-    return out
+    return {*side, *(f"{i}.{p}" for i, p in written_by_callbacks(app, skip=mine))}
 
 
 def _mark_skippable(app, views, own, side=()):

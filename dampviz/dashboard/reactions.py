@@ -203,14 +203,23 @@ def _written_only_here(app, reg):
     bookkeeping of requesting it (a slider move wrote three such values: the session, the
     last move and the open gate). The session and the baselines, which server callbacks also
     write, stay Inputs."""
-    from dash._utils import split_callback_id
     mine = {_key(o) for r in reg for o in r["outputs"] if not isinstance(o.component_id, dict)}
-    elsewhere = set()
+    return mine - written_by_callbacks(app)
+
+
+def written_by_callbacks(app, skip=()) -> set:
+    """(id, property) of every output of ``app``'s callbacks (an ``allow_duplicate`` output
+    under its plain property), but of those whose output strings are in ``skip``; a pattern
+    output's id as its JSON string."""
+    from dash._utils import split_callback_id
+    out = set()
     for cb in getattr(app, "_callback_list", []):
-        outs = split_callback_id(cb.get("output", ""))
-        for o in outs if isinstance(outs, list) else [outs]:
-            elsewhere.add((o["id"], o["property"].split("@")[0]))
-    return mine - elsewhere
+        if cb.get("output", "") in skip:
+            continue
+        got = split_callback_id(cb.get("output", ""))
+        for o in got if isinstance(got, list) else [got]:
+            out.add((o["id"], o["property"].split("@")[0]))
+    return out
 
 
 def _build(app, registered):
