@@ -8,8 +8,15 @@ For each tab (and the bare app), after two warm-up moves, it moves the front LS 
   with React's devtools hook, the way React DevTools finds them), ``dash renders`` among them
   (layout components re-rendered: a wrapper and the component it draws count once, per commit),
   and ``commits`` (React commits);
-- ``notifications``: Redux store notifications (each runs every mounted wrapper's selector);
+- ``notifications``: Redux store notifications, and ``passes`` among them: the changes outside
+  the layout (a callback's step, loading, paths), after each of which react-redux runs every
+  mounted component's selector at once unless a render is already pending (a layout change
+  schedules the app's render, and the selectors wait for it): an upper bound of such passes;
 - ``mounted``: Dash layout components mounted on the tab;
+- ``store update``: what one store update the renderer does outside a render costs the page
+  [ms] (a copy of the paths set 30 times after the moves: react-redux then runs every mounted
+  component's selector at once, as it does on each step of a callback's way through the
+  renderer: requested, prioritized, executing, loading, executed, stored);
 - the move's timeline [ms from the key press]: the request sent, its response handled (the
   fetch resolved: later than the server's answer when the main thread is busy meanwhile), and
   the graph's last DOM change.
@@ -72,8 +79,17 @@ window.__REACT_DEVTOOLS_GLOBAL_HOOK__ = {
 ARM_JS = r"""
 var P = window.__probe, st = window.store, gid = arguments[0];
 if (!P.armed) {
-  P.armed = true; P.notes = 0; P.t0 = 0; P.fetch = null; P.resp = null; P.dom = null;
-  st.subscribe(function () { if (P.on) { P.notes++; } });
+  P.armed = true; P.notes = 0; P.passes = 0; P.t0 = 0; P.fetch = null; P.resp = null; P.dom = null;
+  var prev = st.getState();
+  st.subscribe(function () {
+    var now = st.getState();
+    if (P.on) {
+      P.notes++;
+      // a change the app container does not map (not the layout): every selector runs now
+      if (now !== prev && now.layout === prev.layout) { P.passes++; }
+    }
+    prev = now;
+  });
   document.addEventListener('keydown', function () { P.t0 = performance.now(); }, true);
   var of = window.fetch;
   window.fetch = function (u) {
@@ -91,9 +107,19 @@ if (!P.armed) {
       .observe(g, {subtree: true, childList: true, attributes: true, characterData: true});
   }
 }
-P.on = true; P.commits = 0; P.renders = 0; P.wrappers = 0; P.notes = 0; P.fetch = null;
+P.on = true; P.commits = 0; P.renders = 0; P.wrappers = 0; P.notes = 0; P.passes = 0;
+P.fetch = null;
 P.resp = null; P.dom = null;
 return 1;
+"""
+
+#: one store update outside a render: every mounted wrapper's selector runs [ms per update]
+UPDATE_JS = r"""
+var st = window.store, n = 30, t0 = performance.now();
+for (var i = 0; i < n; i++) {
+  st.dispatch({type: 'SET_PATHS', payload: Object.assign({}, st.getState().paths)});
+}
+return (performance.now() - t0) / n;
 """
 
 READ_JS = r"""
@@ -106,6 +132,7 @@ var paths = {};      // one wrapper per layout path (its component also gets the
    if (f.child) { walk(f.child); } f = f.sibling; } })(root[k]);
 var mounted = Object.keys(paths).length;
 return {commits: P.commits, renders: P.renders, wrappers: P.wrappers, notes: P.notes,
+        passes: P.passes,
         fetch: P.fetch, resp: P.resp, dom: P.dom, mounted: mounted};
 """
 
@@ -139,6 +166,9 @@ def probe(driver, url, tab, moves):
         time.sleep(0.4)
         bb._settle(driver)
         rows.append(driver.execute_script(READ_JS))
+    update_ms = [driver.execute_script(UPDATE_JS) for _ in range(3)]
+    for r in rows:
+        r["update"] = statistics.median(update_ms)
     return rows
 
 
@@ -155,9 +185,9 @@ def main(argv=None):
     ap.add_argument("--raw", action="store_true", help="also print every move's numbers")
     args = ap.parse_args(argv)
     tabs = ["bare", *[t for t in args.tabs.split(",") if t]]
-    print("| tab | mounted | renders | dash renders | commits | notifications | request sent [ms] |"
-          " response handled [ms] | graph's last DOM change [ms] |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| tab | mounted | store update [ms] | renders | dash renders | commits | notifications |"
+          " passes | request sent [ms] | response handled [ms] | graph's last DOM change [ms] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     servers = {}
     try:
         for kind in ("bare", "app"):
@@ -171,9 +201,11 @@ def main(argv=None):
                 rows = probe(d, f"http://127.0.0.1:{servers[kind][1]}/", tab, args.moves)
             finally:
                 d.quit()
-            print(f"| {tab} | {_med(rows, 'mounted'):.0f} | {_med(rows, 'renders'):.0f} | "
+            print(f"| {tab} | {_med(rows, 'mounted'):.0f} | {_med(rows, 'update'):.2f} | "
+                  f"{_med(rows, 'renders'):.0f} | "
                   f"{_med(rows, 'wrappers'):.0f} | {_med(rows, 'commits'):.0f} | "
-                  f"{_med(rows, 'notes'):.0f} | {_med(rows, 'fetch'):.0f} | "
+                  f"{_med(rows, 'notes'):.0f} | {_med(rows, 'passes'):.0f} | "
+                  f"{_med(rows, 'fetch'):.0f} | "
                   f"{_med(rows, 'resp'):.0f} | {_med(rows, 'dom'):.0f} |", flush=True)
             if args.raw:
                 print(json.dumps(rows))

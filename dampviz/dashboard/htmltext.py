@@ -4,8 +4,10 @@ A callback that returns components as ``children`` makes the Dash renderer mount
 them anew, and each new component costs the page a store update (several ms apiece on a page of
 this size): the summary strip alone is ~30 components, the histogram view ~100. The views that
 repaint on every move therefore build their components as usual (pure builders, testable on
-their own) and send them as one string of HTML into a :func:`block` (a ``dcc.Markdown`` with raw
-HTML allowed): one prop, no component mounted per move.
+their own) and send them as one string of HTML into a :func:`block` (an :class:`HtmlBlock`, drawn
+by ``assets/htmlblock.js``): one prop, no component mounted per move, and nothing parsed but the
+HTML itself (a ``dcc.Markdown`` with raw HTML allowed, used before, parsed the string as Markdown
+and built a React element per node: ~9 ms per move on the histogram tab).
 
 Only static markup converts: ``html.*`` components with text, numbers, class, style, title,
 role, ``aria-*``/``data-*`` and table spans. Every text and attribute is escaped.
@@ -16,7 +18,7 @@ from __future__ import annotations
 import html as _html
 import re
 
-from dash import dcc
+from dash.development.base_component import Component
 
 _VOID = frozenset(("br", "hr", "img", "wbr"))
 _ATTR = {"className": "class", "htmlFor": "for", "colSpan": "colspan", "rowSpan": "rowspan",
@@ -49,8 +51,7 @@ def _attrs(props) -> str:
 def to_html(node) -> str:
     """HTML text of a component tree (html.* components, strings, numbers, lists, None).
 
-    Newlines in text become spaces: the text goes into one Markdown HTML block, which a blank
-    line would end."""
+    Newlines in text become spaces (as HTML lays them out anyway)."""
     if node is None:
         return ""
     if isinstance(node, (list, tuple)):
@@ -71,14 +72,35 @@ def to_html(node) -> str:
 
 
 def page(node) -> str:
-    """The ``children`` string of a :func:`block` showing ``node`` (always one HTML block: it
-    starts with a block tag, so Markdown leaves the text inside alone). The wrapper has
+    """The ``children`` string of a :func:`block` showing ``node``. The wrapper has
     ``display: contents`` (assets/style.css): its children lay out as the block's own."""
     text = to_html(node)
     return f'<div class="html-block">{text}</div>' if text else ""
 
 
+class HtmlBlock(Component):
+    """A ``div`` whose content is the HTML text in ``children`` (a string from :func:`page`).
+
+    Drawn by ``assets/htmlblock.js`` (``window.dampviz.HtmlBlock``), which sets the text as
+    the div's inner HTML: the page parses it once, as the browser parses any HTML, with no
+    component per node. Only the server writes ``children``, and only with :func:`page`,
+    which escapes every text and attribute (:func:`to_html`)."""
+
+    _children_props: list = []
+    _base_nodes = ["children"]
+    _namespace = "dampviz"
+    _type = "HtmlBlock"
+
+    def __init__(self, children=None, id=None, className=None, style=None, **kwargs):
+        self._prop_names = ["children", "id", "className", "style"]
+        self._valid_wildcard_attributes = []
+        self.available_properties = list(self._prop_names)
+        self.available_wildcard_properties = []
+        args = {k: v for k, v in (("id", id), ("className", className), ("style", style))
+                if v is not None}
+        super().__init__(children=children, **args, **kwargs)
+
+
 def block(cid, node=None, className=None, **kw):
     """The component an every-move HTML output goes into (its ``children`` is :func:`page`)."""
-    return dcc.Markdown(page(node) if node is not None else "", id=cid, className=className,
-                        dangerously_allow_html=True, **kw)
+    return HtmlBlock(page(node) if node is not None else "", id=cid, className=className, **kw)

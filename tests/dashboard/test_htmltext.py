@@ -1,9 +1,10 @@
 """The HTML-text outputs (dampviz/dashboard/htmltext.py): static components sent as one escaped
-Markdown HTML block, saying exactly what the components say."""
+string of HTML into an HtmlBlock (assets/htmlblock.js), saying exactly what the components say."""
 
 from __future__ import annotations
 
 import html.parser
+import json
 
 import dash
 import pytest
@@ -11,6 +12,7 @@ from dash import html as H
 
 from dampviz.dashboard import htmltext
 
+from clientside import ASSETS, need_node, run
 from conftest import hist_summary
 
 
@@ -45,7 +47,7 @@ def test_html_text_keeps_text_classes_and_styles_escaped():
     assert ("span", {"class": "lab", "title": 'say "hi"'}) in tags
     assert ("span", {"style": "font-size: 10px; border-top-color: #fff"}) in tags
     assert ("td", {"colspan": "2"}) in tags
-    assert "<b>" not in s and "\n" not in s          # escaped, one Markdown HTML block
+    assert "<b>" not in s and "\n" not in s          # escaped, newlines as spaces
 
 
 def test_html_text_refuses_interactive_components():
@@ -75,3 +77,34 @@ def test_summary_strip_text_equals_its_components():
     assert text == texts(kids)
     assert "R front" in text and "FL LS bump" in text and " %" in text
     assert sum(1 for t, a in tags if a.get("class", "").startswith("sum-item")) == len(kids)
+
+
+def test_a_block_is_one_html_block_component_whose_children_is_the_page():
+    node = H.Div([H.B("FL: "), "18.2 % < 20 %"], className="verdict")
+    b = htmltext.block("x-id", node, className="verdict-row")
+    j = b.to_plotly_json()
+    assert (j["namespace"], j["type"]) == ("dampviz", "HtmlBlock")   # window.dampviz.HtmlBlock
+    assert j["props"] == {"children": htmltext.page(node), "id": "x-id",
+                          "className": "verdict-row"}
+    assert j["props"]["children"] == ('<div class="html-block"><div class="verdict">'
+                                      "<b>FL: </b>18.2 % &lt; 20 %</div></div>")
+    assert htmltext.block("empty").children == ""
+
+
+@need_node
+def test_the_html_block_draws_its_children_text_as_the_divs_inner_html():
+    page = htmltext.page(H.Span("a < b", className="val"))
+    out = run(f"""
+    window.React = {{createElement: function (tag, props) {{ return {{tag: tag, props: props}}; }}}};
+    vm.runInThisContext(fs.readFileSync({json.dumps(str(ASSETS / "htmlblock.js"))}, 'utf8'));
+    var H = window.dampviz.HtmlBlock;
+    out([H({{id: "t", className: "c", style: {{color: "red"}}, children: {json.dumps(page)}}}),
+         H({{id: "u", children: {{props: {{}}}}}}), H({{id: "v"}})]);
+    """, files=())
+    shown, odd, none = out
+    assert shown == {"tag": "div", "props": {"id": "t", "className": "c",
+                                             "style": {"color": "red"},
+                                             "dangerouslySetInnerHTML": {"__html": page}}}
+    # anything but a string (a component, nothing) shows as nothing, never as markup
+    assert odd["props"]["dangerouslySetInnerHTML"] == {"__html": ""}
+    assert none["props"]["dangerouslySetInnerHTML"] == {"__html": ""}
