@@ -1,6 +1,8 @@
 """The histogram view's road-seed band (issue 23): computed in the background after the move's
 answer, read by a poll that never computes, shown as mean ± half-width with band verdicts."""
 
+import html
+import re
 import time
 
 import pytest
@@ -19,8 +21,8 @@ def s():
 
 
 def _text(children):
-    if isinstance(children, str):
-        return children
+    if isinstance(children, str):             # the line's HTML text: what it shows
+        return html.unescape(re.sub(r"<[^>]*>", "", children))
     if isinstance(children, (list, tuple)):
         return "".join(_text(c) for c in children)
     return _text(getattr(children, "children", "") or "")
@@ -100,3 +102,10 @@ def test_a_marginal_band_reads_marginal():
     text = _text(line)
     assert "FL MARGINAL" in text and "FR MARGINAL" in text
     assert "(90 % band of the mean)" in text
+    # what the answer and the poll send: one HTML string (no components mounted per move)
+    # that shows the same text, the verdict's colour class kept
+    sent = histband.line(summary)
+    assert isinstance(sent, str) and _text(sent) == text
+    assert '<b class="warn">FL MARGINAL</b>' in sent
+    panel = histband.panel().children[0]
+    assert panel.to_plotly_json()["type"] == "HtmlBlock" and panel.id == "hist-band"

@@ -33,7 +33,7 @@ from dash import Input, Output, State, dcc, html, no_update
 
 import dampviz as dv
 
-from .. import ids, memo, services
+from .. import htmltext, ids, memo, services
 from ..background import after_answer
 from ..reactions import clientside
 
@@ -139,10 +139,17 @@ def band_children(summary):
                                 "marginal.", className="unit")])
 
 
+def line(summary):
+    """The band line's HTML text (the ``children`` of its :func:`htmltext.block`)."""
+    return htmltext.page(band_children(summary))
+
+
 def panel():
     """The band line and its poll (off until an answer without the band switches it on)."""
     return html.Div(className="info-line hist-band", children=[
-        html.Div(id=ids.HIST_BAND, children=band_children(None)),
+        # one HTML string, not components: a line of new components per move made the
+        # renderer reset each one's state after it mounted, one store update apiece
+        htmltext.block(ids.HIST_BAND, band_children(None)),
         dcc.Interval(id=ids.HIST_BAND_POLL, interval=POLL_MS, disabled=True, n_intervals=0,
                      max_intervals=-1)])
 
@@ -159,7 +166,7 @@ def update(s, source="lap"):
         return "", True
     if summary is None:
         schedule(s)                             # the road-seed band, after this answer
-    return band_children(summary), summary is not None
+    return line(summary), summary is not None
 
 
 def poll(n, g):
@@ -174,7 +181,7 @@ def poll(n, g):
     except Exception:  # noqa: BLE001
         return no_update, True
     if summary is not None:
-        return band_children(summary), True
+        return line(summary), True
     schedule(s)
     return no_update, False
 
