@@ -8,6 +8,11 @@
  * <details>) is held: the newest figure is kept, and drawn when the graph comes near the
  * viewport (IntersectionObserver). The promise dcc.Graph waits on resolves then. Graphs
  * without the class draw as before. Plotly is wrapped once, when it has loaded.
+ *
+ * A graph beside the one a view is about (class "second-graph", style.graph(...,
+ * second=True): the rig's CPL sweep beside its CPL plot) draws one frame later: its
+ * Plotly.react waits for the next animation frame (the newest figure kept), so the main graph
+ * paints first instead of waiting on both.
  */
 (function () {
     "use strict";
@@ -21,11 +26,34 @@
         return r.width > 0 && r.height > 0 && r.bottom > -MARGIN * h && r.top < (1 + MARGIN) * h;
     }
 
+    var waiting = new Map();    // second graph's div -> {self, args, promise, resolve, reject}
+    var react0 = null;          // Plotly.react itself
+
+    function later(self, args, box) {
+        var w = waiting.get(box);
+        if (!w) {
+            w = {};
+            w.promise = new Promise(function (res, rej) { w.resolve = res; w.reject = rej; });
+            waiting.set(box, w);
+            requestAnimationFrame(function () {
+                setTimeout(function () {        // after the frame that painted the main graph
+                    waiting.delete(box);
+                    Promise.resolve().then(function () { return react0.apply(w.self, w.args); })
+                        .then(w.resolve, w.reject);
+                }, 0);
+            });
+        }
+        w.self = self;
+        w.args = Array.prototype.slice.call(args);
+        return w.promise;
+    }
+
     function install() {
         var P = window.Plotly;
         if (!P || typeof P.react !== "function") { return false; }
         if (P.__dampvizLazy) { return true; }
         var react = P.react;
+        react0 = react;
         var seen = new IntersectionObserver(function (entries) {
             entries.forEach(function (e) {
                 if (!e.isIntersecting) { return; }
@@ -38,6 +66,8 @@
             });
         }, {rootMargin: (100 * MARGIN) + "% 0px"});
         P.react = function (gd) {
+            var second = gd && gd.closest ? gd.closest(".second-graph") : null;
+            if (second) { return later(this, arguments, second); }
             var box = gd && gd.closest ? gd.closest(".lazy-graph") : null;
             if (!box || near(box)) {
                 var h0 = box && held.get(box);

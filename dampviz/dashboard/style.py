@@ -208,13 +208,15 @@ GRAPH_CONFIG = {"displaylogo": False, "responsive": True, "modeBarButtonsToRemov
                 "toImageButtonOptions": {"format": "png", "scale": 2}}
 
 
-def graph(graph_id, height="100%", message="computing…", lazy=False):
+def graph(graph_id, height="100%", message="computing…", lazy=False, second=False):
     """A dcc.Graph of a view, with the common config and a placeholder message. ``lazy``: a
     graph usually below the fold, drawn only when it comes near the viewport (the newest figure
-    it was given; ``assets/lazygraph.js``), so a slider move does not wait on it."""
+    it was given; ``assets/lazygraph.js``), so a slider move does not wait on it. ``second``: a
+    graph beside the one the view is about, drawn one animation frame after it (the newest
+    figure it was given), so the main graph paints first."""
+    cls = "graph" + (" lazy-graph" if lazy else "") + (" second-graph" if second else "")
     return dcc.Graph(id=graph_id, figure=empty_figure(message), config=GRAPH_CONFIG,
-                     className="graph lazy-graph" if lazy else "graph",
-                     style={"height": height})
+                     className=cls, style={"height": height})
 
 
 def upload_box(upload_id, label, class_name="upload-mini"):

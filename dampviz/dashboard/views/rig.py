@@ -77,7 +77,9 @@ def layout():
         ]),
         html.Div(className="two-col", children=[
             html.Div(className="col", children=[graph(ids.GRAPH_RIG, _GRAPH_HEIGHT)]),
-            html.Div(className="col", children=[graph(ids.GRAPH_RIG_SWEEP, _GRAPH_HEIGHT)]),
+            # the sweep beside the CPL plot draws one frame after it (the CPL plot first)
+            html.Div(className="col", children=[graph(ids.GRAPH_RIG_SWEEP, _GRAPH_HEIGHT,
+                                                      second=True)]),
         ])])
 
 
