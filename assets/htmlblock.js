@@ -1,8 +1,9 @@
 /* dampviz's HtmlBlock component (dampviz/dashboard/htmltext.py): a div whose content is the
  * HTML text in its `children`, set as the div's inner HTML. The server builds that text from
  * html.* components with every text and attribute escaped (htmltext.to_html); the outputs that
- * change on every slider move (the summary strip, the verdicts, the corner tables) use it, so
- * one prop changes and no component is mounted or parsed per node. */
+ * change on every slider move (the summary strip, the verdicts, the corner and setup tables,
+ * the band line, the rig's table) use it, so one prop changes and no component is mounted or
+ * parsed per node. */
 (function () {
     "use strict";
     var R = window.React;

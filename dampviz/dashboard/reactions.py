@@ -200,9 +200,9 @@ def _written_only_here(app, reg):
     callback lists these as States, not Inputs: a value the composed call writes reaches the
     reactions that read it within that call (as a trigger), so a call of the composed
     callback by its own output could only be dropped, which the renderer does after the
-    bookkeeping of requesting it (a slider move wrote three such values: the session, the
-    last move and the open gate). The session and the baselines, which server callbacks also
-    write, stay Inputs."""
+    bookkeeping of requesting it (a slider move wrote two such values, the last move and the
+    open gate, beside the session). The session and the baselines, which server callbacks
+    also write, stay Inputs: the session's round is the one left per move."""
     mine = {_key(o) for r in reg for o in r["outputs"] if not isinstance(o.component_id, dict)}
     return mine - written_by_callbacks(app)
 
