@@ -13,6 +13,9 @@
  * second=True): the rig's CPL sweep beside its CPL plot) draws one frame later: its
  * Plotly.react waits for the next animation frame (the newest figure kept), so the main graph
  * paints first instead of waiting on both.
+ *
+ * A panel mounted only while open (a <details> with data-open-store, the vehicle panel's
+ * fields) tells its store when it opens or closes (at the end).
  */
 (function () {
     "use strict";
@@ -134,6 +137,17 @@
     }, {rootMargin: (100 * MARGIN) + "% 0px"});
     document.addEventListener("toggle", function (e) {
         if (e.target && parts.has(e.target)) { report(e.target.getAttribute("data-seen-store")); }
+    }, true);
+    /* Panels whose contents exist only while they are open: a <details> with
+     * data-open-store="<store id>" (the vehicle panel's fields). The store gets true or false
+     * on every toggle (a click, the keyboard, a callback's "open"), and a server callback fills
+     * or empties the contents: folded, they cost the renderer nothing on a slider move. */
+    document.addEventListener("toggle", function (e) {
+        var el = e.target;
+        var store = el && el.getAttribute ? el.getAttribute("data-open-store") : null;
+        if (!store || !window.dash_clientside ||
+            typeof window.dash_clientside.set_props !== "function") { return; }
+        window.dash_clientside.set_props(store, {data: !!el.open});
     }, true);
     setInterval(function () {
         parts.forEach(function (_on, el) { if (!el.isConnected) { parts.delete(el); } });

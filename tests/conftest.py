@@ -65,6 +65,19 @@ def layout_values(layout):
     return comps
 
 
+def open_panels(layout):
+    """``layout`` as the browser shows it with the vehicle panel open and the direct rows
+    mounted (both exist only then: dampviz/dashboard/controls.py), for a request that carries
+    their fields. Returns ``layout``, changed in place."""
+    from dampviz.dashboard import controls, ids
+
+    comps = layout_values(layout)
+    s = comps[ids.STORE_SETUP].data
+    comps[ids.VEHICLE_GRID].children = controls.vehicle_rows(s["clicks"]["vehicle"])
+    comps[ids.DIRECT_ROWS].children = controls.direct_rows(s)
+    return layout
+
+
 def callback_request(app, output_startswith, layout=None, values=None, changed=None):
     """Build the request body of the callback with an output starting with
     ``output_startswith`` from a fresh layout, with ``values`` {(id, prop): value} overriding

@@ -11,8 +11,8 @@ from dash.testing.wait import until
 from selenium.webdriver.common.keys import Keys
 
 from dampviz.units import KMH_PER_MPH
-from test_dashboard_browser import (SLOW, idle, no_console_errors, open_tab, start,  # noqa: F401
-                                    text_of, warm_numba_kernels)
+from test_dashboard_browser import (SLOW, idle, no_console_errors, open_tab,  # noqa: F401
+                                    open_vehicle_panel, start, text_of, warm_numba_kernels)
 
 pytestmark = pytest.mark.browser
 
@@ -53,6 +53,7 @@ def _decimals(text):
 def test_imperial_fields_round_and_never_drift(dash_duo):
     start(dash_duo)
     open_tab(dash_duo, "tab-hist", "graph-histogram")
+    open_vehicle_panel(dash_duo)
     every = VELOCITY_FIELDS + SPEED_FIELDS + PANEL
     si = _fields(dash_duo, every)
     until(lambda: _options(dash_duo).get("road_speed_kmh") is not None, timeout=10)

@@ -13,7 +13,7 @@ from dampviz.units import round_display
 from test_browser_laptime import _text
 from test_browser_session import _value
 from test_dashboard_browser import (SLOW, _requests_of, idle, no_console_errors, open_tab,
-                                    slider_value, start,
+                                    open_vehicle_panel, slider_value, start,
                                     warm_numba_kernels)  # noqa: F401 (module fixture)
 
 pytestmark = pytest.mark.browser
@@ -49,6 +49,7 @@ def test_units_switch(dash_duo):
     start(dash_duo)
     drv = dash_duo.driver
     open_tab(dash_duo, "tab-hist", "graph-histogram")
+    open_vehicle_panel(dash_duo)
     bin_si = float(_field(dash_duo, "input-hist-bin-front"))
     zone_si = float(_field(dash_duo, "input-hist-zone-front"))
     mass_kg = float(_field(dash_duo, MASS))
@@ -106,6 +107,7 @@ def test_units_switch(dash_duo):
     until(lambda: float(_field(dash_duo, "input-hist-bin-front")) == pytest.approx(
         _shown(bin_si / 1e3, "velocity"), abs=1e-9), timeout=10)
     assert float(_field(dash_duo, "input-hist-zone-front")) == pytest.approx(_shown(zone_si / 1e3, "velocity"), abs=1e-9)
+    open_vehicle_panel(dash_duo)                    # folded again after the reload
     until(lambda: float(_field(dash_duo, MASS)) == pytest.approx(_shown(mass_kg, "mass"), abs=1e-9), timeout=SLOW)
     assert _text(dash_duo, MASS_LABEL) == "total mass [lb]"
     assert float(_field(dash_duo, "input-v-rms")) == pytest.approx(_shown(rms_si / 1e3, "velocity"), abs=1e-9)

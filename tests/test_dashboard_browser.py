@@ -90,6 +90,14 @@ def open_tab(duo, tab_id, graph_id=None):
         until(lambda: figure_json(duo, graph_id) not in (None, "[]"), timeout=SLOW)
 
 
+def open_vehicle_panel(duo):
+    """Open the vehicle panel the way a click on its summary does; its fields exist only while
+    it is open (filled by the server on the toggle): wait for them."""
+    duo.driver.execute_script("document.getElementById('details-vehicle').open = true")
+    until(lambda: duo.driver.execute_script(
+        "return document.querySelectorAll('#vehicle-grid input').length") > 0, timeout=SLOW)
+
+
 def start(duo):
     import app as appmod
 
@@ -357,6 +365,7 @@ def test_import_vehicle_label(dash_duo, tmp_path):
     dash_duo.wait_for_contains_text("#select-vehicle", "Stiff front car (from sheet "
                                     "stiff_sheet.csv)", timeout=SLOW)
     field = _sid({"type": "vehicle-field", "field": "k_wheel_front_n_m"})
+    open_vehicle_panel(dash_duo)
     until(lambda: dash_duo.driver.execute_script(
         "return document.getElementById(arguments[0]).value;", field) == "70", timeout=SLOW)
     dash_duo.wait_for_contains_text("#table-setup", "Stiff front car", timeout=SLOW)

@@ -15,7 +15,7 @@ from dampviz.dashboard import session as sess
 from dampviz.dashboard.views import frf, rig
 from dampviz.frf import state_matrix
 
-from conftest import hist_summary, callback_request, layout_values
+from conftest import hist_summary, callback_request, layout_values, open_panels
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -97,8 +97,10 @@ def test_layout_opens_on_iso_a_motion_with_the_preset_and_the_note(app):
     assert "far from typical" in comps["vehicle-atypical-flag"].children
     note = " ".join(_texts(comps["vehicle-atypical"]))
     assert "pitch inertia (half car): 250 kg·m²" in note and "0.63 m" in note
-    assert comps[json.dumps({"field": "i_pitch_half_kg_m2", "type": "vehicle-field"},
-                            separators=(",", ":"))].value == 250.0
+    field = json.dumps({"field": "i_pitch_half_kg_m2", "type": "vehicle-field"},
+                       separators=(",", ":"))
+    assert field not in comps and comps["vehicle-grid"].children == []   # folded: not mounted
+    assert layout_values(open_panels(app.layout()))[field].value == 250.0
 
 
 def test_atypical_note_follows_the_vehicle():
@@ -114,8 +116,8 @@ def test_a_pitch_inertia_edit_updates_the_note(app, s):
     client = app.server.test_client()
     field = json.dumps({"field": "i_pitch_half_kg_m2", "type": "vehicle-field"},
                        separators=(",", ":"))
-    body = callback_request(app, "..store-setup.data", values={(field, "value"): 1200.0},
-                            changed=[f"{field}.value"])
+    body = callback_request(app, "..store-setup.data", layout=open_panels(app.layout()),
+                            values={(field, "value"): 1200.0}, changed=[f"{field}.value"])
     r = client.post("/_dash-update-component", json=body)
     assert r.status_code == 200, r.get_data(as_text=True)[:300]
     resp = r.get_json()["response"]

@@ -236,8 +236,9 @@ def test_rig_criterion_and_frf_in_imperial():
 
 # ---- the left column's fields (panelunits) through the controls' callback ------------------------
 def _post(app, client, output, values, changed):
-    from conftest import callback_request
-    body = callback_request(app, output, values=values, changed=changed)
+    from conftest import callback_request, open_panels
+    body = callback_request(app, output, layout=open_panels(app.layout()), values=values,
+                            changed=changed)
     r = client.post("/_dash-update-component", json=body)
     assert r.status_code == 200, r.get_data(as_text=True)[:300]
     return r.get_json()

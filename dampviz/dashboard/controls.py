@@ -177,45 +177,76 @@ def _corner_panel(clicks, ranges, per_corner):
                     children=corner_cards(clicks, ranges) if per_corner else [])
 
 
-def _direct_panel(s):
+def direct_rows(s, units="si"):
+    """The direct-mode rows of session ``s`` (a head, then one row per damper parameter: its
+    label and a front and a rear field), written in ``units``. They exist only in direct mode:
+    ~30 components that the Dash renderer would otherwise walk, hidden, on every store update
+    of a slider move."""
     rows = [html.Div(className="direct-head", children=[
         html.Span(""), html.Span("front"), html.Span("rear")])]
     shown = sess.direct_display(s)
     for p in sess.DAMPER_PARAMS:
-        cells = [html.Span(panelunits.direct_label(p), className="direct-label",
+        cells = [html.Span(panelunits.direct_label(p, units), className="direct-label",
                            id={"type": panelunits.DIRECT_LABEL, "param": p})]
         for axle in dv.AXLES:
-            cells.append(dcc.Input(id=ids.direct_input(axle, p), type="number",
-                                   value=shown[axle][p], debounce=True, min=0,
+            field = ids.direct_input(axle, p)
+            cells.append(dcc.Input(id=field, type="number", debounce=True, min=0,
+                                   value=panelunits.to_fields([field], [shown[axle][p]],
+                                                              units)[0],
                                    className=f"num-input {axle}"))
         rows.append(html.Div(className="direct-row", children=cells))
+    return rows
+
+
+def _direct_panel(s):
     return html.Div(id=ids.PANEL_DIRECT, style=panel_styles(s["mode"], False)[0],
                     className="direct-panel", children=[
                         dcc.RadioItems(id=ids.RADIO_DIRECT_AT, value=s["direct_at"],
                                        inline=True, className="radio",
                                        options=[{"label": "values at the damper", "value": "damper"},
                                                 {"label": "values at the wheel", "value": "wheel"}]),
-                        *rows,
+                        html.Div(id=ids.DIRECT_ROWS, children=direct_rows(s)
+                                 if s["mode"] == "direct" else []),
                         html.Div(className="hint", children="Equal LS and HS coefficients give a "
                                  "linear damper (the thesis' linear studies).")])
 
 
-def _vehicle_panel(vehicle):
+def vehicle_rows(vehicle, units="si"):
+    """The vehicle panel's rows (label with its unit, field) of vehicle dict ``vehicle``,
+    written in ``units``. They exist only while the panel is open (:func:`vehicle_grid`): ~60
+    components the renderer would otherwise walk, folded away, on every store update."""
     rows = []
-    for name, label, unit, scale in VEHICLE_PANEL_FIELDS:
+    for name, label, _unit, _scale in VEHICLE_PANEL_FIELDS:
+        field = ids.vehicle_input(name)
         rows.append(html.Div(className="veh-row", children=[
-            html.Span(f"{label} [{unit}]", className="veh-label",
+            html.Span(panelunits.vehicle_label(name, units), className="veh-label",
                       id={"type": panelunits.VEH_LABEL, "field": name}),
-            dcc.Input(id=ids.vehicle_input(name), type="number", debounce=True,
-                      value=vehicle_display_value(vehicle, name),
+            dcc.Input(id=field, type="number", debounce=True,
+                      value=panelunits.to_fields(
+                          [field], [vehicle_display_value(vehicle, name)], units)[0],
                       className="num-input")]))
+    return rows
+
+
+def vehicle_grid(is_open, s, units):
+    """The vehicle panel's fields: the session's vehicle in the fields' units while the panel
+    is open (``is_open``, written by assets/lazypanel.js on the panel's toggle), none while it
+    is folded."""
+    if not is_open:
+        return []
+    sess.setups_of(s)
+    return vehicle_rows(s["clicks"]["vehicle"], units or "si")
+
+
+def _vehicle_panel(vehicle):
     flag, note = atypical_children(dv.Vehicle.from_dict(vehicle))
-    return html.Details(id=ids.DETAILS_VEHICLE, className="vehicle-panel", children=[
+    return html.Details(id=ids.DETAILS_VEHICLE, className="vehicle-panel",
+                        **{"data-open-store": ids.STORE_VEHICLE_OPEN}, children=[
         html.Summary(["Vehicle: springs, bars, tyres, masses, MR, heights, inertia",
                       html.Span(id=ids.VEHICLE_ATYPICAL_FLAG, className="atypical-flag",
                                 children=flag)]),
         html.Div(id=ids.VEHICLE_ATYPICAL, className="atypical-note", children=note),
-        html.Div(className="veh-grid", children=rows),
+        html.Div(id=ids.VEHICLE_GRID, className="veh-grid", children=[]),
         html.Div(className="hint", children="Values apply on Enter or when the field loses focus. "
                  "Rates are at the wheel; an empty bump-stop gap is none."),
         *newvehicle.layout()])
@@ -308,6 +339,7 @@ def layout(s, opts):
         html.Div(id=ids.BASELINE_LABEL, className="baseline-label", children="no baseline pinned"),
         _vehicle_panel(s["clicks"]["vehicle"]),
         dcc.Store(id=ids.STORE_PANEL_FIELD_UNITS, data="si"),
+        dcc.Store(id=ids.STORE_VEHICLE_OPEN, data=False),
     ])
 
 
@@ -421,6 +453,10 @@ def register(app, reactions):
     def update_session(**kw):
         return change_session(kw)
 
+    app.callback(Output(ids.VEHICLE_GRID, "children"), Input(ids.STORE_VEHICLE_OPEN, "data"),
+                 State(ids.STORE_SETUP, "data"), State(ids.STORE_PANEL_FIELD_UNITS, "data"),
+                 prevent_initial_call=True)(vehicle_grid)
+
 
 CONTROL_INPUTS = dict(
     direct=Input(DIRECT_INPUTS, "value"), vehicle_fields=Input(VEHICLE_INPUTS, "value"),
@@ -449,6 +485,7 @@ CONTROL_OUTPUTS = dict(
     panel_direct=Output(ids.PANEL_DIRECT, "style"), panel_clicks=Output(ids.PANEL_CLICKS, "style"),
     panel_corners=Output(ids.PANEL_CORNERS, "style"),
     corner_cards=Output(ids.PANEL_CORNERS, "children"),
+    direct_rows=Output(ids.DIRECT_ROWS, "children"),
     vehicle_note=Output(ids.VEHICLE_NOTE, "children"),
     atypical_flag=Output(ids.VEHICLE_ATYPICAL_FLAG, "children"),
     atypical=Output(ids.VEHICLE_ATYPICAL, "children"),
@@ -539,6 +576,10 @@ def change_session(kw):
         out["panel_units"] = units
     out["panel_direct"], out["panel_clicks"], out["panel_corners"] = panel_styles(
         new["mode"], new["per_corner"])
+    if new["mode"] != s["mode"]:                     # the rows exist in direct mode only
+        shown = out["panel_units"] if isinstance(out["panel_units"], str) else \
+            kw.get("panel_units") or "si"
+        out["direct_rows"] = direct_rows(new, shown) if new["mode"] == "direct" else []
     if new["per_corner"] != s["per_corner"] or sync == EVERYTHING:
         out["corner_cards"] = (corner_cards(sess.clicks_of(new), sess.ranges_of(new))
                                if new["per_corner"] else [])

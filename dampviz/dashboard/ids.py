@@ -129,6 +129,7 @@ CHECK_PER_CORNER = "check-per-corner"
 PANEL_CLICKS = "panel-clicks"
 PANEL_CORNERS = "panel-corners"
 PANEL_DIRECT = "panel-direct"
+DIRECT_ROWS = "direct-rows"           # the direct-mode rows: mounted only in direct mode
 RADIO_DIRECT_AT = "radio-direct-at"   # "damper" | "wheel"
 BUTTON_PIN = "button-pin-baseline"
 BUTTON_CLEAR_PIN = "button-clear-baseline"
@@ -149,6 +150,8 @@ def unpin_slot(slot: str) -> dict:
     """Id of the "clear baseline ``slot``" button."""
     return {"type": UNPIN_SLOT, "slot": slot}
 DETAILS_VEHICLE = "details-vehicle"
+VEHICLE_GRID = "vehicle-grid"         # the vehicle panel's fields: mounted only while it is open
+STORE_VEHICLE_OPEN = "store-vehicle-open"   # the vehicle panel is open (assets/lazypanel.js)
 BUTTON_APPLY_VEHICLE = "button-apply-vehicle"
 
 # --- views ----------------------------------------------------------------------------------------------

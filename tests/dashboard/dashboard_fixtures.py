@@ -12,7 +12,8 @@ from dampviz.dashboard import services
 from dampviz.dashboard import session as sess
 from dampviz.dashboard import histchoices
 
-from conftest import callback_request, component_texts as _texts, strip_request  # noqa: F401
+from conftest import (callback_request, component_texts as _texts, open_panels,  # noqa: F401
+                      strip_request)
 
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -80,7 +81,8 @@ def _models():
 def _post(app, client, output, values, changed):
     if output == "summary-strip.children":        # the strip: the session in a view's gate
         values, changed = strip_request(app, values)
-    body = callback_request(app, output, values=values, changed=changed)
+    body = callback_request(app, output, layout=open_panels(app.layout()), values=values,
+                            changed=changed)
     r = client.post("/_dash-update-component", json=body)
     assert r.status_code == 200, r.get_data(as_text=True)[:300]
     return r.get_json()

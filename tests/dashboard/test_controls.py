@@ -63,3 +63,76 @@ def test_a_vehicle_change_moves_the_zone_fields(app, client, s):
     want = round(dv.roll_damper_velocity(car).damper_velocity_front_m_s * 1000, 1)
     assert resp["input-hist-zone-front"]["value"] == want
     assert "motion ratio front 0.63 → 0.7" in resp["vehicle-note"]["children"]
+
+
+def _fields(tree):
+    """{id string: value} of every dcc.Input in a component tree (objects or response JSON)."""
+    found = {}
+
+    def walk(c):
+        if isinstance(c, (list, tuple)):
+            for k in c:
+                walk(k)
+            return
+        d = c.to_plotly_json() if hasattr(c, "to_plotly_json") else c
+        if not isinstance(d, dict) or "props" not in d:
+            return
+        if d.get("type") == "Input" and isinstance(d["props"].get("id"), dict):
+            found[json.dumps(d["props"]["id"], sort_keys=True)] = d["props"].get("value")
+        walk(d["props"].get("children"))
+    walk(tree)
+    return found
+
+
+def _labels(tree):
+    d = [c.to_plotly_json() if hasattr(c, "to_plotly_json") else c for c in tree]
+    out = []
+    for row in d:
+        for cell in row["props"]["children"]:
+            cell = cell.to_plotly_json() if hasattr(cell, "to_plotly_json") else cell
+            if cell["type"] == "Span" and cell["props"].get("children"):
+                out.append(cell["props"]["children"])
+    return out
+
+
+def test_the_vehicle_fields_exist_only_while_the_panel_is_open_in_the_fields_units(s):
+    assert controls.vehicle_grid(False, s, "si") == []
+    assert controls.vehicle_grid(None, s, "imperial") == []
+    edited = sess.set_vehicle_field(s, "k_wheel_front_n_m", 70000.0)
+    si = controls.vehicle_grid(True, edited, "si")
+    assert len(si) == len(controls.VEHICLE_PANEL_FIELDS)
+    key = json.dumps({"type": "vehicle-field", "field": "k_wheel_front_n_m"}, sort_keys=True)
+    assert _fields(si)[key] == 70.0                                   # N/mm
+    assert "wheel rate front [N/mm]" in _labels(si)
+    imp = controls.vehicle_grid(True, edited, "imperial")
+    assert _fields(imp)[key] == round(70000.0 * 0.0254 / 4.4482216152605)   # 400 lbf/in
+    assert "wheel rate front [lbf/in]" in _labels(imp)
+    mass = json.dumps({"type": "vehicle-field", "field": "m_total_kg"}, sort_keys=True)
+    assert _fields(imp)[mass] == round(services.setup_of(s).vehicle.m_total_kg / 0.45359237)
+
+
+def test_the_direct_rows_exist_in_direct_mode_only(app, client, s):
+    ans = _post(app, client, "store-setup.data", {("store-setup", "data"): s,
+                                                  ("radio-mode", "value"): "direct"},
+                ["radio-mode.value"])
+    resp = ans["response"]
+    direct = resp["store-setup"]["data"]
+    assert direct["mode"] == "direct"
+    rows = resp["direct-rows"]["children"]
+    assert len(rows) == 1 + len(sess.DAMPER_PARAMS)                  # the head, one per param
+    shown = sess.direct_display(direct)
+    got = _fields(rows)
+    for axle in dv.AXLES:
+        for p in sess.DAMPER_PARAMS:
+            key = json.dumps({"type": "direct-coef", "axle": axle, "param": p}, sort_keys=True)
+            assert got[key] == shown[axle][p]
+    back = _post(app, client, "store-setup.data", {("store-setup", "data"): direct,
+                                                   ("radio-mode", "value"): "clicks"},
+                 ["radio-mode.value"])["response"]
+    assert back["direct-rows"]["children"] == []
+    assert back["store-setup"]["data"]["mode"] == "clicks"
+    # a change that keeps the mode leaves the rows alone
+    again = _post(app, client, "store-setup.data", {("store-setup", "data"): s,
+                                                    ("button-reset", "n_clicks"): 1},
+                  ["button-reset.n_clicks"])["response"]
+    assert "direct-rows" not in again

@@ -70,3 +70,27 @@ def test_the_rig_sweep_is_the_only_second_graph_and_a_second_graph_is_marked_so(
     layout = app.layout() if callable(app.layout) else app.layout
     walk(layout)
     assert found == ["graph-rig-sweep"]
+
+
+def test_a_panel_with_an_open_store_tells_it_on_every_toggle_and_nothing_else_does():
+    out = run(f"""
+    var listeners = [];
+    document.addEventListener = function (type, f, capture) {{
+        listeners.push([type, f, capture]); }};
+    var sets = [];
+    window.dash_clientside.set_props = function (id, props) {{ sets.push([id, props]); }};
+    vm.runInThisContext(fs.readFileSync({json.dumps(str(ASSETS / "lazygraph.js"))}, 'utf8'));
+    function details(store, open) {{
+        return {{open: open, getAttribute: function (k) {{
+            return k === "data-open-store" ? store : null; }}}};
+    }}
+    var toggles = listeners.filter(function (l) {{ return l[0] === "toggle"; }});
+    function fire(el) {{ toggles.forEach(function (l) {{ l[1]({{target: el}}); }}); }}
+    fire(details("store-vehicle-open", true));
+    fire(details("store-vehicle-open", false));
+    fire(details(null, true));                      // another <details>: not reported
+    out({{sets: sets, capture: toggles.map(function (l) {{ return l[2]; }})}});
+    """, extra=SETUP, files=())
+    assert out["sets"] == [["store-vehicle-open", {"data": True}],
+                           ["store-vehicle-open", {"data": False}]]
+    assert all(out["capture"])                       # toggle does not bubble: caught on the way
