@@ -215,7 +215,13 @@ def _new_vehicle(driver, tab_index):
     from selenium.webdriver.common.keys import Keys
 
     driver.execute_script("document.getElementById('details-vehicle').open = true;")
-    box = driver.execute_script("return document.getElementById(arguments[0]);", MASS_ID)
+    t_end = time.time() + 30         # the panel's fields are mounted once it has opened
+    box = None
+    while box is None and time.time() < t_end:
+        box = driver.execute_script("return document.getElementById(arguments[0]);", MASS_ID)
+        time.sleep(0.05)
+    if box is None:
+        raise RuntimeError("the vehicle panel's fields did not appear")
     box.clear()
     box.send_keys(str(1526 + tab_index + 1), Keys.ENTER)
     _settle(driver)

@@ -228,14 +228,39 @@ def vehicle_rows(vehicle, units="si"):
     return rows
 
 
-def vehicle_grid(is_open, s, units):
+def vehicle_grid(is_open, s, units, shown=None, vehicle_changed=False):
     """The vehicle panel's fields: the session's vehicle in the fields' units while the panel
-    is open (``is_open``, written by assets/lazypanel.js on the panel's toggle), none while it
-    is folded."""
+    is open (``is_open``, written by assets/lazygraph.js on the panel's toggle), none while it
+    is folded.
+
+    ``vehicle_changed``: called because the session's vehicle changed (the controls' callback
+    writes the panel's "far from typical" flag then), with ``shown`` {field: value} what the
+    fields show. A grid that shows that vehicle is left alone (no_update: an edit does not
+    rebuild the fields under the engineer's cursor); one that does not (filled from the
+    session of before a restore that was still on its way) is written again."""
     if not is_open:
-        return []
+        return no_update if vehicle_changed else []
     sess.setups_of(s)
-    return vehicle_rows(s["clicks"]["vehicle"], units or "si")
+    vehicle, units = s["clicks"]["vehicle"], units or "si"
+    if vehicle_changed and shown and _shows(shown, vehicle, units):
+        return no_update
+    return vehicle_rows(vehicle, units)
+
+
+def _shows(shown, vehicle, units):
+    """Whether the fields' values ``shown`` {field: value} are vehicle ``vehicle`` in
+    ``units``."""
+    if set(shown) != {f for f, *_ in VEHICLE_PANEL_FIELDS}:
+        return False
+    for field, value in shown.items():
+        fid = ids.vehicle_input(field)
+        want = panelunits.to_fields([fid], [vehicle_display_value(vehicle, field)], units)[0]
+        if (value is None) != (want is None):
+            return False
+        if want is not None and (not isinstance(value, (int, float)) or isinstance(value, bool)
+                                 or abs(value - want) > 1e-9 * max(1.0, abs(want))):
+            return False
+    return True
 
 
 def _vehicle_panel(vehicle):
@@ -453,9 +478,15 @@ def register(app, reactions):
     def update_session(**kw):
         return change_session(kw)
 
-    app.callback(Output(ids.VEHICLE_GRID, "children"), Input(ids.STORE_VEHICLE_OPEN, "data"),
-                 State(ids.STORE_SETUP, "data"), State(ids.STORE_PANEL_FIELD_UNITS, "data"),
-                 prevent_initial_call=True)(vehicle_grid)
+    @app.callback(Output(ids.VEHICLE_GRID, "children"), Input(ids.STORE_VEHICLE_OPEN, "data"),
+                  Input(ids.VEHICLE_ATYPICAL_FLAG, "children"), State(ids.STORE_SETUP, "data"),
+                  State(ids.STORE_PANEL_FIELD_UNITS, "data"), State(VEHICLE_INPUTS, "value"),
+                  State(VEHICLE_INPUTS, "id"), prevent_initial_call=True)
+    def fill_vehicle_grid(is_open, _flag, s, units, values, field_ids):
+        shown = {i.get("field"): v for i, v in zip(field_ids or [], values or [])
+                 if isinstance(i, dict)}
+        return vehicle_grid(is_open, s, units, shown,
+                            vehicle_changed=ctx.triggered_id == ids.VEHICLE_ATYPICAL_FLAG)
 
 
 CONTROL_INPUTS = dict(

@@ -136,3 +136,28 @@ def test_the_direct_rows_exist_in_direct_mode_only(app, client, s):
                                                     ("button-reset", "n_clicks"): 1},
                   ["button-reset.n_clicks"])["response"]
     assert "direct-rows" not in again
+
+
+def test_a_vehicle_change_rewrites_a_grid_that_shows_another_vehicle_only(s):
+    from dash import no_update
+
+    def shown(session, units="si"):
+        return {json.loads(k)["field"]: v
+                for k, v in _fields(controls.vehicle_rows(session["clicks"]["vehicle"],
+                                                          units)).items()}
+    new = sess.set_vehicle_field(s, "m_total_kg", 1500.0)
+    # filled from the session of before (a restore still on its way): written again
+    rows = controls.vehicle_grid(True, new, "si", shown(s), vehicle_changed=True)
+    mass = json.dumps({"type": "vehicle-field", "field": "m_total_kg"}, sort_keys=True)
+    assert _fields(rows)[mass] == 1500.0
+    # already showing it (the engineer's own edit): left alone, the cursor stays
+    assert controls.vehicle_grid(True, new, "si", shown(new), vehicle_changed=True) is no_update
+    assert controls.vehicle_grid(True, new, "imperial", shown(new, "imperial"),
+                                 vehicle_changed=True) is no_update
+    # shown in the other units, or not filled yet: written
+    assert isinstance(controls.vehicle_grid(True, new, "imperial", shown(new),
+                                            vehicle_changed=True), list)
+    assert isinstance(controls.vehicle_grid(True, new, "si", {}, vehicle_changed=True), list)
+    # folded: a vehicle change leaves the empty grid alone, a fold empties it
+    assert controls.vehicle_grid(False, new, "si", {}, vehicle_changed=True) is no_update
+    assert controls.vehicle_grid(False, new, "si") == []
