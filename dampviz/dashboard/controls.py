@@ -250,11 +250,12 @@ def vehicle_grid(is_open, s, units, shown=None, vehicle_changed=False):
 def _shows(shown, vehicle, units):
     """Whether the fields' values ``shown`` {field: value} are vehicle ``vehicle`` in
     ``units``."""
-    if set(shown) != {f for f, *_ in VEHICLE_PANEL_FIELDS}:
+    fields = [f for f, *_ in VEHICLE_PANEL_FIELDS]
+    if set(shown) != set(fields):
         return False
-    for field, value in shown.items():
-        fid = ids.vehicle_input(field)
-        want = panelunits.to_fields([fid], [vehicle_display_value(vehicle, field)], units)[0]
+    wanted = panelunits.to_fields([ids.vehicle_input(f) for f in fields],
+                                  [vehicle_display_value(vehicle, f) for f in fields], units)
+    for value, want in zip((shown[f] for f in fields), wanted):
         if (value is None) != (want is None):
             return False
         if want is not None and (not isinstance(value, (int, float)) or isinstance(value, bool)

@@ -151,7 +151,7 @@ def unpin_slot(slot: str) -> dict:
     return {"type": UNPIN_SLOT, "slot": slot}
 DETAILS_VEHICLE = "details-vehicle"
 VEHICLE_GRID = "vehicle-grid"         # the vehicle panel's fields: mounted only while it is open
-STORE_VEHICLE_OPEN = "store-vehicle-open"   # the vehicle panel is open (assets/lazypanel.js)
+STORE_VEHICLE_OPEN = "store-vehicle-open"   # the vehicle panel is open (assets/lazygraph.js)
 BUTTON_APPLY_VEHICLE = "button-apply-vehicle"
 
 # --- views ----------------------------------------------------------------------------------------------
