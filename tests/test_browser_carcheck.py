@@ -19,7 +19,7 @@ from dampviz.dashboard import services
 from dampviz.dashboard import session as sess
 
 from test_dashboard_browser import (SLOW, _choose, _radio, _sid, figure_json, no_console_errors,
-                                    open_tab, start, text_of, upload)
+                                    open_tab, open_vehicle_panel, start, text_of, upload)
 
 pytestmark = pytest.mark.browser
 
@@ -145,7 +145,7 @@ def test_travel_and_laps(dash_duo, tmp_path):
     _look(dash_duo, "hist-travel-part")
     dash_duo.wait_for_contains_text("#travel-info", "no bump-stop gap set", timeout=SLOW)
     until(lambda: _names(dash_duo, "graph-travel") == list(dv.CORNERS), timeout=SLOW)
-    dash_duo.driver.execute_script("document.getElementById('details-vehicle').open = true")
+    open_vehicle_panel(dash_duo)            # its fields are mounted once it has opened
     _type(_field(dash_duo, "bump_stop_gap_damper_front_m"), 20)
     read = dv.read_log(path)
     want = dv.travel_histogram(read, bump_stop_gap_m={"front": 0.020, "rear": None})
@@ -174,7 +174,7 @@ def test_new_vehicle(dash_duo):
     the panel shows its values; an edit, then Download JSON: the file reads back to that
     vehicle with the edit."""
     start(dash_duo)
-    dash_duo.driver.execute_script("document.getElementById('details-vehicle').open = true")
+    open_vehicle_panel(dash_duo)            # its fields are mounted once it has opened
     _choose(dash_duo, "select-vehicle-preset", "Formula Student car")
     name = dash_duo.find_element("#input-new-vehicle-name")
     name.send_keys("FS 2026")

@@ -275,6 +275,8 @@ def test_layout_any_screen(dash_duo, size):
     # the buttons still on screen
     driver.execute_script("var d = document.getElementById('details-vehicle');"
                           "if (d) { d.open = true; }")
+    until(lambda: driver.execute_script(       # its fields are mounted once it has opened
+        "return document.querySelectorAll('#vehicle-grid input').length") > 0, timeout=SLOW)
     for frac, where in ((0.5, "half way"), (1.0, "to its end")):
         driver.execute_script("var c = document.getElementById('control-column');"
                               "c.scrollTop = arguments[0] * c.scrollHeight;", frac)
