@@ -18,8 +18,13 @@ For each tab (and the bare app), after two warm-up moves, it moves the front LS 
   component's selector at once, as it does on each step of a callback's way through the
   renderer: requested, prioritized, executing, loading, executed, stored);
 - the move's timeline [ms from the key press]: the request sent, its response handled (the
-  fetch resolved: later than the server's answer when the main thread is busy meanwhile), and
-  the graph's last DOM change.
+  fetch resolved: later than the server's answer when the main thread is busy meanwhile),
+  ``Plotly.react`` called on the view's graph, and the graph's last DOM change;
+- where the request's time goes, from the browser's Resource Timing (the network stack's clock,
+  not the page's main thread): ``server`` [ms], the request sent to its first byte back (the
+  server's work and the HTTP exchange), and ``main thread busy`` [ms], its last byte received
+  to the renderer handling it (the page was busy with other work meanwhile); and how long
+  ``Plotly.react`` ran (its synchronous part) [ms].
 
 Usage::
 
@@ -101,6 +106,19 @@ if (!P.armed) {
     }
     return of.apply(this, arguments);
   };
+  // Plotly.react on the watched graph: when it was called and how long its synchronous part ran
+  if (window.Plotly && !window.Plotly.__probed) {
+    var react = window.Plotly.react;
+    window.Plotly.__probed = true;
+    window.Plotly.react = function (gd) {
+      var t = performance.now(), out = react.apply(this, arguments);
+      var el = typeof gd === 'string' ? document.getElementById(gd) : gd;
+      if (P.on && el && el.closest && el.closest('#' + CSS.escape(P.gid))) {
+        P.react = t - P.t0; P.reactMs = performance.now() - t;
+      }
+      return out;
+    };
+  }
   var g = document.getElementById(gid);
   if (g) {
     new MutationObserver(function () { if (P.on) { P.dom = performance.now() - P.t0; } })
@@ -108,8 +126,9 @@ if (!P.armed) {
   }
 }
 P.on = true; P.commits = 0; P.renders = 0; P.wrappers = 0; P.notes = 0; P.passes = 0;
-P.fetch = null;
-P.resp = null; P.dom = null;
+P.fetch = null; P.gid = gid;
+P.resp = null; P.dom = null; P.react = null; P.reactMs = null;
+performance.clearResourceTimings();
 return 1;
 """
 
@@ -131,8 +150,13 @@ var paths = {};      // one wrapper per layout path (its component also gets the
    f.type && typeof f.type !== 'string') { paths[String(f.memoizedProps.componentPath)] = 1; }
    if (f.child) { walk(f.child); } f = f.sibling; } })(root[k]);
 var mounted = Object.keys(paths).length;
+// the move's last callback request, as the network stack saw it (the page's clock)
+var net = performance.getEntriesByType('resource').filter(function (e) {
+  return e.name.indexOf('_dash-update-component') >= 0; }).pop();
+var server = net ? net.responseStart - net.requestStart : null;
+var busy = net && P.resp !== null ? P.resp - (net.responseEnd - P.t0) : null;
 return {commits: P.commits, renders: P.renders, wrappers: P.wrappers, notes: P.notes,
-        passes: P.passes,
+        passes: P.passes, server: server, busy: busy, react: P.react, reactMs: P.reactMs,
         fetch: P.fetch, resp: P.resp, dom: P.dom, mounted: mounted};
 """
 
@@ -186,8 +210,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     tabs = ["bare", *[t for t in args.tabs.split(",") if t]]
     print("| tab | mounted | store update [ms] | renders | dash renders | commits | notifications |"
-          " passes | request sent [ms] | response handled [ms] | graph's last DOM change [ms] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          " passes | request sent [ms] | server [ms] | main thread busy [ms] "
+          "| response handled [ms] | Plotly.react called [ms] | Plotly.react ran [ms] "
+          "| graph's last DOM change [ms] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     servers = {}
     try:
         for kind in ("bare", "app"):
@@ -205,8 +231,10 @@ def main(argv=None):
                   f"{_med(rows, 'renders'):.0f} | "
                   f"{_med(rows, 'wrappers'):.0f} | {_med(rows, 'commits'):.0f} | "
                   f"{_med(rows, 'notes'):.0f} | {_med(rows, 'passes'):.0f} | "
-                  f"{_med(rows, 'fetch'):.0f} | "
-                  f"{_med(rows, 'resp'):.0f} | {_med(rows, 'dom'):.0f} |", flush=True)
+                  f"{_med(rows, 'fetch'):.0f} | {_med(rows, 'server'):.1f} | "
+                  f"{_med(rows, 'busy'):.1f} | {_med(rows, 'resp'):.0f} | "
+                  f"{_med(rows, 'react'):.0f} | {_med(rows, 'reactMs'):.0f} | "
+                  f"{_med(rows, 'dom'):.0f} |", flush=True)
             if args.raw:
                 print(json.dumps(rows))
     finally:
