@@ -213,6 +213,21 @@ def print_slowest(request, label, times):
             print(line)
 
 
+def component_nodes(tree):
+    """Every component in a tree, in order: dash components, or their JSON (dicts with
+    ``props``, as a callback's response carries them), followed through ``children``."""
+    if isinstance(tree, (list, tuple)):
+        for t in tree:
+            yield from component_nodes(t)
+        return
+    if hasattr(tree, "to_plotly_json"):
+        yield tree
+        yield from component_nodes(getattr(tree, "children", None))
+    elif isinstance(tree, dict) and isinstance(tree.get("props"), dict):
+        yield tree
+        yield from component_nodes(tree["props"].get("children"))
+
+
 def component_texts(node):
     """Every text in a component tree (strings, lists, children), in order."""
     if isinstance(node, str):

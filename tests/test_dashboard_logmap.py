@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 import plotly.graph_objects as go
 import pytest
-from dash.development.base_component import Component
+from conftest import component_nodes
 
 import dampviz as dv
 from dampviz.dashboard import cache, files, logdata
@@ -195,19 +195,10 @@ def test_panel_controls_use_the_exact_ids_and_option_strings(logged):
     ins = logdata.inspect(base)
     body = logmap.body(ins, None)
     found = {}
-
-    def walk(c):
-        if isinstance(c, (list, tuple)):
-            for x in c:
-                walk(x)
-            return
-        if not isinstance(c, Component):
-            return
+    for c in component_nodes(body):
         cid = getattr(c, "id", None)
         if isinstance(cid, dict):
             found[(cid["type"], cid["role"])] = [o["value"] for o in c.options]
-        walk(getattr(c, "children", None))
-    walk(body)
     for r in dv.MAPPING_ROLES:
         assert found[("log-map", r)] == [c for c in ins["columns"] if ins["numeric"][c]]
     assert found[("log-map-unit", "time")] == ["s", "ms", "min"]

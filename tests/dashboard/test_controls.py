@@ -8,6 +8,7 @@ from dampviz.dashboard import controls, services
 from dampviz.dashboard import session as sess
 
 from dashboard_fixtures import app, client, s, with_clicks, _models, _post  # noqa: F401 (fixtures)
+from conftest import component_nodes
 
 
 def test_vehicle_note_names_the_panel_edits(s):
@@ -68,19 +69,10 @@ def test_a_vehicle_change_moves_the_zone_fields(app, client, s):
 def _fields(tree):
     """{id string: value} of every dcc.Input in a component tree (objects or response JSON)."""
     found = {}
-
-    def walk(c):
-        if isinstance(c, (list, tuple)):
-            for k in c:
-                walk(k)
-            return
+    for c in component_nodes(tree):
         d = c.to_plotly_json() if hasattr(c, "to_plotly_json") else c
-        if not isinstance(d, dict) or "props" not in d:
-            return
         if d.get("type") == "Input" and isinstance(d["props"].get("id"), dict):
             found[json.dumps(d["props"]["id"], sort_keys=True)] = d["props"].get("value")
-        walk(d["props"].get("children"))
-    walk(tree)
     return found
 
 
