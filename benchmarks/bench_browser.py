@@ -5,7 +5,7 @@ Usage::
 
     python benchmarks/bench_browser.py [--moves 20] [--loads 5] [--server app|gunicorn|both]
                                        [--root DIR] [--fresh] [--pins 0..3] [--no-bare]
-                                       [--tabs tab-hist,tab-frf] [--repeat N]
+                                       [--tabs tab-hist,tab-frf] [--repeat N] [--beside]
 
 First the bare app (``benchmarks/bare_app.py``: one 700 px graph, four 73-bin bar traces on a
 2 x 2 grid, 4 rectangles, 4 annotations, ``uirevision``, one server callback on a slider) is
@@ -28,6 +28,13 @@ Chromium, and measures:
   (``/_dash-update-component``) it made; and, to show where the wait goes, the time from the
   key press to the first request leaving and the median time a request is in flight. The
   repaint's median and p95 are printed beside the bare app's, as ratios.
+
+With ``--beside`` the bare app stays open in its own Chromium and is moved ``--moves`` times
+again just before each tab; each tab's ratio to that run is printed too. The machine's speed
+drifts over the minutes a repeat takes (the bare app here measured 47 ms in one repeat and 106
+in the next): a tab compared with a bare run a minute away inherits that drift, one compared
+with the run beside it does not (though on that machine the two ratios spread alike: most of the
+spread was from move to move).
 
 The requests are counted by a wrapper around ``window.fetch`` and the DOM changes by a
 MutationObserver, both installed before the page's own scripts run (Chrome DevTools
@@ -300,27 +307,41 @@ def _row(label, times, paints, counts, sent, flight):
             statistics.median(flight))
 
 
-def run_bare(moves, loads=3):
-    """The bare app's page load (median of ``loads``) and its row of the table."""
-    import bare_app
+class BareApp:
+    """The bare app's server and its own Chromium, open for a whole repeat: measured once at
+    the start (:meth:`load`, :meth:`row`) and again beside each tab (``--beside``), so that a
+    tab's ratio compares two apps moved within the same minute."""
 
-    port = _free_port()
-    proc = _start_server("bare", ROOT, port)
-    driver = _driver()
-    try:
-        url = f"http://127.0.0.1:{port}/"
-        _page_load(driver, url, graph=bare_app.GRAPH_ID, ready="")
-        load = statistics.median(_page_load(driver, url, graph=bare_app.GRAPH_ID, ready="")
-                                 for _ in range(loads))
-        res = _moves(driver, None, moves, graph_id=bare_app.GRAPH_ID,
-                     slider_id=bare_app.SLIDER_ID)
-        return load, _row("bare Dash app", *res)
-    finally:
-        driver.quit()
-        _stop(proc)
+    def __enter__(self):
+        import bare_app
+
+        self._app = bare_app
+        self.port = _free_port()
+        self.proc = _start_server("bare", ROOT, self.port)
+        self.driver = _driver()
+        self.url = f"http://127.0.0.1:{self.port}/"
+        return self
+
+    def __exit__(self, *exc):
+        self.driver.quit()
+        _stop(self.proc)
+
+    def load(self, loads=3):
+        """The median page load [ms] of ``loads`` (after one warm load)."""
+        _page_load(self.driver, self.url, graph=self._app.GRAPH_ID, ready="")
+        return statistics.median(_page_load(self.driver, self.url, graph=self._app.GRAPH_ID,
+                                            ready="") for _ in range(loads))
+
+    def row(self, moves, label="bare Dash app"):
+        """A table row of ``moves`` key presses on the bare app's slider."""
+        res = _moves(self.driver, None, moves, graph_id=self._app.GRAPH_ID,
+                     slider_id=self._app.SLIDER_ID)
+        return _row(label, *res)
 
 
-def run(kind, root, moves, fresh=False, pins=0, raw=False, loads=5, tabs=None):
+def run(kind, root, moves, fresh=False, pins=0, raw=False, loads=5, tabs=None, beside=None):
+    """Page loads [ms] and a row per tab; ``beside`` (a :class:`BareApp`): the bare app is moved
+    ``moves`` times just before each tab, and that row follows the tab's in ``rows[i][1]``."""
     port = _free_port()
     proc = _start_server(kind, root, port)
     driver = _driver()
@@ -333,8 +354,9 @@ def run(kind, root, moves, fresh=False, pins=0, raw=False, loads=5, tabs=None):
         for i, (tab_id, label, graph) in enumerate(TABS):
             if tabs and tab_id not in tabs:
                 continue
+            near = beside.row(moves) if beside is not None else None
             times, paints, counts, sent, flight = _moves(driver, tab_id, moves, fresh, i, graph)
-            rows.append(_row(label, times, paints, counts, sent, flight))
+            rows.append((_row(label, times, paints, counts, sent, flight), near))
             if raw:
                 print(f"  {label}: key → repaint per move [ms] "
                       + " ".join(f"{t:.0f}" for t in paints)
@@ -347,14 +369,24 @@ def run(kind, root, moves, fresh=False, pins=0, raw=False, loads=5, tabs=None):
 
 
 def _table(rows, bare=None):
+    """``rows``: (row, the bare app's row measured just before it or None); ``bare``: the bare
+    app's row measured first in this repeat."""
+    near = any(n is not None for _r, n in rows)
     print("| tab | requests/move (median, max) | key → last response median | p95 "
           "| key → repaint median | p95 | × bare median | × bare p95 | key → request sent "
-          "| request in flight |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for label, c_med, c_max, t_med, t_p95, p_med, p_p95, sent, flight in rows:
+          "| request in flight |" + (" bare beside: repaint median | × bare beside median "
+                                     "| × bare beside p95 |" if near else ""))
+    print("|---|---|---|---|---|---|---|---|---|---|" + ("---|---|---|" if near else ""))
+    for row, b2 in rows:
+        label, c_med, c_max, t_med, t_p95, p_med, p_p95, sent, flight = row
         ratio = (f"{p_med / bare[5]:.2f} | {p_p95 / bare[6]:.2f}" if bare else "– | –")
+        extra = ""
+        if near:
+            extra = (f" {b2[5]:.0f} ms | {p_med / b2[5]:.2f} | {p_p95 / b2[6]:.2f} |"
+                     if b2 is not None else " – | – | – |")
         print(f"| {label} | {c_med:g}, {c_max} | {t_med:.0f} ms | {t_p95:.0f} ms "
-              f"| {p_med:.0f} ms | {p_p95:.0f} ms | {ratio} | {sent:.0f} ms | {flight:.0f} ms |")
+              f"| {p_med:.0f} ms | {p_p95:.0f} ms | {ratio} | {sent:.0f} ms | {flight:.0f} ms |"
+              + extra)
 
 
 def main(argv=None):
@@ -376,6 +408,9 @@ def main(argv=None):
     ap.add_argument("--against", default="",
                     help="a second repository (e.g. an export of main) measured in the same run, "
                          "after --root on odd repeats and before it on even ones (A/B)")
+    ap.add_argument("--beside", action="store_true",
+                    help="also move the bare app (kept open) just before each tab and print "
+                         "each tab's ratio to that run beside the first one")
     ap.add_argument("--repeat", type=int, default=1,
                     help="measure everything this many times (the bare app each time)")
     args = ap.parse_args(argv)
@@ -391,16 +426,21 @@ def main(argv=None):
 
 
 def _once(args, tabs, roots):
-    bare = None
-    if not args.no_bare:
-        bare_load, bare = run_bare(args.moves)
+    if args.no_bare:
+        return _measure(args, tabs, roots, None, None)
+    with BareApp() as app:
+        bare_load, bare = app.load(), app.row(args.moves)
         print(f"\nbare Dash app (benchmarks/bare_app.py): page load {bare_load:.0f} ms")
-        _table([bare], bare)
+        _table([(bare, None)], bare)
+        return _measure(args, tabs, roots, bare, app if args.beside else None)
+
+
+def _measure(args, tabs, roots, bare, beside):
     kinds = ("app", "gunicorn") if args.server == "both" else (args.server,)
     for root in roots:
         for kind in kinds:
             load_ms, rows = run(kind, root, args.moves, args.fresh, args.pins, args.raw,
-                                args.loads, tabs)
+                                args.loads, tabs, beside)
             name = "python app.py" if kind == "app" else "gunicorn app:server -w 2"
             how = ("every move a new setup" if args.fresh else
                    "alternating right/left: after the first two, the server has both setups")
