@@ -432,7 +432,9 @@ def _once(args, tabs, roots):
         bare_load, bare = app.load(), app.row(args.moves)
         print(f"\nbare Dash app (benchmarks/bare_app.py): page load {bare_load:.0f} ms")
         _table([(bare, None)], bare)
-        return _measure(args, tabs, roots, bare, app if args.beside else None)
+        if args.beside:                     # kept open, moved again before each tab
+            return _measure(args, tabs, roots, bare, app)
+    return _measure(args, tabs, roots, bare, None)     # closed first, as before --beside
 
 
 def _measure(args, tabs, roots, bare, beside):
