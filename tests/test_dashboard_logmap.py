@@ -231,8 +231,9 @@ def test_figures_label_overflow_bins_and_bump_positive(logged):
     cur = logdata.histograms(sess.default_session(), dict(sess.DEFAULT_OPTIONS),
                              _view(key, range_rear=60, bin_rear=4))
     fig = go.Figure(hv.histogram_figure(cur["corners"], None, cur["zones"], "t"))
-    over = {t.xaxis: t for t in fig.data if t.name == "overflow bins (everything beyond)"}
-    assert [t.showlegend for t in over.values()] == [True] + [False] * (len(over) - 1)
+    named = [t for t in fig.data if t.name == hv.OVERFLOW_NAME]
+    assert sum(bool(t.showlegend) for t in named) == 1        # one legend entry, no points
+    over = {t.xaxis: t for t in named if not t.showlegend}
     assert all(t.fill in (None, "none") for t in over.values())   # outlined, not filled
     # the rear overflow bins hold what lies beyond ±58 mm/s, labelled as such: each a
     # rectangle at the bin's height, its label at the middle of its top

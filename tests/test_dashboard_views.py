@@ -338,10 +338,14 @@ def test_histogram_figure_bars_and_zone_shading():
     assert fl.customdata[1] == f"{fl.x[1]:.0f}" and fl.customdata[0] == fl.customdata[1]
     assert "%{customdata}" in fl.hovertemplate and "mm/s" in fl.hovertemplate
     # the two end bins (everything beyond) drawn apart: outlined, not filled (issue 10), and
-    # hovered as overflow bins; one legend entry for them, on the first corner
-    over = [t for t in fig.data if t.name == "overflow bins (everything beyond)"]
-    assert len(over) == 4 and [t.showlegend for t in over] == [True, False, False, False]
-    assert {t.legendgroup for t in over} == {"overflow"}
+    # hovered as overflow bins; one legend entry for the four corners' end bins, grey (each
+    # corner's are in its axle's colour), with no points, in their legend group
+    over = [t for t in fig.data if t.name == histograms.OVERFLOW_NAME]
+    entry, over = [t for t in over if t.showlegend], [t for t in over if not t.showlegend]
+    assert len(entry) == 1 and entry[0].line.color == style.GREY
+    assert list(entry[0].x) == [None] and entry[0].hoverinfo == "skip"
+    assert len(over) == 4 and {t.legendgroup for t in over} == {"overflow", entry[0].legendgroup}
+    assert [t.line.color for t in over] == [style.FRONT] * 2 + [style.REAR] * 2
     o = over[0]
     assert o.fill in (None, "none") and o.line.color == style.FRONT and o.line.width > 0
     # a rectangle per end bin: up its left edge, along its top at its height, down again; the

@@ -17,6 +17,15 @@ from .histcompare import COMPARE_COLOUR
 #: the legend entry of the end bins (drawn outlined in each corner's bars)
 OVERFLOW_NAME = "overflow bins (everything beyond)"
 
+
+def _overflow_legend():
+    """The end bins' one legend entry: a grey line of no points (each corner's end bins are
+    drawn in the corner's colour, front or rear), in the corners' legend group, so that a click
+    on it shows or hides all four."""
+    return dict(type="scatter", x=[None], y=[None], mode="lines", name=OVERFLOW_NAME,
+                legendgroup="overflow", showlegend=True, hoverinfo="skip",
+                line=dict(color=GREY, width=1.5))
+
 def time_strip_figure(st, revision="log", units="si"):
     """The log's time strip: damper positions [mm or in at the damper, bump +] per corner and
     the vehicle speed [km/h or mph] on a second axis; zooming in x selects the time the
@@ -85,7 +94,7 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
     traces, shapes, annotations, axes = [], [], [], {}
     dom_x = ([0.0, 0.475], [0.525, 1.0])
     dom_y = ([0.56, 1.0], [0.0, 0.44])
-    legend_done = False                      # the end bins' legend entry: on the first corner
+    legend_at = None                         # where the end bins' legend entry goes
     for n, corner in enumerate(("FL", "FR", "RL", "RR")):
         row, col = n // 2, n % 2
         sfx = "" if n == 0 else str(n + 1)
@@ -121,10 +130,10 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
         ends = len(pct) > 2                  # the first and last bins gather what lies beyond
         traces.append(_step_trace(x, pct, width, colour, corner, xa, ya, xd, vu, ends))
         if ends:
-            ov = _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units,
-                                 legend=not legend_done)
+            ov = _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units)
             if ov is not None:
-                legend_done = True
+                if legend_at is None:
+                    legend_at = len(traces)
                 traces.append(ov)
         for name, series, dash, line_colour in overlays:
             b = series.get(corner)
@@ -150,6 +159,8 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
                                              % (xd + 1, round(ft.get("mean_m_s", 0) * vs, xd + 1)
                                                 + 0.0, xd + 1, ft.get("std_m_s", 0) * vs, vu)
                                              + f"%{{x:.{xd}f}} {vu}: %{{y:.2f}} %<extra></extra>"))
+    if legend_at is not None:               # first among the legend's entries, as the bins
+        traces.insert(legend_at, _overflow_legend())
     fig.add_traces(traces)
     # the title and its subtitle lines (a long title wraps) above the top row's subplot titles
     title_lines = 1 + wrap(title, TITLE_CHARS["wide"][0]).count("<br>") if title else 0
@@ -183,13 +194,12 @@ def _step_trace(x, pct, width, colour, corner, xa, ya, xd, vu, ends):
                               "</extra>")
 
 
-def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units, legend):
+def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units):
     """The end bins, which gather everything beyond the range: drawn outlined (no fill), as
     one line trace of the corner (a rectangle per bin that holds time), labelled ("< -288" /
     ">= 288" in the shown velocity unit) above the bin where it holds more than 0.05 % and
-    hovered as an overflow bin. None where both are empty. The
-    legend's "overflow bins" entry is this trace's, on the first corner that has one
-    (``legend``); the others join its legend group."""
+    hovered as an overflow bin. None where both are empty. No legend entry of its own: the
+    four corners' end bins share one (:func:`_overflow_legend`, in their legend group)."""
     vu = display("velocity", units)[1]
     labels = _labels(h, units) or [f"{v:g}" for v in x]
     half = 0.5 * width
@@ -213,7 +223,7 @@ def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units, legend):
     return dict(type="scatter", x=xs, y=ys, text=text, customdata=custom,
                 mode="lines+text", textposition="top center", cliponaxis=False,
                 textfont=dict(size=9, color=colour), line=dict(color=colour, width=1.5),
-                name=OVERFLOW_NAME, legendgroup="overflow", showlegend=legend,
+                name=OVERFLOW_NAME, legendgroup="overflow", showlegend=False,
                 xaxis=xa, yaxis=ya,
                 hovertemplate=f"%{{customdata}} {vu}: %{{y:.2f}} % of time<extra>{corner}"
                               "</extra>")

@@ -19,7 +19,7 @@ from ..reactions import client_state, clientside
 from . import gate_input, histband, histcompare, histlaps, histtravel, logmap, session_state
 from ..histchoices import (field_mm_s, field_shown, hist_view, view_inputs, zone_text,  # noqa: F401
                           view_states)
-from .histfigures import histogram_figure, time_strip_figure  # noqa: F401 (the view's API)
+from .histfigures import OVERFLOW_NAME, histogram_figure, time_strip_figure  # noqa: F401
 
 NAME = "hist"
 TAB = ids.TAB_HIST
