@@ -344,7 +344,8 @@ def test_histogram_figure_bars_and_zone_shading():
     entry, over = [t for t in over if t.showlegend], [t for t in over if not t.showlegend]
     assert len(entry) == 1 and entry[0].line.color == style.GREY
     assert list(entry[0].x) == [None] and entry[0].hoverinfo == "skip"
-    assert len(over) == 4 and {t.legendgroup for t in over} == {"overflow", entry[0].legendgroup}
+    assert len(over) == 4 and {t.legendgroup for t in over} == {entry[0].legendgroup}
+    assert entry[0].legendgroup == "overflow"
     assert [t.line.color for t in over] == [style.FRONT] * 2 + [style.REAR] * 2
     o = over[0]
     assert o.fill in (None, "none") and o.line.color == style.FRONT and o.line.width > 0

@@ -26,6 +26,7 @@ def _overflow_legend():
                 legendgroup="overflow", showlegend=True, hoverinfo="skip",
                 line=dict(color=GREY, width=1.5))
 
+
 def time_strip_figure(st, revision="log", units="si"):
     """The log's time strip: damper positions [mm or in at the damper, bump +] per corner and
     the vehicle speed [km/h or mph] on a second axis; zooming in x selects the time the
