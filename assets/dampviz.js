@@ -184,31 +184,11 @@
         return gates.concat([kick]);
     };
 
-    /* a slider moved (controls.py): its click on its axle's corners (or its corner) in the
-     * session, and the move (the prefetch's hint; "back": true where it undoes the last move
-     * on the same slider, a comparison of two clicks whose both answers the server has, not a
-     * walk worth one more click ahead). The answer callback (framework.py), sent on the same
-     * key press, answers the move; session.slider_move makes the same session and move on the
-     * server. The axle sliders are hidden while per corner is on, the corner sliders exist
-     * only then: neither shows the other's moves, nothing is kept in step. */
-    D.slider = function (_axleVals, _cornerVals, s, last) {
-        var c = window.dash_clientside.callback_context, trig = c.triggered_id;
-        if (!trig || !s || typeof trig !== "object") { return [nu(), nu()]; }
-        var value = c.triggered[0].value;
-        var AXLE = this.AXLE_OF;
-        var corners = trig.axle ? Object.keys(AXLE).filter(function (k) {
-            return AXLE[k] === trig.axle; }) : [trig.corner];
-        // an axle slider shows its axle's first corner: that value is no move (a slider the
-        // server set, as per corner turns off, while the corners differ)
-        var was = s.clicks.corners[corners[0]].clicks[trig.adjuster];
-        if (was === value) { return [nu(), nu()]; }
-        var move = {target: trig.axle || trig.corner, adjuster: trig.adjuster,
-                    step: value > was ? 1 : -1};
-        if (last && last.target === move.target && last.adjuster === move.adjuster &&
-                last.step === -move.step) { move.back = true; }
-        var n = JSON.parse(JSON.stringify(s));
-        corners.forEach(function (k) { n.clicks.corners[k].clicks[trig.adjuster] = value; });
-        return [n, move];
+    /* a slider moved: the session and the move the answer callback made of it
+     * (session.sliders_move, framework.py), handed on by the relay once the view is drawn */
+    D.moved = function (m) {
+        if (!m || typeof m !== "object" || !m.session) { return [nu(), nu()]; }
+        return [m.session, m.move || nu()];
     };
 
     /* the baseline slots: "Pin as baseline" fills the reference slot, "pin B" fills B, "x"
@@ -317,13 +297,20 @@
     /* the road-seed band's poll switched off when the histogram view's setup changes (compared
      * with the setup it saw last; nothing is sent): dcc.Interval drops its timer, and the view's
      * answer switches it on again with a fresh one (histband.py), so no tick falls in a burst of
-     * moves and the first comes POLL_MS after the last answer */
+     * moves and the first comes POLL_MS after the last answer. A slider move's gate comes after
+     * its answer (the relay), which set the poll for the new setup: the poll stays as it is,
+     * its timer restarted (dcc.Interval starts afresh only when its period changes: 1 ms more
+     * or less) */
     var lastBandSetup;
-    D.bandPollOff = function (g) {
+    D.bandPollOff = function (g, _last, period) {
         var key = g && g.setup ? JSON.stringify(g.setup) : null;
-        if (key === null || key === lastBandSetup) { return [nu()]; }
+        if (key === null || key === lastBandSetup) { return [nu(), nu()]; }
         lastBandSetup = key;
-        return [true];
+        var c = window.dash_clientside.callback_context, move = this.MOVE_PROP;
+        var moved = ((c && c.triggered) || []).some(function (t) { return t.prop_id === move; });
+        if (!moved) { return [true, nu()]; }
+        var P = this.BAND_POLL_MS;
+        return [nu(), period === P ? P + 1 : P];
     };
 
     // --------------------------------------------------------------------------------------

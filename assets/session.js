@@ -47,10 +47,10 @@
         return (c.triggered || []).some(function (t) { return t.prop_id === prop; });
     }
 
-    /* the saved state written after the move's request has left: a slider move writes the
-     * session store and the view's gate at once, and this store (sessionStorage, the whole
-     * state serialised) in the next idle moment, while the server computes: one renderer
-     * update and one serialisation fewer before the request. The newest state wins. */
+    /* the saved state of a slider move written in the next idle moment: the move's session
+     * reaches the session store and the view's gate after the view's repaint (the relay,
+     * htmltext.Relay), and this store (sessionStorage, the whole state serialised) later
+     * still, so that a key pressed meanwhile finds the page free. The newest state wins. */
     var later = {value: null, timer: null};
     function saveSoon(p) {
         later.value = p;
@@ -146,7 +146,7 @@
 
         /* persist and record in one callback: the state saved on every change but the page's
          * first call, the undo history on changes of the session (or a restore). A slider move
-         * saves its state a moment later (saveSoon): the request leaves first */
+         * saves its state a moment later (saveSoon) */
         persistRecord: function (s) {
             var c = window.dash_clientside.callback_context, t = c.triggered || [];
             var args = arguments;

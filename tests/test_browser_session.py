@@ -120,16 +120,37 @@ def test_undo(dash_duo):
     open_tab(dash_duo, "tab-sheet")
     lo = slider_value(dash_duo, "rear", "ls_rebound")
     thumb = _thumb(dash_duo, "rear", "ls_rebound")
+    def depth():
+        return dash_duo.driver.execute_script("return window.dash_clientside.dampviz.depth();")
     seq = []
     for i in range(55):
         key = Keys.ARROW_RIGHT if (i // 5) % 2 == 0 else Keys.ARROW_LEFT
+        n0 = depth()
         thumb.send_keys(key)
         seq.append(key)
-        time.sleep(0.05)
+        until(lambda: depth() > n0, timeout=SLOW)      # each answered move: one step
     expect = lo + sum(1 if k == Keys.ARROW_RIGHT else -1 for k in seq)
     until(lambda: slider_value(dash_duo, "rear", "ls_rebound") == expect, timeout=SLOW)
-    n_past = dash_duo.driver.execute_script("return window.dash_clientside.dampviz.depth();")
+    n_past = depth()
     assert n_past >= 55, n_past
+    # a burst of presses sooner than their answers: a move whose request the next one
+    # superseded is kept (the session gets every slider's click) in the step of that one
+    n0 = depth()
+    for _ in range(4):
+        thumb.send_keys(Keys.ARROW_RIGHT)
+        time.sleep(0.02)
+    until(lambda: slider_value(dash_duo, "rear", "ls_rebound") == expect + 4, timeout=SLOW)
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    until(lambda: readout(dash_duo, "rear", "ls_rebound").startswith(f"{expect + 4} clicks"),
+          timeout=SLOW)
+    assert 1 <= depth() - n0 <= 4
+    until(lambda: ((_persisted(dash_duo) or {}).get("session") or {}).get("clicks", {})
+          .get("corners", {}).get("RR", {}).get("clicks", {}).get("ls_rebound") == expect + 4,
+          timeout=10)                                  # the saved session has all four
+    for _ in range(depth() - n0):                     # back to before the burst
+        dash_duo.find_element("#button-undo").click()
+        time.sleep(0.1)
+    until(lambda: slider_value(dash_duo, "rear", "ls_rebound") == expect, timeout=SLOW)
     for _ in range(55):
         dash_duo.find_element("#button-undo").click()
         time.sleep(0.1)

@@ -129,10 +129,12 @@ def screen_setup(duo):
 
 
 def idle(driver):
-    """True when the Dash renderer has no callback in flight."""
+    """True when the Dash renderer has no callback in flight and the relay no slider move to
+    hand on to the stores (htmltext.Relay)."""
     return driver.execute_script(
         "return !document.querySelector('[data-dash-is-loading=\"true\"]') && "
-        "!document.querySelector('._dash-loading-callback');")
+        "!document.querySelector('._dash-loading-callback') && "
+        "!(window.dampviz && window.dampviz.relayIdle && !window.dampviz.relayIdle());")
 
 
 def no_console_errors(duo):

@@ -109,3 +109,20 @@ def test_a_marginal_band_reads_marginal():
     assert '<b class="warn">FL MARGINAL</b>' in sent
     panel = histband.panel().children[0]
     assert panel.to_plotly_json()["type"] == "HtmlBlock" and panel.id == "hist-band"
+
+
+def test_a_tick_reads_the_band_of_the_clicks_the_sliders_show(s):
+    """A tick sent after a key press, before the move's answer reached the gate: the band of
+    the setup the sliders show, not of the gate's (the one before the move)."""
+    deadline = time.time() + 300
+    while histband.ready(s) is None and time.time() < deadline:
+        histband.schedule(s)
+        time.sleep(0.5)
+    assert histband.ready(s) is not None                      # the gate's setup: band held
+    fl = s["clicks"]["corners"]["FL"]["clicks"]["hs_rebound"]
+    front = {"type": "click", "axle": "front", "adjuster": "hs_rebound"}
+    moved = sess.sync_sliders(s, [(front, fl - 1)])
+    assert histband.ready(moved) is None                      # the moved setup: not yet
+    assert histband.poll(1, {"setup": s}, [(front, fl - 1)]) == (no_update, False)
+    line, disabled = histband.poll(1, {"setup": s}, [(front, fl)])     # the sliders as s
+    assert disabled is True and "Over road seeds" in _text(line)

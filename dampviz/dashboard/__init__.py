@@ -28,8 +28,8 @@ from dash.exceptions import DashException
 from flask import jsonify
 from werkzeug.exceptions import HTTPException
 
-from . import (background, cache, controls, files, ids, messages, persistence, prefetch,
-               proposal, services, storage, summary, warmup)
+from . import (background, cache, controls, files, htmltext, ids, messages, persistence,
+               prefetch, proposal, services, storage, summary, warmup)
 from . import session as sess
 from . import newvehicle, uploads
 from .framework import install
@@ -75,6 +75,7 @@ def build_layout():
         ids.STORE_BASELINE, ids.STORE_LAST_MOVE, ids.STORE_LOG_KEY, ids.STORE_LOG_NAME, ids.STORE_RMAP, ids.STORE_PENDING,
         ids.STORE_CLICKSTEPS, ids.STORE_RIG_ITERATION)]
     stores += [gate_store(v.name) for v in VIEWS] + [kick_store()]
+    stores += [htmltext.Relay(id=ids.RELAY_MOVE)]
     stores += persistence.stores()
     stores += warmup.layout()
     stores += laptime.stores()

@@ -418,19 +418,17 @@ def register(app, reactions):
     reactions.const("PIN_IDS", {k: getattr(ids, k) for k in ("BUTTON_PIN", "BUTTON_CLEAR_PIN",
                                                              "UNPIN_SLOT")})
     panelunits.register(app, reactions)
-    # first of the browser's reactions (reactions.py): a slider move sets its click on its
-    # axle's corners (or its corner) in the session and records the move, nothing leaving the
-    # browser; the new session reaches the view gates, persistence and the stale notes in the
-    # same clientside call. The move is answered by the answer callback (framework.py), sent on
-    # the same key press. Neither writes a slider: a callback whose inputs are outputs of
-    # another pending callback waits for it, and these two must run at once. (The axle
-    # sliders are hidden while per corner is on and shown again from the session as it turns
-    # off; the corner sliders exist only while it is on.)
+    # first of the browser's reactions (reactions.py): a slider move is answered by the answer
+    # callback (framework.py), the slider's only callback, which moves the session on the
+    # server (session.sliders_move) and writes it into the relay; the relay hands it on once
+    # the page has painted, and this reaction puts it and the move into their stores, from
+    # where they reach the view gates, persistence and the stale notes in the same clientside
+    # call. (The axle sliders are hidden while per corner is on and shown again from the
+    # session as it turns off; the corner sliders exist only while it is on.)
     reactions.react(
-        clientside("slider"), [Output(ids.STORE_SETUP, "data", allow_duplicate=True),
-                               Output(ids.STORE_LAST_MOVE, "data")],
-        [Input(AXLE_SLIDERS, "value"), Input(CORNER_SLIDERS, "value")],
-        [State(ids.STORE_SETUP, "data"), State(ids.STORE_LAST_MOVE, "data")], initial=False)
+        clientside("moved"), [Output(ids.STORE_SETUP, "data", allow_duplicate=True),
+                              Output(ids.STORE_LAST_MOVE, "data")],
+        [Input(ids.RELAY_MOVE, "data")], [], initial=False)
     # the option controls, gathered into the options store (validated on the server when read)
     app.clientside_callback(
         clientside("options"), Output(ids.STORE_OPTIONS, "data"),

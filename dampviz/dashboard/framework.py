@@ -16,11 +16,16 @@ way for every view:
   view, bumped in the browser with every gate write but a slider move's) and on every view's own
   ``inputs``, and routes by the trigger. A slider move goes to the open tab's view, with the
   gate the router writes for that move (:func:`_gate_of`, from the same stores, the session
-  moved by :func:`~dampviz.dashboard.session.slider_move`): it runs in the key press's own
-  renderer cycle, beside the composed clientside callback (neither writes what the other
-  reads, so the renderer holds neither back). A kick, or a view's own Input, goes to that view
-  with its gate. Being one callback, a newer request supersedes an older one still in flight
-  (Dash's rule, per callback): a slow answer never lands after a fast one;
+  moved by :func:`~dampviz.dashboard.session.sliders_move`): it is the only callback the
+  slider runs, so its request leaves in the key press's own renderer cycle. The answer also
+  writes the moved session into the relay (``relay-move``,
+  :class:`~dampviz.dashboard.htmltext.Relay`), which hands it on to the session and last-move stores once the page has painted: the
+  composed reaction (the gates, the saved state, the undo history, the stale notes) then runs
+  after the repaint, not between the answer and the draw. A kick, or a view's own Input, goes
+  to that view with its gate (with the sliders' clicks where the session lacks them: a move
+  whose request a newer one superseded, :func:`~dampviz.dashboard.session.sync_sliders`).
+  Being one callback, a newer request supersedes an older one still in flight (Dash's rule,
+  per callback): a slow answer never lands after a fast one;
 * **its answer memo** (``answer:<name>`` in the :mod:`memo` registry): a view is a pure function
   of what its request carries, so an answer given once (a move back, an undo) is given again
   without running any view code;
@@ -507,7 +512,8 @@ def _install_answer(app, views, join):
             outputs.append(_dup(o))
         return slot[k]
     # The kick is declared (never written), as a plain output, so that the composed reaction,
-    # pending in the key press's cycle and writing it, does not hold this callback back: the
+    # pending when a key is pressed (the relay's hand-on of the move before, a control's
+    # change) and writing it, does not hold this callback back: the
     # renderer (getReadyCallbacks) does not wait on an input that is the callback's own output,
     # compared as "id.property" with any "@<hash>" of allow_duplicate kept, so the reaction
     # writes it with allow_duplicate and this callback without.
@@ -527,34 +533,41 @@ def _install_answer(app, views, join):
                      if isinstance(d, Input)}})
     join_slots = [out_slot(o) for o in join.outputs()]
     sent_slot = out_slot(Output(ids.SENT, "data"))
+    relay_slot = out_slot(Output(ids.RELAY_MOVE, "pending"))
+
+    def gate_for(args, vi, session, move):
+        """The gate the router writes for view ``vi`` once the session is ``session`` (and
+        the last move ``move``, where it is one)."""
+        p = plan[vi]
+        strip = [args[i] for i in at_strip]
+        if at_move is not None and move is not None:
+            strip[at_move] = move
+        baseline, pins, options, units = (args[i] for i in at_fixed[3:])
+        own = [args[i] for i in p["gate_inputs"]]
+        return _gate_of(session, baseline, pins, options, units, strip, own if own else None)
 
     def route(args, trig):
-        """(view index, gate data, the triggers the answer is keyed by) or None (no answer)."""
+        """(view index, gate data, the triggers the answer is keyed by, what the relay hands
+        on to the browser's stores or None) or None (no answer)."""
         tab = args[at_fixed[0]]
         open_i = by_tab.get(tab)
+        s, last = args[at_fixed[1]], args[at_fixed[2]]
+        shown = [(x["id"], x.get("value")) for group in callback_context.inputs_list[:2]
+                 for x in (group if isinstance(group, list) else [group])]
         moved = [t for t, cid in trig.items()
                  if isinstance(cid, dict) and cid.get("type") == ids.CLICK]
         if moved and open_i is not None:
-            s, last = args[at_fixed[1]], args[at_fixed[2]]
             value = next(t["value"] for t in callback_context.triggered
                          if t["prop_id"] == moved[0])
-            new, mv = sess.slider_move(s, trig[moved[0]], value, last)
+            new, mv = sess.sliders_move(s, trig[moved[0]], value, shown, last)
+            keyed = [f"{views[open_i].gate}.data"]
             if new is not None:                 # a move: the gate the router writes for it
-                p = plan[open_i]
-                strip = [args[i] for i in at_strip]
-                if at_move is not None:
-                    strip[at_move] = mv
-                baseline, pins, options, units = (args[i] for i in at_fixed[3:])
-                own = [args[i] for i in p["gate_inputs"]]
-                g = _gate_of(new, baseline, pins, options, units, strip,
-                             own if own else None)
-                return open_i, g, [f"{views[open_i].gate}.data"]
+                return (open_i, gate_for(args, open_i, new, mv), keyed,
+                        {"session": new, "move": mv})
             # No move against the session this request carries: a slider a server callback
-            # set (a restore, an undo; the router's kick follows), or a request the renderer
-            # built after the composed reaction had already written the move (its session,
-            # and the open gate with it, then show the move). Either way the open gate is
-            # answered as it stands: a newer request (the kick's) supersedes this one.
-            return open_i, args[plan[open_i]["gate"]], [f"{views[open_i].gate}.data"]
+            # set with the session (a restore, an undo; the router's kick follows). The open
+            # gate is answered as it stands: a newer request (the kick's) supersedes this one.
+            return open_i, args[plan[open_i]["gate"]], keyed, None
         fired = set(trig)
         if f"{ids.KICK}.data" in fired:         # the kick names its view: as its gate's trigger
             fired.discard(f"{ids.KICK}.data")
@@ -569,19 +582,28 @@ def _install_answer(app, views, join):
         vi = open_i if open_i in hit else hit[0]
         p = plan[vi]
         keyed = sorted(t for t in fired if t in p["gated"] or t in p["mine"])
-        return vi, args[p["gate"]], keyed
+        # A move whose request this one superseded (a tab opened, a control changed while
+        # it was in flight) never reached the session: the sliders the engineer sees still
+        # hold it, so the answer and the relay take it from them.
+        synced = sess.sync_sliders(s, shown)
+        if synced is not None and args[p["gate"]] is not None:
+            return vi, gate_for(args, vi, synced, None), keyed, {"session": synced,
+                                                                 "move": last}
+        return vi, args[p["gate"]], keyed, None
 
     def answer(*args):
         got = route(args, _triggers())
         if got is None:
             raise PreventUpdate
-        vi, g, keyed = got
+        vi, g, keyed, relayed = got
         if g is None:                           # the gate never written: nothing to draw yet
             raise PreventUpdate
         view, p = views[vi], plan[vi]
         prefetch.request_started()              # the engineer's request before any guess
         listed = callback_context.outputs_list
         out = [no_update] * len(outputs)
+        if relayed is not None:                 # the move's session, for the browser's stores
+            out[relay_slot] = relayed
         if not warmup.ready():                  # the kernels still load: say so, keep nothing
             # the browser then shows "preparing": the next answer sends everything
             slots = (*p["own"], *join_slots)

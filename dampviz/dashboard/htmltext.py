@@ -101,6 +101,26 @@ class HtmlBlock(Component):
         super().__init__(children=children, **args, **kwargs)
 
 
+class Relay(Component):
+    """Hands ``pending`` on to ``data`` after the page has painted (``assets/relay.js``).
+
+    The answer callback writes a slider move's session into ``pending``, which no callback
+    reads; the browser's reactions read ``data``, so they run after the view is drawn, not
+    between the answer and the draw."""
+
+    _children_props: list = []
+    _base_nodes: list = []
+    _namespace = "dampviz"
+    _type = "Relay"
+
+    def __init__(self, id=None, pending=None, data=None, **kwargs):
+        self._prop_names = ["id", "pending", "data"]
+        self._valid_wildcard_attributes = []
+        self.available_properties = list(self._prop_names)
+        self.available_wildcard_properties = []
+        super().__init__(id=id, pending=pending, data=data, **kwargs)
+
+
 def block(cid, node=None, className=None, **kw):
     """The component an every-move HTML output goes into (its ``children`` is :func:`page`)."""
     return HtmlBlock(page(node) if node is not None else "", id=cid, className=className, **kw)

@@ -70,6 +70,8 @@ STORE_LOG_KEY = "store-log-key"       # cache key of the uploaded log (the brows
 STORE_LOG_NAME = "store-log-name"     # this session's name of that log (the cache holds no names)
 STORE_MODELS = "store-models"         # uploaded damper models / vehicles: {cache key: label}
 STORE_RMAP = "store-rmap"             # what the shown R map was computed for (session, options)
+#: the answer's session after a slider move, handed on to the stores after the repaint
+RELAY_MOVE = "relay-move"
 STORE_LAST_MOVE = "store-last-move"   # {"target", "adjuster", "step"}: the last slider move (a hint)
 STORE_PENDING = "store-pending"       # a whole new session proposed by an upload (import, model)
 STORE_CLICKSTEPS = "store-clicksteps" # what the CPL-per-click table was computed for

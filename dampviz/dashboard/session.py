@@ -334,9 +334,9 @@ def slider_move(s, slider, value, last=None):
     """A click slider moved: (the session with ``value`` on its axle's corners or its corner,
     the move ``{"target", "adjuster", "step"}``), or (None, None) where the session already
     shows ``value`` there (a slider the server wrote; an axle slider shows its axle's first
-    corner). The move carries ``"back": True`` when it
-    undoes ``last`` (the move before) on the same slider. The browser's ``slider`` reaction
-    (assets/dampviz.js) makes the same session and move from the same values.
+    corner). The move carries ``"back": True`` when it undoes ``last`` (the move before) on
+    the same slider. The answer callback moves the session so (:func:`sliders_move`) and hands
+    it to the browser's stores through the relay.
 
     Parameters
     ----------
@@ -378,6 +378,81 @@ def slider_move(s, slider, value, last=None):
     for k in corners:
         new["clicks"]["corners"][k]["clicks"][adj] = value
     return new, move
+
+
+def sliders_move(s, slider, value, sliders, last=None):
+    """A click slider moved, with every click slider as the browser shows them:
+    :func:`slider_move` for ``slider``, then :func:`sync_sliders` for the others. A request
+    the browser superseded by a newer one (the renderer keeps only the newest of a callback)
+    never reached the session, so the newer one carries its move in its slider's value.
+    Returns (session, move) of ``slider``, or (None, None) where the session shows ``value``
+    there.
+
+    Parameters
+    ----------
+    s : dict
+        The session before the move.
+    slider : dict
+        The id of the slider that moved.
+    value : int
+        The click it shows now [clicks from closed].
+    sliders : list of (dict, int)
+        Every click slider's (id, value) as the request carries them.
+    last : dict or None
+        The move before (the last-move store).
+
+    Examples
+    --------
+    >>> s = default_session()
+    >>> fl = s["clicks"]["corners"]["FL"]["clicks"]
+    >>> front = {"type": "click", "axle": "front", "adjuster": "ls_bump"}
+    >>> rear = {"type": "click", "axle": "rear", "adjuster": "ls_bump"}
+    >>> rl = s["clicks"]["corners"]["RL"]["clicks"]["ls_bump"]
+    >>> new, move = sliders_move(s, front, fl["ls_bump"] + 1,
+    ...                          [(front, fl["ls_bump"] + 1), (rear, rl + 1)])
+    >>> new["clicks"]["corners"]["RR"]["clicks"]["ls_bump"] - rl, move["step"]
+    (1, 1)
+    """
+    new, move = slider_move(s, slider, value, last)
+    if new is None:
+        return None, None
+    return (sync_sliders(new, sliders) or new), move
+
+
+def sync_sliders(s, sliders):
+    """The session with the clicks the shown click sliders hold, or None where it holds them
+    already. Only the sliders the engineer sees count: the axle sliders, or the corner
+    sliders while per corner is on (the hidden axle sliders keep what they showed), and none
+    in direct mode. An axle slider shows its axle's first corner, so the axle's other corner
+    keeps a click of its own until that slider moves.
+
+    Parameters
+    ----------
+    s : dict
+        The session.
+    sliders : list of (dict, int)
+        Every click slider's (id, value) [clicks from closed], as a request carries them.
+
+    Examples
+    --------
+    >>> s = default_session()
+    >>> rear = {"type": "click", "axle": "rear", "adjuster": "hs_bump"}
+    >>> rl = s["clicks"]["corners"]["RL"]["clicks"]["hs_bump"]
+    >>> sync_sliders(s, [(rear, rl)]) is None
+    True
+    >>> sync_sliders(s, [(rear, rl - 1)])["clicks"]["corners"]["RR"]["clicks"]["hs_bump"] - rl
+    -1
+    """
+    if not isinstance(s, dict) or s.get("mode") != "clicks":
+        return None
+    kind = "corner" if s.get("per_corner") else "axle"
+    new = None
+    for slider, value in sliders:
+        if isinstance(slider, dict) and kind in slider and value is not None:
+            again, _ = slider_move(new or s, slider, value)
+            if again is not None:
+                new = again
+    return new
 
 
 def set_per_corner(s, on):

@@ -70,70 +70,17 @@ def test_the_router_fills_only_the_open_tabs_gate_and_kicks_it_unless_a_slider_m
     assert _gate_of(s, s, pins, {"road": "iso-c"}, "imperial", ["x", move]) == g
 
 
-def _sliders(s):
-    axles = [{"id": {"type": ids.CLICK, "axle": ax, "adjuster": a}}
-             for ax in ("front", "rear") for a in dv.ADJUSTERS]
-    corners = [{"id": {"type": ids.CLICK, "corner": c, "adjuster": a}}
-               for c in dv.CORNERS for a in dv.ADJUSTERS]
-    axle_vals = [s["clicks"]["corners"]["FL" if x["id"]["axle"] == "front" else "RL"]["clicks"][
-        x["id"]["adjuster"]] for x in axles]
-    corner_vals = [s["clicks"]["corners"][x["id"]["corner"]]["clicks"][x["id"]["adjuster"]]
-                   for x in corners]
-    return axles, corners, axle_vals, corner_vals
-
-
-def test_an_axle_slider_moves_both_corners_and_records_the_move_as_the_server_does(client):
+def test_the_relayed_move_becomes_the_session_and_the_last_move(client):
+    """The relay hands on the answer callback's session and move; the reaction writes them
+    into the session and last-move stores as they are, and nothing for anything else."""
     s = sess.default_session()
-    was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
-    axles, corners, axle_vals, corner_vals = _sliders(s)
-    front = {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"}
-    ctx = {"triggered_id": front, "triggered": [{"prop_id": "x", "value": was + 1}],
-           "inputs_list": [axles, corners]}
-    axle_vals[0] = was + 1                          # the slider shows its new value already
-    ((new, move),) = call("slider", [axle_vals, corner_vals, s, None], ctx=ctx,
-                          this=client["consts"])
-    for c in dv.CORNERS:
-        want = was + 1 if c in ("FL", "FR") else s["clicks"]["corners"][c]["clicks"]["ls_bump"]
-        assert new["clicks"]["corners"][c]["clicks"]["ls_bump"] == want
-    assert move == {"target": "front", "adjuster": "ls_bump", "step": 1}
-    assert (new, move) == sess.slider_move(s, front, was + 1, None)     # the answer callback's
-    # the same slider one click back: a comparison of two clicks, marked so ("back": no
-    # prefetch of one more click that way); the same way again, or another slider: a walk
-    back_ctx = dict(ctx, triggered=[{"prop_id": "x", "value": was - 1}])
-    ((_, back),) = call("slider", [axle_vals, corner_vals, s, move], ctx=back_ctx,
-                        this=client["consts"])
-    assert back == {"target": "front", "adjuster": "ls_bump", "step": -1, "back": True}
-    assert sess.slider_move(s, front, was - 1, move)[1] == back
-    ((_, again),) = call("slider", [axle_vals, corner_vals, s, move], ctx=ctx,
-                         this=client["consts"])
-    assert again == move == sess.slider_move(s, front, was + 1, move)[1]
-    other = {"target": "front", "adjuster": "hs_bump", "step": -1}
-    ((_, walk),) = call("slider", [axle_vals, corner_vals, s, other], ctx=back_ctx,
-                        this=client["consts"])
-    assert walk == {"target": "front", "adjuster": "ls_bump", "step": -1}
-    assert sess.slider_move(s, front, was - 1, other)[1] == walk
-
-
-def test_a_slider_the_server_sets_to_the_session_is_no_move(client):
-    """Per corner off: the axle slider is set to its first corner's click while the corners
-    differ; neither the browser nor the answer callback takes that for a move."""
-    s = sess.default_session()
-    fl = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
-    s["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] = fl + 2
-    front = {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"}
-    axles, corners, axle_vals, corner_vals = _sliders(s)
-    ctx = {"triggered_id": front, "triggered": [{"prop_id": "x", "value": fl}],
-           "inputs_list": [axles, corners]}
-    ((new, move),) = call("slider", [axle_vals, corner_vals, s, None], ctx=ctx,
-                          this=client["consts"])
-    assert new == "NU" and move == "NU"
-    assert sess.slider_move(s, front, fl, None) == (None, None)
-    # a corner slider: its own click
-    fr = {"type": ids.CLICK, "corner": "FR", "adjuster": "ls_bump"}
-    new, move = sess.slider_move(s, fr, fl, None)
-    assert move == {"target": "FR", "adjuster": "ls_bump", "step": -1}
-    assert new["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] == fl
-    assert new["clicks"]["corners"]["FL"]["clicks"]["ls_bump"] == fl
+    s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"] += 1
+    move = {"target": "front", "adjuster": "ls_bump", "step": 1}
+    ((new, last),) = call("moved", [{"session": s, "move": move}], this=client["consts"])
+    assert new == s and last == move
+    for junk in (None, {}, "x", {"move": move}):
+        ((new, last),) = call("moved", [junk], this=client["consts"])
+        assert new == last == "NU"
 
 
 def test_pins_fill_the_reference_slot_and_the_label_names_it(client):
@@ -226,10 +173,24 @@ def test_the_band_poll_stops_once_per_new_setup(client):
     moved["clicks"]["corners"]["FL"]["clicks"]["ls_bump"] += 1
     # a setup change stops the poll (the view's answer starts it again); nothing is sent and
     # n_intervals, the poll's Input, is never written (writing it would send the poll at once)
-    first, again, other, none = call("bandPollOff", [{"setup": s}], [{"setup": s}],
-                                     [{"setup": moved}], [None])
-    assert first == [True] and again == ["NU"] and other == [True]
-    assert none == ["NU"]
+    P = client["consts"]["BAND_POLL_MS"]
+    first, again, other, none = call("bandPollOff", [{"setup": s}, None, P],
+                                     [{"setup": s}, None, P], [{"setup": moved}, None, P],
+                                     [None, None, P], this=client["consts"])
+    assert first == [True, "NU"] and again == ["NU", "NU"] and other == [True, "NU"]
+    assert none == ["NU", "NU"]
+    # a slider move's gate (the last move written in the same call), after its answer: the
+    # poll is left on or off as the answer set it, its timer restarted by a new period
+    last = {"target": "front", "adjuster": "ls_bump", "step": 1}
+    ctx = {"triggered": [{"prop_id": f"{ids.STORE_LAST_MOVE}.data", "value": last}]}
+    again = copy.deepcopy(moved)
+    again["clicks"]["corners"]["FL"]["clicks"]["ls_bump"] += 1
+    back = copy.deepcopy(s)
+    (one,) = call("bandPollOff", [{"setup": again}, last, P], ctx=ctx, this=client["consts"])
+    assert one == ["NU", P + 1]
+    (two,) = call("bandPollOff", [{"setup": back}, last, P + 1], ctx=ctx,
+                  this=client["consts"])
+    assert two == ["NU", P]
 
 
 def test_kernel_buttons_are_off_while_preparing(client):

@@ -81,6 +81,42 @@ def test_a_move_is_answered_as_the_views_callback_answers_the_routers_gate(app, 
     assert len(answers) == 1
 
 
+def test_a_move_hands_its_session_to_the_relay(app, client, monkeypatch):
+    """The browser's stores learn a move from the answer: the relay's ``pending`` holds the
+    moved session and the move (the relay hands them on after the repaint)."""
+    monkeypatch.setenv("DAMPVIZ_PREFETCH", "0")
+    s = sess.default_session()
+    was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    r = client.post("/_dash-update-component", json=_move_body(app, was + 1))
+    relayed = r.get_json()["response"][ids.RELAY_MOVE]["pending"]
+    assert (relayed["session"], relayed["move"]) == sess.slider_move(s, FRONT_LS, was + 1)
+
+
+def test_a_kick_that_superseded_a_move_answers_and_relays_the_sliders_clicks(app, client,
+                                                                            monkeypatch):
+    """A tab opened (or a control changed) while a move's request was in flight: the kick's
+    request supersedes it, so that move never reached the session. The sliders still show
+    it; the kick's answer draws it and hands the session with it to the relay."""
+    monkeypatch.setenv("DAMPVIZ_PREFETCH", "0")
+    s = sess.default_session()
+    was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    moved, _ = sess.slider_move(s, FRONT_LS, was + 1)
+
+    def kick(session, slider):
+        body = callback_request(app, "graph-frf.figure", values={
+            (ids.gate("frf"), "data"): _router_gate(app, session, None),
+            (ids.STORE_SETUP, "data"): session, (FRONT_LS_STR, "value"): slider,
+            (ids.KICK, "data"): KICK_FRF}, changed=[f"{ids.KICK}.data"])
+        return client.post("/_dash-update-component", json=body).get_json()["response"]
+    lost = kick(s, was + 1)                     # the session without the move, the slider with
+    assert lost[ids.RELAY_MOVE]["pending"]["session"] == moved
+    drawn = kick(moved, was + 1)                # the session with it: nothing to hand on
+    assert ids.RELAY_MOVE not in drawn
+    assert lost["graph-frf"]["figure"] == drawn["graph-frf"]["figure"]
+    plain = kick(s, was)                        # and the check can fail: without the move
+    assert plain["graph-frf"]["figure"] != drawn["graph-frf"]["figure"]
+
+
 def test_the_move_goes_to_the_open_tab(app, client):
     s = sess.default_session()
     was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
@@ -92,10 +128,8 @@ def test_the_move_goes_to_the_open_tab(app, client):
 
 def test_a_slider_the_server_set_is_no_move(app, client, monkeypatch):
     """A restore, an undo or per corner turning off writes the sliders from the session: no
-    move is made of it. The open gate is answered as it stands (nothing before it is written):
-    the router's kick follows with the new gate, and a request the renderer built after the
-    composed reaction had already written the move (its session then shows the move) still
-    draws the move, from the gate the reaction wrote."""
+    move is made of it, and the relay gets nothing. The open gate is answered as it stands
+    (nothing before it is written): the router's kick follows with the new gate."""
     monkeypatch.setenv("DAMPVIZ_PREFETCH", "0")
     s = sess.default_session()
     was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
@@ -112,6 +146,7 @@ def test_a_slider_the_server_set_is_no_move(app, client, monkeypatch):
     r = client.post("/_dash-update-component", json=_move_body(app, was, s=s2, gate=g))
     assert r.status_code == 200
     as_set = r.get_json()["response"]
+    assert ids.RELAY_MOVE not in as_set
     # ... the very answer of the router's kick with that gate, under the same memo key
     body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g,
                                                                    (ids.KICK, "data"): KICK_FRF},
@@ -152,11 +187,116 @@ def test_slider_move_refuses_what_is_not_a_click_slider():
         sess.slider_move({"clicks": {}}, FRONT_LS, 3)
 
 
-def test_neither_callback_of_a_move_waits_for_the_other(app):
-    """The renderer holds a callback back while one of its inputs (other than its own outputs)
-    may be written by a pending callback, directly or down the chain. A slider move requests
-    the composed reaction and the answer callback; if either waited for the other the request
-    would leave one renderer cycle later (the cost this callback exists to save)."""
+def _clicks(s, corner, adj="ls_bump"):
+    return s["clicks"]["corners"][corner]["clicks"][adj]
+
+
+def test_an_axle_slider_moves_both_corners_and_records_the_move():
+    s = sess.default_session()
+    was = _clicks(s, "FL")
+    new, move = sess.slider_move(s, FRONT_LS, was + 1, None)
+    for c in dv.CORNERS:
+        assert _clicks(new, c) == (was + 1 if c in ("FL", "FR") else _clicks(s, c))
+    assert move == {"target": "front", "adjuster": "ls_bump", "step": 1}
+    assert _clicks(s, "FL") == was                  # the session given is not changed
+    # the same slider one click back: a comparison of two clicks, marked so ("back": no
+    # prefetch of one more click that way); the same way again, or another slider: a walk
+    assert sess.slider_move(s, FRONT_LS, was - 1, move)[1] == {
+        "target": "front", "adjuster": "ls_bump", "step": -1, "back": True}
+    assert sess.slider_move(s, FRONT_LS, was + 1, move)[1] == move
+    other = {"target": "front", "adjuster": "hs_bump", "step": 1}
+    assert sess.slider_move(s, FRONT_LS, was - 1, other)[1] == {
+        "target": "front", "adjuster": "ls_bump", "step": -1}
+
+
+def test_a_slider_the_server_sets_to_the_session_is_no_move():
+    """Per corner off: the axle slider is set to its first corner's click while the corners
+    differ; that is no move. A corner slider moves its own corner."""
+    s = sess.default_session()
+    fl = _clicks(s, "FL")
+    s["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] = fl + 2
+    assert sess.slider_move(s, FRONT_LS, fl, None) == (None, None)
+    fr = {"type": ids.CLICK, "corner": "FR", "adjuster": "ls_bump"}
+    new, move = sess.slider_move(s, fr, fl, None)
+    assert move == {"target": "FR", "adjuster": "ls_bump", "step": -1}
+    assert _clicks(new, "FR") == _clicks(new, "FL") == fl
+
+
+def _shown(s, kind):
+    """Every slider of ``kind`` with the value it shows for session ``s``."""
+    if kind == "axle":
+        return [({"type": ids.CLICK, "axle": ax, "adjuster": a},
+                 _clicks(s, "FL" if ax == "front" else "RL", a))
+                for ax in ("front", "rear") for a in dv.ADJUSTERS]
+    return [({"type": ids.CLICK, "corner": c, "adjuster": a}, _clicks(s, c, a))
+            for c in dv.CORNERS for a in dv.ADJUSTERS]
+
+
+def test_a_move_carries_the_moves_whose_requests_were_superseded():
+    """The renderer drops a callback's request in flight when the callback is requested again,
+    so a move whose answer never came is in the next request's slider values only: the
+    answer applies it too, and records the move of the slider that triggered."""
+    s = sess.default_session()
+    rear_hs = {"type": ids.CLICK, "axle": "rear", "adjuster": "hs_rebound"}
+    def key(sid):
+        return json.dumps(sid, sort_keys=True, separators=(",", ":"))
+    shown = {key(k): v for k, v in _shown(s, "axle")}
+    shown[key(rear_hs)] += 2                                  # moved, its answer superseded
+    front = _clicks(s, "FL") + 1
+    shown[FRONT_LS_STR] = front                               # the move that triggered
+    sliders = [(json.loads(k), v) for k, v in shown.items()]
+    new, move = sess.sliders_move(s, FRONT_LS, front, sliders, None)
+    assert move == {"target": "front", "adjuster": "ls_bump", "step": 1}
+    assert _clicks(new, "FL") == _clicks(new, "FR") == front
+    assert _clicks(new, "RL", "hs_rebound") == _clicks(new, "RR", "hs_rebound") == \
+        _clicks(s, "RL", "hs_rebound") + 2
+    changed = {(c, a) for c in dv.CORNERS for a in dv.ADJUSTERS
+               if _clicks(new, c, a) != _clicks(s, c, a)}
+    assert changed == {("FL", "ls_bump"), ("FR", "ls_bump"), ("RL", "hs_rebound"),
+                       ("RR", "hs_rebound")}
+    # the same request with every other slider as the session shows it: slider_move's answer
+    plain = [(k, front if k == FRONT_LS else v) for k, v in _shown(s, "axle")]
+    assert sess.sliders_move(s, FRONT_LS, front, plain, None) == \
+        sess.slider_move(s, FRONT_LS, front, None)
+
+
+def test_a_move_applies_only_sliders_of_its_own_kind():
+    """Per corner on, the hidden axle sliders keep what they showed: a corner move must not
+    set an axle's corners back to them. Per corner off, an axle slider that shows its first
+    corner (the corners differ) is no move, so the other corner keeps its click."""
+    s = sess.default_session()
+    fl = _clicks(s, "FL")
+    s["clicks"]["corners"]["FR"]["clicks"]["ls_bump"] = fl + 3
+    s["per_corner"] = True
+    stale_axles = [(k, v - 1) for k, v in _shown(s, "axle")]  # hidden, not what s shows
+    corners = _shown(s, "corner")
+    fl_id = {"type": ids.CLICK, "corner": "FL", "adjuster": "ls_bump"}
+    corners = [(k, fl + 1 if k == fl_id else v) for k, v in corners]
+    new, move = sess.sliders_move(s, fl_id, fl + 1, stale_axles + corners, None)
+    assert move["target"] == "FL"
+    changed = {(c, a) for c in dv.CORNERS for a in dv.ADJUSTERS
+               if _clicks(new, c, a) != _clicks(s, c, a)}
+    assert changed == {("FL", "ls_bump")}
+    # per corner off: a rear move leaves the front's differing corners as they are
+    s["per_corner"] = False
+    rear = {"type": ids.CLICK, "axle": "rear", "adjuster": "ls_bump"}
+    axles = [(k, _clicks(s, "RL") + 1 if k == rear else v) for k, v in _shown(s, "axle")]
+    new, _ = sess.sliders_move(s, rear, _clicks(s, "RL") + 1, axles, None)
+    assert _clicks(new, "FL") == fl and _clicks(new, "FR") == fl + 3
+    # no move on the triggering slider: no move at all
+    assert sess.sliders_move(s, FRONT_LS, fl, axles, None) == (None, None)
+    # the sliders hidden in direct mode hold no clicks of the session's
+    assert sess.sync_sliders(s, axles) is not None
+    assert sess.sync_sliders(dict(s, mode="direct"), axles) is None
+
+
+def test_a_move_requests_the_answer_alone_and_the_reactions_follow_through_the_relay(app):
+    """A slider move requests one callback, the answer, which waits for nothing: the renderer
+    holds a callback back while one of its inputs (other than its own outputs) may be written
+    by a pending callback, directly or down the chain. The move's session reaches the
+    browser's stores through the relay's ``pending`` (read by no callback) and, once the page
+    has painted, its ``data``: the composed reaction then runs, after the repaint instead of
+    in the key press's cycle (the cost the relay exists to save)."""
     from dash._utils import split_callback_id
 
     # "id.property" as the renderer compares them: an allow_duplicate output keeps its
@@ -196,30 +336,21 @@ def test_neither_callback_of_a_move_waits_for_the_other(app):
                         todo.append(d)
         return touched
 
-    slider = (FRONT_LS, "value")
-    requested = [c for c in cbs if any(match(slider, i) for i in c["ins"])]
-    assert len(requested) == 2                     # the composed reaction, the answer callback
-    # every pending callback's subsequent outputs count, the candidate's own among them
-    touched = [o for d in requested for o in downstream(d)]
-    for c in requested:
-        waits = [i for i in c["ins"] if not any(match(i, o) for o in c["outs"])
-                 and any(match(i, o) for o in touched)]
-        assert waits == []
-    # the check can fail: were the kick written by the composed reaction without
-    # allow_duplicate and declared "@<hash>" by the answer callback (its first version), the
-    # answer callback would wait for the reaction, one renderer cycle later
-    def kick(o):
-        return o[0] == ids.KICK
-    reaction, answer = sorted(requested, key=lambda c: any(kick(i) for i in c["ins"]))
-    reaction = {"ins": reaction["ins"], "outs": [(o[0], o[1].split("@")[0]) if kick(o) else o
-                                                for o in reaction["outs"]]}
-    answer = {"ins": answer["ins"], "outs": [(o[0], o[1] + "@dup") if kick(o) else o
-                                            for o in answer["outs"]]}
-    cbs[:] = [reaction, answer, *[c for c in cbs if c not in requested]]
-    touched = [o for d in (reaction, answer) for o in downstream(d)]
-    waits = [i for i in answer["ins"] if not any(match(i, o) for o in answer["outs"])
-             and any(match(i, o) for o in touched)]
-    assert waits and all(kick(i) for i in waits)
+    def requested_by(prop):
+        return [c for c in cbs if any(match(prop, i) for i in c["ins"])]
+
+    (answer,) = requested_by((FRONT_LS, "value"))            # one callback: the answer
+    assert (ids.RELAY_MOVE, "pending") in [(o[0], o[1].split("@")[0]) for o in answer["outs"]]
+    touched = downstream(answer)
+    assert [i for i in answer["ins"] if not any(match(i, o) for o in answer["outs"])
+            and any(match(i, o) for o in touched)] == []
+    assert requested_by((ids.RELAY_MOVE, "pending")) == []   # nothing runs before the paint
+    (reaction,) = requested_by((ids.RELAY_MOVE, "data"))     # the composed reaction, after it
+    assert any(o[0] == ids.STORE_SETUP for o in reaction["outs"])
+    # the check can fail: a reaction that read the relay's pending would run in the answer's
+    # cycle, between the response and the repaint
+    cbs.append({"ins": [(ids.RELAY_MOVE, "pending")], "outs": [(ids.STORE_SETUP, "data")]})
+    assert len(requested_by((ids.RELAY_MOVE, "pending"))) == 1
 
 
 def test_no_callback_writes_a_views_own_input(app):

@@ -29,11 +29,12 @@ from __future__ import annotations
 
 import threading
 
-from dash import Input, Output, State, dcc, html, no_update
+from dash import Input, Output, State, callback_context, dcc, html, no_update
 
 import dampviz as dv
 
 from .. import htmltext, ids, memo, services
+from .. import session as sess
 from ..background import after_answer
 from ..reactions import clientside
 
@@ -169,13 +170,16 @@ def update(s, source="lap"):
     return line(summary), summary is not None
 
 
-def poll(n, g):
+def poll(n, g, sliders=()):
     """(band line, poll disabled) of a tick: the band when the memo holds it (the poll off),
     else nothing new (the poll stays on; the band started here if this process is not
-    computing it). Never computes in the request."""
+    computing it). Never computes in the request. The band is the one of the clicks the
+    sliders show (``sliders``: [(id, value)]): a tick sent after a key press and before the
+    move's answer reached the gate is for the moved setup, not the one before."""
     s = g.get("setup") if isinstance(g, dict) else None
     if not isinstance(s, dict):
         return no_update, True
+    s = sess.sync_sliders(s, sliders) or s
     try:
         summary = ready(s)
     except Exception:  # noqa: BLE001
@@ -189,14 +193,23 @@ def poll(n, g):
 def register(app, reactions, gate):
     """The poll's stop (a reaction on the view's gate, an Input: the browser switches the poll
     off when the histogram view's setup changes, nothing is sent; ``bandPollOff`` in
-    assets/dampviz.js; the view's answer switches it on again) and the poll."""
+    assets/dampviz.js; the view's answer switches it on again; a slider move's gate, written
+    after its answer, leaves the poll on or off as that answer set it and restarts its timer,
+    by a period one millisecond longer or shorter, the one change that makes ``dcc.Interval``
+    start afresh) and the poll."""
+    reactions.const("BAND_POLL_MS", POLL_MS)
     reactions.react(clientside("bandPollOff"),
-                    [Output(ids.HIST_BAND_POLL, "disabled", allow_duplicate=True)],
-                    [gate], initial=False)
+                    [Output(ids.HIST_BAND_POLL, "disabled", allow_duplicate=True),
+                     Output(ids.HIST_BAND_POLL, "interval")],
+                    [gate, Input(ids.STORE_LAST_MOVE, "data")],
+                    [State(ids.HIST_BAND_POLL, "interval")], initial=False)
 
     @app.callback(Output(ids.HIST_BAND, "children", allow_duplicate=True),
                   Output(ids.HIST_BAND_POLL, "disabled", allow_duplicate=True),
                   Input(ids.HIST_BAND_POLL, "n_intervals"),
-                  State(gate.component_id, "data"), prevent_initial_call=True)
-    def poll_band(n, g):
-        return poll(n, g)
+                  State(gate.component_id, "data"), State(ids.AXLE_SLIDERS, "value"),
+                  State(ids.CORNER_SLIDERS, "value"), prevent_initial_call=True)
+    def poll_band(n, g, _axles, _corners):
+        shown = [(x["id"], x.get("value")) for group in callback_context.states_list[1:3]
+                 for x in (group if isinstance(group, list) else [group])]
+        return poll(n, g, shown)
