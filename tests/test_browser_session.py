@@ -278,9 +278,47 @@ def test_corners(dash_duo):
     fr = _corner_thumb(dash_duo, "FR", "ls_bump")
     assert int(float(fl.get_attribute("aria-valuenow"))) == v + 1
     assert int(float(fr.get_attribute("aria-valuenow"))) == v       # one corner moved
+    until(lambda: _saved_clicks(dash_duo, "FL", "ls_bump") == v + 1, timeout=10)
+    assert _saved_clicks(dash_duo, "FR", "ls_bump") == v
     dash_duo.driver.find_element("css selector", "#check-per-corner input").click()
     until(lambda: dash_duo.find_element("#panel-axles").is_displayed(), timeout=SLOW)
     until(lambda: _corner_thumb(dash_duo, "FL", "ls_bump") is None, timeout=SLOW)
+    until(lambda: slider_value(dash_duo, "front", "ls_bump") == v + 1, timeout=SLOW)
+    # a rear axle move now: the front's corners keep their own clicks (the axle slider shows
+    # FL's; the server takes only the clicks the shown sliders change)
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    r = slider_value(dash_duo, "rear", "ls_bump")
+    _thumb(dash_duo, "rear", "ls_bump").send_keys(Keys.ARROW_LEFT)
+    until(lambda: _saved_clicks(dash_duo, "RR", "ls_bump") == r - 1, timeout=SLOW)
+    assert _saved_clicks(dash_duo, "RL", "ls_bump") == r - 1
+    assert (_saved_clicks(dash_duo, "FL", "ls_bump"), _saved_clicks(dash_duo, "FR", "ls_bump")) \
+        == (v + 1, v)
+    no_console_errors(dash_duo)
+
+
+def _saved_clicks(duo, corner, adj):
+    """A corner's click as the tab's saved state holds it (None before it is saved)."""
+    p = _persisted(duo) or {}
+    try:
+        return p["session"]["clicks"]["corners"][corner]["clicks"][adj]
+    except (KeyError, TypeError):
+        return None
+
+
+def test_a_move_then_a_tab_at_once_keeps_the_move(dash_duo):
+    """A tab opened while a move's request is in flight supersedes it (one callback answers
+    every view): the move still reaches the session, the readout and the saved state."""
+    start(dash_duo)
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    v = slider_value(dash_duo, "front", "hs_rebound")
+    _thumb(dash_duo, "front", "hs_rebound").send_keys(Keys.ARROW_RIGHT)
+    dash_duo.find_element("#tab-rig").click()
+    until(lambda: idle(dash_duo.driver), timeout=SLOW)
+    until(lambda: readout(dash_duo, "front", "hs_rebound").startswith(f"{v + 1} clicks"),
+          timeout=SLOW)
+    until(lambda: _saved_clicks(dash_duo, "FR", "hs_rebound") == v + 1, timeout=SLOW)
+    assert _saved_clicks(dash_duo, "FL", "hs_rebound") == v + 1
+    assert "tab--selected" in dash_duo.find_element("#tab-rig").get_attribute("class")
     no_console_errors(dash_duo)
 
 
