@@ -19,9 +19,10 @@ way for every view:
   moved by :func:`~dampviz.dashboard.session.sliders_move`): it is the only callback the
   slider runs, so its request leaves in the key press's own renderer cycle. The answer also
   writes the moved session into the relay (``relay-move``,
-  :class:`~dampviz.dashboard.htmltext.Relay`), which hands it on to the session and last-move stores once the page has painted: the
-  composed reaction (the gates, the saved state, the undo history, the stale notes) then runs
-  after the repaint, not between the answer and the draw. A kick, or a view's own Input, goes
+  :class:`~dampviz.dashboard.htmltext.Relay`), which hands it on to the session and
+  last-move stores once the page has painted: the composed reaction (the gates, the saved
+  state, the undo history, the stale notes) then runs after the repaint, not between the
+  answer and the draw. A kick, or a view's own Input, goes
   to that view with its gate (with the sliders' clicks where the session lacks them: a move
   whose request a newer one superseded, :func:`~dampviz.dashboard.session.sync_sliders`).
   Being one callback, a newer request supersedes an older one still in flight (Dash's rule,

@@ -44,9 +44,9 @@ def router_reaction(reactions, gates, strip_inputs=(), strip_states=()):
     the summary strip reads ("strip") and its own choices ("view"); the others get no_update.
     The kick store (:func:`kick_input`, the answer callback's trigger) gets the open view's name
     and a new count too, unless the change is a slider move (the relay's reaction wrote the
-    last move in the same call): the answer callback has answered that (:mod:`dampviz.dashboard.framework`). One
-    callback per change instead of one per view keeps the renderer's work per change small; the
-    kernels' flag (:mod:`warmup`) rewrites the open tab's gate when it turns true, so a view that
+    last move in the same call): the answer callback has answered that
+    (:mod:`dampviz.dashboard.framework`). One callback per change instead of one per view keeps
+    the renderer's work per change small; the kernels' flag (:mod:`warmup`) rewrites the open tab's gate when it turns true, so a view that
     answered "preparing" draws. ``gates`` = [(view name, tab id, the view's gate_inputs)], in
     tab order; the strip's values (``strip_inputs`` then ``strip_states``) ride in every gate as
     its "strip" list."""
