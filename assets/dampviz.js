@@ -185,10 +185,35 @@
     };
 
     /* a slider moved: the session and the move the answer callback made of it
-     * (session.sliders_move, framework.py), handed on by the relay once the view is drawn */
-    D.moved = function (m) {
+     * (session.sliders_move, framework.py), handed on by the relay once the view is drawn.
+     * A session the shown sliders contradict (the axle sliders, or the corner sliders in per
+     * corner mode) is an answer that landed after a newer one: not written; with no answer in
+     * flight, the open view is kicked, and its answer takes the sliders' clicks
+     * (session.sync_sliders) */
+    var resyncs = 0;
+    D.moved = function (m, _axles, _corners, tab) {
         if (!m || typeof m !== "object" || !m.session) { return [nu(), nu()]; }
-        return [m.session, m.move || nu()];
+        var s = m.session, c = window.dash_clientside.callback_context || {};
+        var lists = c.states_list || [], AXLE = this.AXLE_OF || {};
+        var shown = (s.per_corner ? lists[1] : lists[0]) || [];
+        var corners = (s.clicks && s.clicks.corners) || {};
+        var off = s.mode === "clicks" && shown.some(function (x) {
+            var id = x.id || {}, k = id.corner || Object.keys(AXLE).filter(function (q) {
+                return AXLE[q] === id.axle; })[0];
+            var held = corners[k] && corners[k].clicks ? corners[k].clicks[id.adjuster]
+                                                       : undefined;
+            return typeof x.value === "number" && held !== undefined && held !== x.value;
+        });
+        if (!off) { return [s, m.move || nu()]; }
+        var busy = typeof document !== "undefined" && typeof document.querySelector === "function"
+            && document.querySelector('[data-dash-is-loading="true"]');
+        var open = (this.gates || []).filter(function (g) { return g[0] === tab; })[0];
+        if (!busy && open && typeof window.dash_clientside.set_props === "function") {
+            resyncs += 1;
+            window.dash_clientside.set_props(this.KICK_ID,
+                                             {data: {view: open[2], n: "resync-" + resyncs}});
+        }
+        return [nu(), nu()];
     };
 
     /* the baseline slots: "Pin as baseline" fills the reference slot, "pin B" fills B, "x"

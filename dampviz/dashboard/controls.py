@@ -425,10 +425,17 @@ def register(app, reactions):
     # where they reach the view gates, persistence and the stale notes in the same clientside
     # call. (The axle sliders are hidden while per corner is on and shown again from the
     # session as it turns off; the corner sliders exist only while it is on.)
+    # A relayed session that the shown sliders contradict comes from an answer that landed
+    # after a newer one (the renderer applies a superseded request of the answer callback when
+    # its pattern outputs make it prune and re-add the callback): it is not written, and with
+    # no answer in flight the open view is kicked, whose answer takes the sliders' clicks.
+    reactions.const("KICK_ID", ids.KICK)
     reactions.react(
         clientside("moved"), [Output(ids.STORE_SETUP, "data", allow_duplicate=True),
                               Output(ids.STORE_LAST_MOVE, "data")],
-        [Input(ids.RELAY_MOVE, "data")], [], initial=False)
+        [Input(ids.RELAY_MOVE, "data")],
+        [State(AXLE_SLIDERS, "value"), State(CORNER_SLIDERS, "value"),
+         State(ids.TABS, "value")], initial=False)
     # the option controls, gathered into the options store (validated on the server when read)
     app.clientside_callback(
         clientside("options"), Output(ids.STORE_OPTIONS, "data"),

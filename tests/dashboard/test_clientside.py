@@ -83,6 +83,49 @@ def test_the_relayed_move_becomes_the_session_and_the_last_move(client):
         assert new == last == "NU"
 
 
+def _moved_in_page(client, m, axle_values, busy):
+    """D.moved with the axle sliders showing ``axle_values`` ({(axle, adjuster): click}), on
+    the FRF tab, an answer in flight or not; returns (its output, the kicks it set)."""
+    sliders = [{"id": {"type": ids.CLICK, "axle": ax, "adjuster": a}, "property": "value",
+                "value": axle_values[(ax, a)]} for ax in ("front", "rear") for a in dv.ADJUSTERS]
+    ctx = {"triggered": [{"prop_id": f"{ids.RELAY_MOVE}.data"}], "inputs_list": [],
+           "states_list": [sliders, [], {"id": ids.TABS, "property": "value",
+                                         "value": ids.TAB_FRF}]}
+    return run(f"""
+        var kicks = [];
+        window.dash_clientside.set_props = function (id, p) {{ kicks.push([id, p]); }};
+        document.querySelector = function () {{ return {json.dumps(busy)} ? {{}} : null; }};
+        window.dash_clientside.callback_context = {json.dumps(ctx)};
+        var r = window.dash_clientside.dampviz.moved.apply({json.dumps(client["consts"])},
+            [{json.dumps(m)}, null, null, {json.dumps(ids.TAB_FRF)}]);
+        out([r, kicks]);""")
+
+
+def test_a_relayed_session_the_sliders_contradict_is_dropped_and_the_view_kicked(client):
+    """An answer that landed after a newer one (a superseded request the renderer still
+    applied) relays an older session: the sliders show other clicks. It is not written; with
+    no answer in flight the open view is kicked (its answer takes the sliders' clicks)."""
+    s = sess.default_session()
+    shown = {(ax, a): s["clicks"]["corners"]["FL" if ax == "front" else "RL"]["clicks"][a]
+             for ax in ("front", "rear") for a in dv.ADJUSTERS}
+    move = {"target": "front", "adjuster": "ls_bump", "step": 1}
+    (new, last), kicks = _moved_in_page(client, {"session": s, "move": move}, shown, False)
+    assert new == s and last == move and kicks == []          # the sliders agree: written
+    ahead = dict(shown)
+    ahead[("front", "ls_bump")] += 2                          # the sliders moved on since
+    (new, last), kicks = _moved_in_page(client, {"session": s, "move": move}, ahead, False)
+    assert new == last == "NU"
+    assert kicks == [[ids.KICK, {"data": {"view": "frf", "n": "resync-1"}}]]
+    # an answer in flight: it brings the newer session; nothing is kicked
+    (new, last), kicks = _moved_in_page(client, {"session": s, "move": move}, ahead, True)
+    assert new == last == "NU" and kicks == []
+    # direct mode: the sliders hold no clicks of the session's
+    direct = dict(s, mode="direct")
+    (new, last), kicks = _moved_in_page(client, {"session": direct, "move": move}, ahead,
+                                        False)
+    assert new == direct and kicks == []
+
+
 def test_pins_fill_the_reference_slot_and_the_label_names_it(client):
     consts = client["consts"]
     s = sess.default_session()
