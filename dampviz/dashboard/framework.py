@@ -553,8 +553,7 @@ def _install_answer(app, views, join):
         tab = args[at_fixed[0]]
         open_i = by_tab.get(tab)
         s, last = args[at_fixed[1]], args[at_fixed[2]]
-        shown = [(x["id"], x.get("value")) for group in callback_context.inputs_list[:2]
-                 for x in (group if isinstance(group, list) else [group])]
+        shown = sess.shown_sliders(*callback_context.inputs_list[:2])
         moved = [t for t, cid in trig.items()
                  if isinstance(cid, dict) and cid.get("type") == ids.CLICK]
         if moved and open_i is not None:

@@ -380,6 +380,14 @@ def slider_move(s, slider, value, last=None):
     return new, move
 
 
+def shown_sliders(*groups):
+    """Every click slider's (id, value) from a callback context's lists of the slider patterns
+    (``inputs_list`` or ``states_list`` entries: lists of ``{"id", "value"}``), as
+    :func:`sliders_move` and :func:`sync_sliders` read them."""
+    return [(x["id"], x.get("value")) for group in groups
+            for x in (group if isinstance(group, list) else [group]) if isinstance(x, dict)]
+
+
 def sliders_move(s, slider, value, sliders, last=None):
     """A click slider moved, with every click slider as the browser shows them:
     :func:`slider_move` for ``slider``, then :func:`sync_sliders` for the others. A request

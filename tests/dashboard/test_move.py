@@ -373,3 +373,12 @@ def test_no_callback_writes_a_views_own_input(app):
             written.add((o["id"], o["property"].split("@")[0]))
     assert (ids.STORE_SETUP, "data") in written            # ... and what callbacks write
     assert own & written == set()
+
+
+def test_shown_sliders_reads_both_patterns_lists():
+    axle = {"type": ids.CLICK, "axle": "front", "adjuster": "ls_bump"}
+    corner = {"type": ids.CLICK, "corner": "RL", "adjuster": "hs_bump"}
+    groups = ([{"id": axle, "property": "value", "value": 4}],
+              [{"id": corner, "property": "value", "value": 7}])
+    assert sess.shown_sliders(*groups) == [(axle, 4), (corner, 7)]
+    assert sess.shown_sliders([], []) == []                     # per corner off: no corners

@@ -210,6 +210,4 @@ def register(app, reactions, gate):
                   State(gate.component_id, "data"), State(ids.AXLE_SLIDERS, "value"),
                   State(ids.CORNER_SLIDERS, "value"), prevent_initial_call=True)
     def poll_band(n, g, _axles, _corners):
-        shown = [(x["id"], x.get("value")) for group in callback_context.states_list[1:3]
-                 for x in (group if isinstance(group, list) else [group])]
-        return poll(n, g, shown)
+        return poll(n, g, sess.shown_sliders(*callback_context.states_list[1:3]))
