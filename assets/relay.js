@@ -1,21 +1,52 @@
-/* dampviz's Relay component (dampviz/dashboard/htmltext.py): a slider move's session, which
- * the answer callback writes into `pending`, handed on to `data` once the page has painted
- * (the first timer after the next animation frame). The browser's reactions read `data`, so
- * the session, the undo history and the saved state follow the view's repaint instead of
- * delaying it. A newer `pending` before that replaces the older one: it holds every move. */
+/* dampviz's Relay component (dampviz/dashboard/htmltext.py). The answer callback writes into
+ * its `pending` prop, which no callback reads:
+ *   - `session` and `move`: a slider move's session;
+ *   - `later`: [[id, property, value], ...], the answer's outputs but its figures
+ *     (framework.after_paint: the text around a graph).
+ * Once the page has painted (the first timer after the next animation frame) the relay writes
+ * the `later` values with dash_clientside.set_props and copies the latest session to its `data`
+ * prop. The browser's reactions read `data`, so the session, the undo history and the saved
+ * state follow the view's repaint instead of delaying it, and so does the renderer's work for
+ * the text outputs.
+ * A newer `pending` before that replaces the older one's session (it holds every move); its
+ * `later` values join the queue, a newer value of an output replacing the older one, so that
+ * no answer's text is lost: the next request's sent store already counts them as shown. */
 (function () {
     "use strict";
     var R = window.React;
     var waiting = 0;                    // hand-ons scheduled, not yet made
+
+    /* write the queued outputs, in the order they came, then hand the session on */
+    function flush(box, setProps) {
+        var todo = Array.from(box.later.values()), carry = box.carry;
+        box.later = new Map();
+        box.carry = null;
+        todo.forEach(function (e) {
+            var props = {};
+            props[e[1]] = e[2];
+            window.dash_clientside.set_props(e[0], props);
+        });
+        if (carry) { setProps({data: carry}); }
+    }
+
     function Relay(props) {
         var pending = props.pending, setProps = props.setProps;
+        var box = R.useRef({later: new Map(), carry: null});
         R.useEffect(function () {
             if (pending === undefined || pending === null) { return undefined; }
+            var b = box.current;
+            (pending.later || []).forEach(function (e) {
+                var k = JSON.stringify([e[0], e[1]]);
+                b.later.delete(k);          // re-inserted: the newest value keeps its order
+                b.later.set(k, e);
+            });
+            if (pending.session) { b.carry = {session: pending.session, move: pending.move}; }
+            if (!b.later.size && !b.carry) { return undefined; }
             var gone = false, timer = null;
             waiting += 1;
             var frame = window.requestAnimationFrame(function () {
                 timer = window.setTimeout(function () {
-                    if (!gone) { gone = true; waiting -= 1; setProps({data: pending}); }
+                    if (!gone) { gone = true; waiting -= 1; flush(b, setProps); }
                 }, 0);
             });
             return function () {
@@ -28,7 +59,7 @@
     }
     window.dampviz = window.dampviz || {};
     window.dampviz.Relay = Relay;
-    /* true when no move waits to be handed on (the browser tests wait for it, as for the
+    /* true when nothing waits to be handed on (the browser tests wait for it, as for the
      * renderer's callbacks) */
     window.dampviz.relayIdle = function () { return waiting === 0; };
 })();

@@ -21,6 +21,51 @@ os.environ.setdefault("DAMPVIZ_CACHE_DIR", tempfile.mkdtemp(prefix="dampviz-test
 # leave seconds of laps running behind them (tests/dashboard/test_prefetch.py turns it on)
 os.environ.setdefault("DAMPVIZ_PREFETCH_NEIGHBOURS", "0")
 
+
+
+def relay_later(body):
+    """A callback response's JSON ``body`` as the browser ends up showing it: the outputs the
+    answer handed to the relay (``relay-move.pending.later``: the text around a redrawn graph,
+    which ``assets/relay.js`` writes once the page has painted) merged into ``response``, the
+    newer value of an output winning, as the relay's queue does. Changed in place, returned."""
+    import json
+
+    resp = body.get("response") if isinstance(body, dict) else None
+    pending = ((resp or {}).get("relay-move") or {}).get("pending")
+    if not isinstance(pending, dict):
+        return body
+    for cid, prop, value in pending.get("later") or []:
+        key = json.dumps(cid, sort_keys=True, separators=(",", ":")) if isinstance(cid, dict) \
+            else cid
+        resp.setdefault(key, {})[prop] = value
+    return body
+
+
+def _relaying_test_client():
+    """Flask's test client, whose callback responses are read as the browser shows them
+    (:func:`relay_later`): the tests that post callback requests check what the engineer sees.
+    ``tests/dashboard/test_framework.py`` checks the split itself on a raw response."""
+    import json
+
+    import flask
+    from flask.testing import FlaskClient
+
+    class RelayingClient(FlaskClient):
+        def open(self, *args, **kwargs):
+            r = super().open(*args, **kwargs)
+            if r.status_code == 200 and r.is_json and \
+                    r.request.path.endswith("_dash-update-component"):
+                body = r.get_json()
+                if "later" in (((body.get("response") or {}).get("relay-move") or {})
+                               .get("pending") or {}):
+                    r.set_data(json.dumps(relay_later(body)))
+            return r
+
+    flask.Flask.test_client_class = RelayingClient
+
+
+_relaying_test_client()
+
 CHROME_ARGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                "--disable-background-networking", "--window-size=1920,1080")
 

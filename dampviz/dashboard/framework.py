@@ -22,7 +22,9 @@ way for every view:
   :class:`~dampviz.dashboard.htmltext.Relay`), which hands it on to the session and
   last-move stores once the page has painted: the composed reaction (the gates, the saved
   state, the undo history, the stale notes) then runs after the repaint, not between the
-  answer and the draw. A kick, or a view's own Input, goes
+  answer and the draw. An answer that redraws a figure hands its other outputs (the text
+  around the graph) to the relay too (:func:`after_paint`), which writes them after the
+  graph has painted. A kick, or a view's own Input, goes
   to that view with its gate (with the sliders' clicks where the session lacks them: a move
   whose request a newer one superseded, :func:`~dampviz.dashboard.session.sync_sliders`).
   Being one callback, a newer request supersedes an older one still in flight (Dash's rule,
@@ -618,9 +620,68 @@ def _install_answer(app, views, join):
         mine, theirs, sent = _respond(view, join, vargs, out_ids, args[at_sent])
         for i, v in zip((*p["own"], *join_slots, sent_slot), (*mine, *theirs, sent)):
             out[i] = v
-        return out
+        return after_paint(out, outputs, listed, (*p["own"], *join_slots), relay_slot)
     app.callback(*outputs, *callback_deps, prevent_initial_call=True)(answer)
     return app._callback_list[-1]["output"]
+
+
+def after_paint(out, outputs, listed, slots, relay_slot):
+    """``out`` (an answer's values) with what is not a figure handed to the relay, when the
+    answer redraws a figure: the graph is drawn first and the text around it follows.
+
+    Each value in ``slots`` (the view's and the strip's outputs) whose property is not
+    ``figure`` and that is sent (not ``no_update``) moves into the relay's ``pending`` as
+    ``later``, a list of ``[id, property, value]``; its own slot becomes ``no_update``. The
+    relay (``assets/relay.js``) writes them with ``dash_clientside.set_props`` once the page
+    has painted, in the same timer as the session. The renderer's work for the text outputs
+    (each one's props, observers and paths, run over every mounted component) then follows the
+    graph's ``Plotly.react`` instead of delaying it. The sent store (``sent``) is not moved: the
+    next request must carry what this answer sent, and the relay's queue keeps every answer's
+    ``later`` values until they are written (a newer value for the same output replaces an older
+    one). An answer that redraws no figure (a table's option, the lap-time and sheet tabs) is
+    returned as it is.
+
+    Parameters
+    ----------
+    out : list
+        The answer callback's values, one per output (changed in place and returned).
+    outputs : list of Output
+        The callback's outputs.
+    listed : list
+        ``callback_context.outputs_list``: per output a {"id", "property"} or, for a pattern
+        output, a list of them.
+    slots : sequence of int
+        The outputs that may move.
+    relay_slot : int
+        The relay's ``pending`` output.
+    """
+    if not any(outputs[i].component_property == "figure" and not _unsent(out[i])
+               for i in slots):
+        return out
+    later = []
+    for i in slots:
+        if outputs[i].component_property == "figure" or _unsent(out[i]):
+            continue
+        where, value = listed[i], out[i]
+        if isinstance(where, list):             # a pattern output: a value per component
+            later += [[w["id"], _prop(w), v] for w, v in zip(where, value) if not _unsent(v)]
+            out[i] = [no_update] * len(where)
+        else:
+            later.append([where["id"], _prop(where), value])
+            out[i] = no_update
+    if later:
+        relayed = {} if _unsent(out[relay_slot]) else out[relay_slot]
+        out[relay_slot] = {**relayed, "later": later}
+    return out
+
+
+def _unsent(value):
+    return isinstance(value, NoUpdate)
+
+
+def _prop(where):
+    """The property an outputs-list entry names, without an ``allow_duplicate`` "@<hash>"."""
+    return where["property"].split("@", 1)[0]
 
 
 def _written_elsewhere(app, mine, side=()):

@@ -102,11 +102,13 @@ class HtmlBlock(Component):
 
 
 class Relay(Component):
-    """Hands ``pending`` on to ``data`` after the page has painted (``assets/relay.js``).
+    """Hands ``pending`` on after the page has painted (``assets/relay.js``).
 
-    The answer callback writes a slider move's session into ``pending``, which no callback
-    reads; the browser's reactions read ``data``, so they run after the view is drawn, not
-    between the answer and the draw."""
+    The answer callback writes into ``pending``, which no callback reads, a slider move's
+    session (``session``, ``move``: handed on to ``data``, which the browser's reactions read)
+    and the text outputs of an answer that redraws a graph (``later``: written with
+    ``dash_clientside.set_props``, :func:`~dampviz.dashboard.framework.after_paint`), so
+    both follow the view's draw instead of delaying it."""
 
     _children_props: list = []
     _base_nodes: list = []

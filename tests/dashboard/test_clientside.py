@@ -14,7 +14,7 @@ import dampviz as dv
 from dampviz.dashboard import create_app, ids
 from dampviz.dashboard import session as sess
 
-from clientside import call, client_of, need_node, run
+from clientside import ASSETS, call, client_of, need_node, run
 
 pytestmark = need_node
 
@@ -275,3 +275,60 @@ def test_a_saved_view_keeps_the_exact_v_zone_behind_a_rounded_field(client):
     back, memo = persistence.zone_view_values(saved({zf: 0.6, units: "imperial"}, fsi),
                                               "imperial", {})
     assert back[zf] == 0.6 and memo[zf]["si"] == pytest.approx(15.2, rel=1e-12)
+
+
+#: a React, animation frames and timers the test steps by hand, then assets/relay.js loaded
+RELAY_PAGE = """
+var effects = [], frames = [], timers = [], written = [], handed = [];
+window.React = {
+    useRef: function (v) { window.__ref = window.__ref || {current: v}; return window.__ref; },
+    useEffect: function (fn) { if (window.__undo) { window.__undo(); } window.__undo = fn(); }};
+window.requestAnimationFrame = function (f) { frames.push(f); return frames.length; };
+window.cancelAnimationFrame = function (k) { frames[k - 1] = null; };
+window.setTimeout = function (f) { timers.push(f); return timers.length; };
+window.clearTimeout = function (k) { timers[k - 1] = null; };
+window.dash_clientside.set_props = function (id, p) { written.push([id, p]); };
+vm.runInThisContext(fs.readFileSync(%s, 'utf8'));
+function answer(pending) {                 // an answer writes the relay's pending prop
+    window.dampviz.Relay({pending: pending, setProps: function (p) { handed.push(p.data); }});
+}
+function paint() {                         // the next frame, then its first timer
+    var f = frames.splice(0); f.forEach(function (x) { if (x) { x(); } });
+    var t = timers.splice(0); t.forEach(function (x) { if (x) { x(); } });
+}
+"""
+
+
+def _relay(body):
+    return run(RELAY_PAGE % json.dumps(str(ASSETS / "relay.js")) + body, files=())
+
+
+def test_the_relay_writes_the_text_after_the_paint_and_keeps_every_answers():
+    """Two answers before a paint: the first's text outputs are kept, the second's newer value
+    of the same output replaces the older one (in its own place), and the session handed on is
+    the newest one carrying a session; nothing is written before the paint."""
+    s1, s2 = {"mode": "clicks", "n": 1}, {"mode": "clicks", "n": 2}
+    got = _relay(f"""
+        answer({{session: {json.dumps(s1)}, move: {{step: 1}},
+                later: [["hist-verdict", "children", "v1"], ["hist-info", "children", "i1"]]}});
+        var before = [written.length, handed.length, window.dampviz.relayIdle()];
+        answer({{session: {json.dumps(s2)}, move: {{step: -1}},
+                later: [["hist-verdict", "children", "v2"],
+                        [{{"type": "click-readout", "axle": "front"}}, "children", "r2"]]}});
+        answer({{later: [["summary-strip", "children", "s3"]]}});   // a kick's: no session
+        paint();
+        out([before, written, handed, window.dampviz.relayIdle()]);""")
+    before, written, handed, idle = got
+    assert before == [0, 0, False]
+    assert written == [["hist-info", {"children": "i1"}], ["hist-verdict", {"children": "v2"}],
+                       [{"type": "click-readout", "axle": "front"}, {"children": "r2"}],
+                       ["summary-strip", {"children": "s3"}]]
+    assert handed == [{"session": s2, "move": {"step": -1}}] and idle
+
+
+def test_the_relay_with_text_alone_hands_on_no_session():
+    got = _relay("""
+        answer({later: [["hist-band", "children", "b"]]}); paint();
+        answer(null); paint();
+        out([written, handed, window.dampviz.relayIdle()]);""")
+    assert got == [[["hist-band", {"children": "b"}]], [], True]

@@ -259,3 +259,29 @@ def _hist_view_values(app):
     from dampviz.dashboard.histchoices import view_inputs
     comps = layout_values(app.layout())
     return [getattr(comps.get(i.component_id), i.component_property, None) for i in view_inputs()]
+
+
+def test_after_paint_moves_what_is_not_a_figure_into_the_relay():
+    from dash import ALL, no_update
+
+    outs = [Output("g", "figure"), Output("t", "children"),
+            Output({"type": "r", "k": ALL}, "children", allow_duplicate=True),
+            Output(ids.SENT, "data"), Output(ids.RELAY_MOVE, "pending")]
+    listed = [{"id": "g", "property": "figure"}, {"id": "t", "property": "children"},
+              [{"id": {"type": "r", "k": "a"}, "property": "children@9f"},
+               {"id": {"type": "r", "k": "b"}, "property": "children@9f"}],
+              {"id": ids.SENT, "property": "data"}, {"id": ids.RELAY_MOVE, "property": "pending"}]
+    move = {"session": {"mode": "clicks"}, "move": None}
+    got = framework.after_paint([{"data": []}, "text", ["A", no_update], {"d": 1}, dict(move)],
+                                outs, listed, (0, 1, 2), 4)
+    assert got[0] == {"data": []} and got[3] == {"d": 1}        # the figure and sent: at once
+    assert got[1] is no_update and got[2] == [no_update, no_update]
+    assert got[4] == {**move, "later": [["t", "children", "text"],
+                                        [{"type": "r", "k": "a"}, "children", "A"]]}
+    # no move: the relay carries the text alone
+    got = framework.after_paint([{"data": []}, "text", [no_update, no_update], {}, no_update],
+                                outs, listed, (0, 1, 2), 4)
+    assert got[4] == {"later": [["t", "children", "text"]]}
+    # an answer that redraws no figure (its graph unchanged) is sent as it is
+    same = [no_update, "text", ["A", no_update], {"d": 1}, no_update]
+    assert framework.after_paint(list(same), outs, listed, (0, 1, 2), 4) == same

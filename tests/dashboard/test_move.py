@@ -111,7 +111,7 @@ def test_a_kick_that_superseded_a_move_answers_and_relays_the_sliders_clicks(app
     lost = kick(s, was + 1)                     # the session without the move, the slider with
     assert lost[ids.RELAY_MOVE]["pending"]["session"] == moved
     drawn = kick(moved, was + 1)                # the session with it: nothing to hand on
-    assert ids.RELAY_MOVE not in drawn
+    assert "session" not in drawn.get(ids.RELAY_MOVE, {}).get("pending", {})
     assert lost["graph-frf"]["figure"] == drawn["graph-frf"]["figure"]
     plain = kick(s, was)                        # and the check can fail: without the move
     assert plain["graph-frf"]["figure"] != drawn["graph-frf"]["figure"]
@@ -146,7 +146,7 @@ def test_a_slider_the_server_set_is_no_move(app, client, monkeypatch):
     r = client.post("/_dash-update-component", json=_move_body(app, was, s=s2, gate=g))
     assert r.status_code == 200
     as_set = r.get_json()["response"]
-    assert ids.RELAY_MOVE not in as_set
+    assert "session" not in as_set.get(ids.RELAY_MOVE, {}).get("pending", {})
     # ... the very answer of the router's kick with that gate, under the same memo key
     body = callback_request(app, "graph-frf.figure", values={(ids.gate("frf"), "data"): g,
                                                                    (ids.KICK, "data"): KICK_FRF},
@@ -382,3 +382,38 @@ def test_shown_sliders_reads_both_patterns_lists():
               [{"id": corner, "property": "value", "value": 7}])
     assert sess.shown_sliders(*groups) == [(axle, 4), (corner, 7)]
     assert sess.shown_sliders([], []) == []                     # per corner off: no corners
+
+
+def test_a_move_sends_the_graph_and_hands_the_text_around_it_to_the_relay(app):
+    """On a tab with a graph the answer carries the figure (and the sent store) itself; the text
+    outputs (the strip, the slider's readout, the tab's tables) ride in the relay's
+    ``pending.later``, written in the browser once the graph has painted. Read raw here, not
+    through the tests' relaying client."""
+    from flask.testing import FlaskClient
+
+    from conftest import relay_later
+
+    raw = FlaskClient(app.server, app.server.response_class)
+    s = sess.default_session()
+    was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    r = raw.post("/_dash-update-component", json=_move_body(app, was - 1, tab=ids.TAB_RIG))
+    assert r.status_code == 200
+    body = r.get_json()
+    ans = body["response"]
+    assert {"graph-rig", ids.SENT, ids.RELAY_MOVE} <= set(ans)
+    assert all(set(props) == {"figure"} for cid, props in ans.items()
+               if cid not in (ids.SENT, ids.RELAY_MOVE))             # the graphs alone
+    pending = ans[ids.RELAY_MOVE]["pending"]
+    assert pending["session"]["clicks"]["corners"]["FL"]["clicks"]["ls_bump"] == was - 1
+    later = {json.dumps(cid, sort_keys=True) if isinstance(cid, dict) else cid: (prop, v)
+             for cid, prop, v in pending["later"]}
+    assert later[ids.SUMMARY_STRIP][0] == "children" and "R front" in later[ids.SUMMARY_STRIP][1]
+    readout = json.dumps(ids.readout_axle("front", "ls_bump"), sort_keys=True)
+    assert later[readout] == ("children", later[readout][1])
+    assert f"{was - 1} click" in later[readout][1]
+    assert all("@" not in prop for prop, _v in later.values())    # set_props takes the name
+    # the sent store counts them as shown: the next request must carry what this one sent
+    assert {ids.SUMMARY_STRIP + ".children"} <= set(ans[ids.SENT]["data"])
+    # merged as the relay merges them, they are what the answer would have sent at once
+    merged = relay_later(body)["response"]
+    assert "R front" in merged[ids.SUMMARY_STRIP]["children"]
