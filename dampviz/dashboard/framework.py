@@ -11,8 +11,9 @@ way for every view:
   strip reads. A slider move therefore sends no request for a hidden view, and opening a tab
   sends one;
 * **its place in the answer callback** (:func:`_install_answer`), the ONE server callback of
-  every view: it declares every view's outputs and the :class:`Join`'s (the summary strip and
-  the slider readouts), runs on the click sliders, on the kick store (``kick``, naming the open
+  every view: it answers every view's outputs and the :class:`Join`'s (the summary strip and
+  the slider readouts: pattern outputs, which it does not declare but hands to the relay,
+  :func:`after_paint`), runs on the click sliders, on the kick store (``kick``, naming the open
   view, bumped in the browser with every gate write but a slider move's) and on every view's own
   ``inputs``, and routes by the trigger. A slider move goes to the open tab's view, with the
   gate the router writes for that move (:func:`_gate_of`, from the same stores, the session
@@ -138,7 +139,8 @@ class Join:
     """
 
     def outputs(self) -> list:
-        """Outputs appended to every view's callback (``allow_duplicate``)."""
+        """Outputs appended to every view's callback (``allow_duplicate``); a pattern output
+        among them is answered but not declared: the relay writes it (:func:`after_paint`)."""
         return []
 
     def deps(self) -> tuple:
@@ -499,7 +501,19 @@ def _install_answer(app, views, join):
     for v in views:
         for d in (*v.gate_inputs, *v.inputs, State(v.gate, "data")):
             deps.add(d, False)
+    # Pattern outputs (the slider readouts) are not declared: the relay writes them. A callback
+    # whose pattern outputs match another number of components than it declares is re-added by
+    # the renderer's pruning after a newer request superseded it (dash-renderer's
+    # requestedCallbacks observer), so its older answer could land after the newer one. A State
+    # on each lists the components it matches (callback_context.states_list).
+    listing = [State(o.component_id, o.component_property)
+               for o in (*(o for v in views for o in (*v.outputs, *v.live_outputs)),
+                         *join.outputs()) if isinstance(o.component_id, dict)]
+    for d in listing:
+        deps.add(d, False)
     callback_deps = deps.freeze()
+    n_inputs = len(deps.inputs)
+    at_listing = {_dep_key(d): deps.pos(d) - n_inputs for d in listing}
     at_fixed = [deps.pos(d) for d in fixed]
     at_strip = [deps.pos(d) for d in strip_deps]
     at_move = next((i for i, d in enumerate(strip_deps)
@@ -537,6 +551,21 @@ def _install_answer(app, views, join):
     join_slots = [out_slot(o) for o in join.outputs()]
     sent_slot = out_slot(Output(ids.SENT, "data"))
     relay_slot = out_slot(Output(ids.RELAY_MOVE, "pending"))
+    relayed_only = {i for i, o in enumerate(outputs) if isinstance(o.component_id, dict)}
+    declared = [i for i in range(len(outputs)) if i not in relayed_only]
+
+    def all_listed():
+        """Every output's outputs-list entry (a list per pattern output, from its listing
+        State), in the order of ``outputs``."""
+        got, st = iter(callback_context.outputs_list), callback_context.states_list
+        return [[{"id": x["id"], "property": outputs[i].component_property}
+                 for x in st[at_listing[_dep_key(outputs[i])]]]
+                if i in relayed_only else next(got) for i in range(len(outputs))]
+
+    def finish(out, listed, slots):
+        """The values of the declared outputs, the rest handed to the relay."""
+        after_paint(out, outputs, listed, slots, relay_slot, relayed_only)
+        return [out[i] for i in declared]
 
     def gate_for(args, vi, session, move):
         """The gate the router writes for view ``vi`` once the session is ``session`` (and
@@ -602,7 +631,7 @@ def _install_answer(app, views, join):
             raise PreventUpdate
         view, p = views[vi], plan[vi]
         prefetch.request_started()              # the engineer's request before any guess
-        listed = callback_context.outputs_list
+        listed = all_listed()
         out = [no_update] * len(outputs)
         if relayed is not None:                 # the move's session, for the browser's stores
             out[relay_slot] = relayed
@@ -613,56 +642,60 @@ def _install_answer(app, views, join):
                                              [listed[i] for i in slots])):
                 out[i] = v
             out[sent_slot] = {}                 # what the browser shows is not known now
-            return out
+            return finish(out, listed, slots)
         vargs = (g, *[args[i] for i in p["inputs"]])
         out_ids = [keyed, *[_listed_ids(listed[i]) for i in p["own"]],
                    *[_listed_ids(listed[i]) for i in join_slots]]
         mine, theirs, sent = _respond(view, join, vargs, out_ids, args[at_sent])
         for i, v in zip((*p["own"], *join_slots, sent_slot), (*mine, *theirs, sent)):
             out[i] = v
-        return after_paint(out, outputs, listed, (*p["own"], *join_slots), relay_slot)
-    app.callback(*outputs, *callback_deps, prevent_initial_call=True)(answer)
+        return finish(out, listed, (*p["own"], *join_slots))
+    app.callback(*[outputs[i] for i in declared], *callback_deps,
+                 prevent_initial_call=True)(answer)
     return app._callback_list[-1]["output"]
 
 
-def after_paint(out, outputs, listed, slots, relay_slot):
-    """``out`` (an answer's values) with what is not a figure handed to the relay, when the
-    answer redraws a figure: the graph is drawn first and the text around it follows.
+def after_paint(out, outputs, listed, slots, relay_slot, always=()):
+    """``out`` (an answer's values) with what the relay writes moved into its ``pending``: the
+    outputs in ``always`` (the ones the callback does not declare, the slider readouts), and,
+    when the answer redraws a figure, everything in ``slots`` but the figures: the graph is
+    drawn first and the text around it follows.
 
-    Each value in ``slots`` (the view's and the strip's outputs) whose property is not
-    ``figure`` and that is sent (not ``no_update``) moves into the relay's ``pending`` as
+    Each moved value that is sent (not ``no_update``) goes into the relay's ``pending`` as
     ``later``, a list of ``[id, property, value]``; its own slot becomes ``no_update``. The
-    relay (``assets/relay.js``) writes them with ``dash_clientside.set_props`` once the page
-    has painted, in the same timer as the session. The renderer's work for the text outputs
-    (each one's props, observers and paths, run over every mounted component) then follows the
-    graph's ``Plotly.react`` instead of delaying it. The sent store (``sent``) is not moved: the
-    next request must carry what this answer sent, and the relay's queue keeps every answer's
-    ``later`` values until they are written (a newer value for the same output replaces an older
-    one). An answer that redraws no figure (a table's option, the lap-time and sheet tabs) is
-    returned as it is.
+    relay (``assets/relay.js``) writes them with ``dash_clientside.set_props``: once the page
+    has painted, in the same timer as the session, or at once (``now``) when the answer redraws
+    no figure. The renderer's work for the text outputs (each one's props, observers and paths,
+    run over every mounted component) then follows the graph's ``Plotly.react`` instead of
+    delaying it. The sent store (``sent``) is not moved: the next request must carry what this
+    answer sent, and the relay's queue keeps every answer's ``later`` values until they are
+    written (a newer value for the same output replaces an older one).
 
     Parameters
     ----------
     out : list
-        The answer callback's values, one per output (changed in place and returned).
+        The answer's values, one per output of ``outputs`` (changed in place and returned).
     outputs : list of Output
-        The callback's outputs.
+        The answer's outputs, declared or not.
     listed : list
-        ``callback_context.outputs_list``: per output a {"id", "property"} or, for a pattern
-        output, a list of them.
+        Per output a {"id", "property"} or, for a pattern output, a list of them (the callback
+        context's outputs list).
     slots : sequence of int
-        The outputs that may move.
+        The outputs that move when a figure is redrawn.
     relay_slot : int
         The relay's ``pending`` output.
+    always : collection of int
+        The outputs that always move.
     """
-    if not any(outputs[i].component_property == "figure" and not _unsent(out[i])
-               for i in slots):
-        return out
+    drawn = any(outputs[i].component_property == "figure" and not _unsent(out[i])
+                for i in slots)
+    moving = [i for i in slots if drawn and outputs[i].component_property != "figure"]
+    moving += [i for i in sorted(always) if i not in moving]
     later = []
-    for i in slots:
-        if outputs[i].component_property == "figure" or _unsent(out[i]):
-            continue
+    for i in moving:
         where, value = listed[i], out[i]
+        if _unsent(value):
+            continue
         if isinstance(where, list):             # a pattern output: a value per component
             later += [[w["id"], _prop(w), v] for w, v in zip(where, value) if not _unsent(v)]
             out[i] = [no_update] * len(where)
@@ -671,7 +704,7 @@ def after_paint(out, outputs, listed, slots, relay_slot):
             out[i] = no_update
     if later:
         relayed = {} if _unsent(out[relay_slot]) else out[relay_slot]
-        out[relay_slot] = {**relayed, "later": later}
+        out[relay_slot] = {**relayed, "later": later, **({} if drawn else {"now": True})}
     return out
 
 

@@ -332,3 +332,23 @@ def test_the_relay_with_text_alone_hands_on_no_session():
         answer(null); paint();
         out([written, handed, window.dampviz.relayIdle()]);""")
     assert got == [[["hist-band", {"children": "b"}]], [], True]
+
+
+def test_the_relay_writes_at_once_when_no_graph_was_redrawn_and_skips_what_is_gone():
+    """``now`` (an answer that redrew no graph): the text is written in the effect, before any
+    paint; the session still waits for it. A component no longer on the page (a corner readout
+    after per corner went off) is left, and the rest is still written."""
+    got = _relay("""
+        window.dash_component_api = {
+            stringifyId: function (i) { return typeof i === "string" ? i : JSON.stringify(i); },
+            getLayout: function (i) {
+                if (i === "gone") { throw new TypeError("no path"); }
+                return {props: {id: i}}; }};
+        answer({session: {n: 1}, now: true,
+                later: [["gone", "children", "x"], ["table-setup", "children", "t"]]});
+        var before = [written.slice(), handed.length];
+        paint();
+        out([before, written, handed]);""")
+    before, written, handed = got
+    assert before == [[["table-setup", {"children": "t"}]], 0]
+    assert written == [["table-setup", {"children": "t"}]] and handed == [{"session": {"n": 1}}]

@@ -285,3 +285,34 @@ def test_after_paint_moves_what_is_not_a_figure_into_the_relay():
     # an answer that redraws no figure (its graph unchanged) is sent as it is
     same = [no_update, "text", ["A", no_update], {"d": 1}, no_update]
     assert framework.after_paint(list(same), outs, listed, (0, 1, 2), 4) == same
+
+
+def test_the_answer_callback_declares_no_pattern_output_and_lists_them_by_state():
+    """The slider readouts (pattern outputs) are written by the relay, not declared: the
+    renderer re-adds a superseded request of a callback whose pattern outputs match another
+    number of components than it declares, so its older answer could land after a newer one.
+    A State on each pattern lists the components it matches."""
+    app = dashboard.create_app(warm=False)
+    cb = next(c for c in app._callback_list if "graph-frf.figure" in c["output"])
+    assert "{" not in cb["output"] and "click-readout" not in cb["output"]
+    listed = [s["id"] for s in cb["state"] if s["id"].startswith("{")]
+    assert any('"click-readout"' in i and '"axle"' in i for i in listed)
+    assert any('"click-readout"' in i and '"corner"' in i for i in listed)
+
+
+def test_after_paint_always_moves_the_undeclared_outputs_and_says_now_without_a_figure():
+    from dash import ALL, no_update
+
+    outs = [Output("g", "figure"), Output("t", "children"),
+            Output({"type": "r", "k": ALL}, "children"), Output(ids.RELAY_MOVE, "pending")]
+    listed = [{"id": "g", "property": "figure"}, {"id": "t", "property": "children"},
+              [{"id": {"type": "r", "k": "a"}, "property": "children"}],
+              {"id": ids.RELAY_MOVE, "property": "pending"}]
+    got = framework.after_paint([no_update, "text", ["A"], no_update], outs, listed,
+                                (0, 1, 2), 3, always={2})
+    assert got[1] == "text"                      # no figure redrawn: declared text at once
+    assert got[3] == {"later": [[{"type": "r", "k": "a"}, "children", "A"]], "now": True}
+    got = framework.after_paint([{"data": []}, "text", ["A"], no_update], outs, listed,
+                                (0, 1, 2), 3, always={2})
+    assert got[3] == {"later": [["t", "children", "text"],
+                                [{"type": "r", "k": "a"}, "children", "A"]]}
