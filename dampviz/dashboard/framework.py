@@ -479,7 +479,8 @@ class _Deps:
 
 def _install_answer(app, views, join):
     """The one server callback that answers every view (see the module's notes). Returns its
-    output string."""
+    output string and ``share(keys)``, which marks outputs other callbacks write too: those are
+    sent at once, never handed to the relay."""
     by_tab = {v.tab: i for i, v in enumerate(views)}
     j_in, j_st = join.deps()
     deps = _Deps()
@@ -562,10 +563,20 @@ def _install_answer(app, views, join):
                  for x in st[at_listing[_dep_key(outputs[i])]]]
                 if i in relayed_only else next(got) for i in range(len(outputs))]
 
+    # outputs another callback writes too (the band's poll): sent at once, never queued in
+    # the relay, which could write an older value after that callback's newer one
+    shared = set()
+
     def finish(out, listed, slots):
         """The values of the declared outputs, the rest handed to the relay."""
-        after_paint(out, outputs, listed, slots, relay_slot, relayed_only)
+        after_paint(out, outputs, listed, [i for i in slots if i not in shared], relay_slot,
+                    relayed_only)
         return [out[i] for i in declared]
+
+    def share(keys):
+        """Mark the outputs ``keys`` ("id.property") as written by other callbacks too."""
+        shared.update(i for i, o in enumerate(outputs)
+                      if f"{o.component_id}.{o.component_property}" in keys)
 
     def gate_for(args, vi, session, move):
         """The gate the router writes for view ``vi`` once the session is ``session`` (and
@@ -652,7 +663,7 @@ def _install_answer(app, views, join):
         return finish(out, listed, (*p["own"], *join_slots))
     app.callback(*[outputs[i] for i in declared], *callback_deps,
                  prevent_initial_call=True)(answer)
-    return app._callback_list[-1]["output"]
+    return app._callback_list[-1]["output"], share
 
 
 def after_paint(out, outputs, listed, slots, relay_slot, always=()):
@@ -796,7 +807,7 @@ def install(app, parts, views, join=None) -> Page:
     for v in views:
         if v.callbacks is not None:
             v.callbacks(app, reactions)
-    answers = _install_answer(app, views, join)
+    answers, share = _install_answer(app, views, join)
     own = {v.name: {answers} for v in views}
     router_reaction(reactions, [(v.name, v.tab, v.gate_inputs) for v in views], *join.deps())
     owned = {v.gate for v in views}
@@ -806,6 +817,7 @@ def install(app, parts, views, join=None) -> Page:
                              f"(a view must be a View in the views list)")
     reactions.build(app)
     _mark_skippable(app, views, own, reactions.side_outputs())
+    share(_written_elsewhere(app, {answers}, reactions.side_outputs()))
     # Dash validates the callbacks against the first layout function's value, kept from the
     # first assignment: forget it, so the layout with the client store is the one validated
     app.validation_layout = None

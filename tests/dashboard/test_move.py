@@ -417,3 +417,22 @@ def test_a_move_sends_the_graph_and_hands_the_text_around_it_to_the_relay(app):
     # merged as the relay merges them, they are what the answer would have sent at once
     merged = relay_later(body)["response"]
     assert "R front" in merged[ids.SUMMARY_STRIP]["children"]
+
+
+def test_an_output_another_callback_writes_is_sent_at_once_not_relayed(app):
+    """The band line and its poll's switch are written by the band's poll too: queued in the
+    relay, an answer's older value could be written after the poll's newer one. They travel in
+    the answer itself; the histogram tab's other text rides in the relay."""
+    from flask.testing import FlaskClient
+
+    raw = FlaskClient(app.server, app.server.response_class)
+    s = sess.default_session()
+    was = s["clicks"]["corners"]["FL"]["clicks"]["ls_bump"]
+    r = raw.post("/_dash-update-component", json=_move_body(app, was - 1, tab=ids.TAB_HIST))
+    assert r.status_code == 200
+    ans = r.get_json()["response"]
+    later = {cid for cid, _p, _v in ans[ids.RELAY_MOVE]["pending"]["later"]
+             if isinstance(cid, str)}
+    assert "graph-histogram" in ans and ids.HIST_VERDICT in later
+    assert {ids.HIST_BAND, ids.HIST_BAND_POLL} <= set(ans)
+    assert not {ids.HIST_BAND, ids.HIST_BAND_POLL} & later
