@@ -622,6 +622,12 @@ def _install_answer(app, views, join):
         if not hit:
             return None
         vi = open_i if open_i in hit else hit[0]
+        if vi != open_i and open_i is not None and args[plan[open_i]["gate"]] is not None:
+            # The view fired is not the open tab's (a hidden view's own control: its parts left
+            # the page with its tab; a kick for a tab left since). Being the one callback, this
+            # request supersedes the open view's answer if that is still in flight, so it
+            # answers the open view, as the open view's kick would.
+            vi, fired = open_i, {f"{views[open_i].gate}.data"}
         p = plan[vi]
         keyed = sorted(t for t in fired if t in p["gated"] or t in p["mine"])
         # A move whose request this one superseded (a tab opened, a control changed while

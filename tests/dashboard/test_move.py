@@ -436,3 +436,25 @@ def test_an_output_another_callback_writes_is_sent_at_once_not_relayed(app):
     assert "graph-histogram" in ans and ids.HIST_VERDICT in later
     assert {ids.HIST_BAND, ids.HIST_BAND_POLL} <= set(ans)
     assert not {ids.HIST_BAND, ids.HIST_BAND_POLL} & later
+
+
+def test_a_hidden_views_own_input_answers_the_open_view(app, client, monkeypatch):
+    """The histogram tab's "seen" store changes as its parts leave the page with the tab, in a
+    request of its own just after the newly opened tab's kick. Being the one callback, that
+    request supersedes the open view's answer in flight, so it answers the open view; with no
+    gate on the open tab yet it answers the histogram view, as before."""
+    monkeypatch.setenv("DAMPVIZ_PREFETCH", "0")
+    s = sess.default_session()
+
+    def seen(gate):
+        values = {(ids.TABS, "value"): ids.TAB_FRF, (ids.STORE_SETUP, "data"): s,
+                  (ids.gate("frf"), "data"): gate}
+        body = callback_request(app, "graph-frf.figure", values=values,
+                                changed=[f"{ids.STORE_HIST_SEEN}.data"])
+        r = client.post("/_dash-update-component", json=body)
+        return r.status_code, (r.get_json() or {}).get("response", {}) if r.status_code == 200 \
+            else {}
+    code, ans = seen(_router_gate(app, s, None))
+    assert code == 200 and "graph-frf" in ans and "graph-histogram" not in ans
+    code, ans = seen(None)
+    assert "graph-frf" not in ans
