@@ -617,16 +617,18 @@ def _install_answer(app, views, join):
             if isinstance(k, dict) and k.get("view") in by_name:
                 fired.add(f"{views[by_name[k['view']]].gate}.data")
         hit = [i for i, p in enumerate(plan) if p["gated"] & fired]
-        if not hit:
+        own = not hit
+        if own:
             hit = [i for i, p in enumerate(plan) if p["mine"] & fired]
         if not hit:
             return None
         vi = open_i if open_i in hit else hit[0]
-        if vi != open_i and open_i is not None and args[plan[open_i]["gate"]] is not None:
-            # The view fired is not the open tab's (a hidden view's own control: its parts left
-            # the page with its tab; a kick for a tab left since). Being the one callback, this
-            # request supersedes the open view's answer if that is still in flight, so it
-            # answers the open view, as the open view's kick would.
+        if own and vi != open_i and open_i is not None and \
+                args[plan[open_i]["gate"]] is not None:
+            # A hidden view's own control fired (the histogram tab's seen store, as its parts
+            # leave the page with its tab). Being the one callback, this request supersedes the
+            # open view's answer if that is still in flight, so it answers the open view, as
+            # the open view's kick would.
             vi, fired = open_i, {f"{views[open_i].gate}.data"}
         p = plan[vi]
         keyed = sorted(t for t in fired if t in p["gated"] or t in p["mine"])

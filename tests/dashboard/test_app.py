@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from dampviz.dashboard import controls, services
+from dampviz.dashboard import controls, ids, services
 from dampviz.dashboard import session as sess
 
 from conftest import callback_request, strip_request
@@ -89,6 +89,8 @@ def test_bad_values_answer_with_alert_error(app, client, s, o, output, values, m
     if output == "summary-strip.children":
         values, _ = strip_request(app, {("store-options", "data"): o, **values})
     changed = [f"{k[0]}.{k[1]}" for k in values]
+    if output.startswith("graph-rig"):      # the rig's own control: on the page with its tab
+        values = {**values, (ids.TABS, "value"): ids.TAB_RIG}
     gates = {(f"gate-{v}", "data"): gate(s, o) for v in ("frf", "curves", "rig")}
     body = callback_request(app, output, values={**gates, ("store-options", "data"): o, **values},
                             changed=changed)
