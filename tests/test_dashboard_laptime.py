@@ -228,8 +228,10 @@ def test_view_waits_for_the_button_then_draws_then_marks_stale(app, client, s, b
     # the sliders moved: the figures stay (not in the response), the info says so
     resp = _view(app, client, {"setup": b, "baseline": None, "options": o,
                                "view": [lt]}).get_json()["response"]
-    # (and the record of what the browser shows, the sent store: framework.py)
-    assert set(resp) - {ids.SENT} == {ids.LAPTIME_INFO}
+    # (and the record of what the browser shows, the sent store, and the relay, which writes
+    # the info line at once: framework.py)
+    assert set(resp) - {ids.SENT, ids.RELAY_MOVE} == {ids.LAPTIME_INFO}
+    assert resp[ids.RELAY_MOVE]["pending"]["now"] is True
     assert "has moved since" in resp[ids.LAPTIME_INFO]["children"]
 
 

@@ -338,6 +338,9 @@ class Page:
     views: tuple
     join: Join
     reactions: Reactions
+    #: "id.property" of the outputs the answer callback answers but does not declare (the
+    #: text outputs and the slider readouts: the relay writes them, :func:`after_paint`)
+    relayed: frozenset = frozenset()
 
 
 def preparing(outputs, listed):
@@ -477,10 +480,13 @@ class _Deps:
         return self._at[_dep_key(d)]
 
 
-def _install_answer(app, views, join):
+def _install_answer(app, views, join, keep_declared=frozenset(), loading=frozenset()):
     """The one server callback that answers every view (see the module's notes). Returns its
     output string and ``share(keys)``, which marks outputs other callbacks write too: those are
-    sent at once, never handed to the relay."""
+    sent at once, never handed to the relay. The text outputs the callback declares (the relay
+    writes the others): those in ``keep_declared`` ("id.property", written by other callbacks
+    too) and those of the ids in ``loading`` (inside a ``dcc.Loading``, which shows progress
+    only for declared outputs)."""
     by_tab = {v.tab: i for i, v in enumerate(views)}
     j_in, j_st = join.deps()
     deps = _Deps()
@@ -552,16 +558,30 @@ def _install_answer(app, views, join):
     join_slots = [out_slot(o) for o in join.outputs()]
     sent_slot = out_slot(Output(ids.SENT, "data"))
     relay_slot = out_slot(Output(ids.RELAY_MOVE, "pending"))
-    relayed_only = {i for i, o in enumerate(outputs) if isinstance(o.component_id, dict)}
+    # Not declared either: every text output but those a dcc.Loading shows progress for and
+    # those another callback writes too. The renderer marks each declared output loading when
+    # the request leaves and loaded when its answer lands, each mark a store update over every
+    # mounted component and a render of each marked one; the relay writes them after the paint.
+    fixed_ids = {slot[_dep_key(Output(ids.KICK, "data"))], sent_slot, relay_slot}
+    relayed_only = {i for i, o in enumerate(outputs) if isinstance(o.component_id, dict) or (
+        i not in fixed_ids and o.component_property != "figure" and o.component_id not in loading
+        and f"{o.component_id}.{o.component_property}" not in keep_declared)}
     declared = [i for i in range(len(outputs)) if i not in relayed_only]
 
     def all_listed():
         """Every output's outputs-list entry (a list per pattern output, from its listing
         State), in the order of ``outputs``."""
         got, st = iter(callback_context.outputs_list), callback_context.states_list
-        return [[{"id": x["id"], "property": outputs[i].component_property}
-                 for x in st[at_listing[_dep_key(outputs[i])]]]
-                if i in relayed_only else next(got) for i in range(len(outputs))]
+
+        def entry(i):
+            o = outputs[i]
+            if i not in relayed_only:
+                return next(got)
+            if isinstance(o.component_id, dict):
+                return [{"id": x["id"], "property": o.component_property}
+                        for x in st[at_listing[_dep_key(o)]]]
+            return {"id": o.component_id, "property": o.component_property}
+        return [entry(i) for i in range(len(outputs))]
 
     # outputs another callback writes too (the band's poll): sent at once, never queued in
     # the relay, which could write an older value after that callback's newer one
@@ -574,9 +594,13 @@ def _install_answer(app, views, join):
         return [out[i] for i in declared]
 
     def share(keys):
-        """Mark the outputs ``keys`` ("id.property") as written by other callbacks too."""
-        shared.update(i for i, o in enumerate(outputs)
-                      if f"{o.component_id}.{o.component_property}" in keys)
+        """Mark the outputs ``keys`` ("id.property") as written by other callbacks too; returns
+        those of them the answer does not declare (none may be)."""
+        mine = {i for i, o in enumerate(outputs)
+                if f"{o.component_id}.{o.component_property}" in keys}
+        shared.update(mine)
+        return sorted(f"{outputs[i].component_id}.{outputs[i].component_property}" for i in mine
+                      if i in relayed_only)
 
     def gate_for(args, vi, session, move):
         """The gate the router writes for view ``vi`` once the session is ``session`` (and
@@ -671,7 +695,9 @@ def _install_answer(app, views, join):
         return finish(out, listed, (*p["own"], *join_slots))
     app.callback(*[outputs[i] for i in declared], *callback_deps,
                  prevent_initial_call=True)(answer)
-    return app._callback_list[-1]["output"], share
+    relayed = frozenset(_dep_key(outputs[i])[0] + "." + outputs[i].component_property
+                        for i in relayed_only)
+    return app._callback_list[-1]["output"], share, relayed
 
 
 def after_paint(out, outputs, listed, slots, relay_slot, always=()):
@@ -734,6 +760,23 @@ def _unsent(value):
 def _prop(where):
     """The property an outputs-list entry names, without an ``allow_duplicate`` "@<hash>"."""
     return where["property"].split("@", 1)[0]
+
+
+def _in_loading(layout):
+    """The ids of the components inside a ``dcc.Loading`` of ``layout`` (a component or a
+    function that builds one)."""
+    root = layout() if callable(layout) else layout
+    if root is None:
+        return set()
+    out = set()
+    nodes = [root, *(c for _, c in root._traverse_with_paths())]
+    for node in nodes:
+        if getattr(node, "_type", None) == "Loading":
+            for _, c in node._traverse_with_paths():
+                cid = getattr(c, "id", None)
+                if isinstance(cid, str):
+                    out.add(cid)
+    return out
 
 
 def _written_elsewhere(app, mine, side=()):
@@ -815,7 +858,8 @@ def install(app, parts, views, join=None) -> Page:
     for v in views:
         if v.callbacks is not None:
             v.callbacks(app, reactions)
-    answers, share = _install_answer(app, views, join)
+    keep = _written_elsewhere(app, set())     # the reactions: checked once built, below
+    answers, share, relayed = _install_answer(app, views, join, keep, _in_loading(app.layout))
     own = {v.name: {answers} for v in views}
     router_reaction(reactions, [(v.name, v.tab, v.gate_inputs) for v in views], *join.deps())
     owned = {v.gate for v in views}
@@ -825,11 +869,14 @@ def install(app, parts, views, join=None) -> Page:
                              f"(a view must be a View in the views list)")
     reactions.build(app)
     _mark_skippable(app, views, own, reactions.side_outputs())
-    share(_written_elsewhere(app, {answers}, reactions.side_outputs()))
+    undeclared = share(_written_elsewhere(app, {answers}, reactions.side_outputs()))
+    if undeclared:
+        raise ValueError(f"install: {undeclared} are written by the reactions too, so the "
+                         "answer must declare them")
     # Dash validates the callbacks against the first layout function's value, kept from the
     # first assignment: forget it, so the layout with the client store is the one validated
     app.validation_layout = None
     app.layout = _with_client_store(app.layout, reactions.client_data())
-    page = Page(views=views, join=join, reactions=reactions)
+    page = Page(views=views, join=join, reactions=reactions, relayed=relayed)
     app.dampviz = page
     return page

@@ -47,11 +47,13 @@ def test_a_view_is_one_declaration_and_one_line_in_the_list(monkeypatch):
     assert {"tab-toy", "gate-toy", "toy-out"} <= found
     # the one answer callback (every view's) answers the toy, with the strip joined, on the
     # toy's kick and its own Input, its gate and sent store among the States
-    answer = [c for c in app._callback_list
-              if "..toy-out.children@" in "..." + c["output"] + "..."]
+    answer = [c for c in app._callback_list if not c.get("clientside_function")
+              and any(i["id"] == ids.KICK for i in c["inputs"])]
     assert len(answer) == 1
     cb = answer[0]
-    assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"]
+    # its text outputs answered, not declared: the relay writes them after the paint
+    assert {"toy-out.children", f"{ids.SUMMARY_STRIP}.children"} <= app.dampviz.relayed
+    assert "toy-out" not in cb["output"] and ids.SUMMARY_STRIP not in cb["output"]
     assert {ids.KICK, "toy-scale"} <= {i["id"] for i in cb["inputs"]}
     assert cb["inputs"][0]["id"].startswith('{"adjuster"')        # the click sliders
     assert {"gate-toy", ids.SENT} <= {s["id"] for s in cb["state"]}

@@ -341,7 +341,7 @@ def test_the_app_runs_one_clientside_callback_per_session_change():
               and any(i["id"] == ids.KICK for i in cb["inputs"])]
     assert len(kicked) == 1
     cb = kicked[0]
-    assert f"{ids.SUMMARY_STRIP}.children@" in cb["output"]
+    assert f"{ids.SUMMARY_STRIP}.children" in app.dampviz.relayed     # answered, relayed
     assert cb["inputs"][0]["id"].startswith('{"adjuster"')
     assert {str(s["id"]) for s in cb["state"] if str(s["id"]).startswith(ids.GATE_PREFIX)} == \
         {ids.gate(n) for n in ("frf", "criterion", "rig", "curves", "hist", "spectrum",
