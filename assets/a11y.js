@@ -184,11 +184,16 @@
         tabs[j].focus();
     });
 
+    /* after the page has painted and gone idle, not in the frame that paints a slider move's
+     * graph: the update walks the whole document */
     var pending = false;
+    var later = window.requestIdleCallback ?
+        function (fn) { window.requestIdleCallback(fn, {timeout: 400}); } :
+        function (fn) { window.setTimeout(fn, 100); };
     var obs = new MutationObserver(function () {
         if (pending) { return; }
         pending = true;
-        window.requestAnimationFrame(function () { pending = false; update(); });
+        later(function () { pending = false; update(); });
     });
     function start() {
         update();
