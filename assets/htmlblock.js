@@ -13,6 +13,14 @@
                                        style: props.style,
                                        dangerouslySetInnerHTML: {__html: html}});
     }
+    /* A static part of the layout (htmltext.collapse): the element itself, its attributes
+     * from `attrs` and its content from `html`; one Dash component where there were several */
+    function Static(props) {
+        var attrs = Object.assign({}, props.attrs || {}, {id: props.id, className: props.className,
+                                  style: props.style, dangerouslySetInnerHTML: {__html: props.html || ""}});
+        return R.createElement(props.tag || "div", attrs);
+    }
     window.dampviz = window.dampviz || {};
     window.dampviz.HtmlBlock = HtmlBlock;
+    window.dampviz.Static = Static;
 })();

@@ -33,11 +33,28 @@ def o():
 def _texts(node):
     if isinstance(node, str):
         yield node
+    elif getattr(node, "_type", None) == "Static":      # a static part drawn as its HTML
+        yield from _html_texts(node.html)
     elif isinstance(node, (list, tuple)):
         for n in node:
             yield from _texts(n)
     elif hasattr(node, "children"):
         yield from _texts(node.children)
+
+
+def _html_texts(markup):
+    import html.parser
+
+    class _Text(html.parser.HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.parts = []
+
+        def handle_data(self, data):
+            self.parts.append(data)
+    p = _Text()
+    p.feed(markup)
+    return p.parts
 
 
 # ---- defaults and options ------------------------------------------------------------------------

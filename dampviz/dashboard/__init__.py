@@ -89,7 +89,9 @@ def build_layout():
         html.Div(className="summary-row", children=[summary.layout(), laptime.strip_item()]),
         dcc.Tabs(id=ids.TABS, value=ids.TAB_FRF, className="tabs",
                  children=[_with_help(v) for v in VIEWS])])
-    return html.Div(className="app-root", children=[*stores, controls.layout(s, opts), main])
+    # the labels, units and help text around the controls: one component per static part
+    return htmltext.collapse(html.Div(className="app-root",
+                                      children=[*stores, controls.layout(s, opts), main]))
 
 
 def create_app(name="dampviz", warm=True) -> dash.Dash:

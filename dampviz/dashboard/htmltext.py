@@ -101,6 +101,78 @@ class HtmlBlock(Component):
         super().__init__(children=children, **args, **kwargs)
 
 
+class Static(Component):
+    """A static part of the layout as one component (:func:`collapse`): the element ``tag``
+    with ``className``, ``style`` and the other attributes in ``attrs`` (React names:
+    ``htmlFor``, ``aria-*``, ...), its content the HTML text ``html`` (:func:`to_html`,
+    escaped). Drawn by ``assets/htmlblock.js`` (``window.dampviz.Static``)."""
+
+    _children_props: list = []
+    _base_nodes: list = []
+    _namespace = "dampviz"
+    _type = "Static"
+
+    def __init__(self, tag="div", html="", className=None, style=None, attrs=None, **kwargs):
+        self._prop_names = ["tag", "html", "className", "style", "attrs", "id"]
+        self._valid_wildcard_attributes = []
+        self.available_properties = list(self._prop_names)
+        self.available_wildcard_properties = []
+        args = {k: v for k, v in (("className", className), ("style", style), ("attrs", attrs))
+                if v is not None}
+        super().__init__(tag=tag, html=html, **args, **kwargs)
+
+
+def _static(node):
+    """``node`` as a :class:`Static`, or None where some part of it is not static markup (an
+    id, which a callback may name; a non-html component; an attribute with no HTML form)."""
+    if getattr(node, "_namespace", None) != "dash_html_components" or \
+            getattr(node, "id", None) is not None:
+        return None
+    props = {k: v for k, v in node.to_plotly_json()["props"].items()
+             if v is not None and k not in _IGNORED}
+    kids = props.pop("children", None)
+    for c in kids if isinstance(kids, (list, tuple)) else [kids]:
+        if isinstance(c, Component) and (getattr(c, "id", None) is not None
+                                         or _static(c) is None):
+            return None
+    try:
+        inner = to_html(kids)
+        _attrs(props)
+    except TypeError:
+        return None
+    if node._type.lower() in _VOID:
+        return None
+    cls, style = props.pop("className", None), props.pop("style", None)
+    return Static(tag=node._type.lower(), html=inner, className=cls, style=style,
+                  attrs=props or None)
+
+
+def _size(node):
+    kids = getattr(node, "children", None)
+    kids = kids if isinstance(kids, (list, tuple)) else [kids]
+    return 1 + sum(_size(k) for k in kids if isinstance(k, Component))
+
+
+def collapse(node):
+    """``node`` with each static subtree of two or more ``html.*`` components (no id inside,
+    static markup only: the labels, units and help text around the controls) replaced by one
+    :class:`Static` drawing the same elements. The Dash renderer runs every mounted component's
+    selectors on each of its store updates, a dozen of them per slider move: fewer components,
+    a faster repaint. Changes ``node`` in place and returns it."""
+    kids = getattr(node, "children", None)
+    if isinstance(node, Component) and kids is not None:
+        many = isinstance(kids, (list, tuple))
+        out = []
+        for k in kids if many else [kids]:
+            if isinstance(k, Component):
+                st = _static(k) if _size(k) > 1 else None
+                out.append(st if st is not None else collapse(k))
+            else:
+                out.append(k)
+        node.children = out if many else out[0]
+    return node
+
+
 class Relay(Component):
     """Hands ``pending`` on after the page has painted (``assets/relay.js``).
 

@@ -108,3 +108,73 @@ def test_the_html_block_draws_its_children_text_as_the_divs_inner_html():
     # anything but a string (a component, nothing) shows as nothing, never as markup
     assert odd["props"]["dangerouslySetInnerHTML"] == {"__html": ""}
     assert none["props"]["dangerouslySetInnerHTML"] == {"__html": ""}
+
+
+# ---- collapse: the layout's static parts as one component each -------------------------------
+
+
+def _count(node):
+    return 1 + sum(1 for _ in node._traverse_with_paths())
+
+
+def test_collapse_makes_each_static_part_one_static_of_the_same_markup():
+    from dash import dcc
+
+    label = H.Div([H.Span("LS bump [clicks]"), H.Span("0 = hardest", className="hint")],
+                  className="slider-label", title="clicks < 30")
+    row = H.Div([label, dcc.Slider(id="s", min=0, max=3, value=1),
+                 H.Div(id="readout", children=[H.B("1"), " click"])], className="row")
+    page = H.Div([row, H.Label("v_zone", htmlFor="z", **{"aria-describedby": "h"}),
+                  H.A("thesis", href="#t")])
+    before = _count(page)
+    htmltext.collapse(page)
+    st = row.children[0]
+    assert isinstance(st, htmltext.Static)
+    j = st.to_plotly_json()
+    assert (j["namespace"], j["type"]) == ("dampviz", "Static")      # window.dampviz.Static
+    assert j["props"] == {"tag": "div", "className": "slider-label",
+                          "html": '<span>LS bump [clicks]</span>'
+                                  '<span class="hint">0 = hardest</span>',
+                          "attrs": {"title": "clicks < 30"}}
+    # the same markup as the components drew: the element, its attributes, its content
+    assert htmltext.to_html(label) == \
+        '<div class="slider-label" title="clicks &lt; 30">' + j["props"]["html"] + "</div>"
+    # what a callback may name stays: the slider, the readout (an id) and what it holds
+    assert row.children[1].id == "s" and row.children[2].id == "readout"
+    assert row.children[2].children[0]._type == "B"
+    # one component alone is left as it is (nothing to save); so is markup with no static
+    # HTML form here (a link's href)
+    assert page.children[1]._type == "Label" and page.children[2]._type == "A"
+    assert _count(page) == before - 2
+
+
+def test_the_served_page_has_fewer_components_and_keeps_every_id(monkeypatch):
+    from dampviz import dashboard
+
+    def ids_of(node):
+        return sorted(json.dumps(c.id, sort_keys=True) for _p, c in node._traverse_with_paths()
+                      if getattr(c, "id", None) is not None)
+    page = dashboard.build_layout()
+    monkeypatch.setattr(htmltext, "collapse", lambda node: node)
+    raw = dashboard.build_layout()
+    statics = [c for _p, c in page._traverse_with_paths() if isinstance(c, htmltext.Static)]
+    assert len(statics) >= 20                      # the slider labels, the help boxes, ...
+    assert all(c.html for c in statics)
+    assert ids_of(raw) == ids_of(page)
+    assert _count(page) < 0.8 * _count(raw)
+
+
+@need_node
+def test_a_static_draws_its_element_with_the_html_inside():
+    out = run(f"""
+    window.React = {{createElement: function (tag, props) {{ return {{tag: tag, props: props}}; }}}};
+    vm.runInThisContext(fs.readFileSync({json.dumps(str(ASSETS / "htmlblock.js"))}, 'utf8'));
+    var S = window.dampviz.Static;
+    out([S({{tag: "label", className: "c", style: {{color: "red"}}, html: "<b>x</b>",
+             attrs: {{htmlFor: "z", title: "t"}}}}), S({{}})]);
+    """, files=())
+    shown, bare = out
+    assert shown == {"tag": "label", "props": {"htmlFor": "z", "title": "t", "className": "c",
+                                               "style": {"color": "red"},
+                                               "dangerouslySetInnerHTML": {"__html": "<b>x</b>"}}}
+    assert bare["tag"] == "div" and bare["props"]["dangerouslySetInnerHTML"] == {"__html": ""}
