@@ -240,8 +240,13 @@ def test_figures_label_overflow_bins_and_bump_positive(logged):
     rr, ends = cur["corners"]["RR"], over["x4"]
     assert min(rr["overflow_pct"]) > 0.05
     assert [ends.y[2], ends.y[7]] == pytest.approx(rr["overflow_pct"], abs=1e-4)
-    # the end bins' own labels ("<" as "&lt;": Plotly drops a label with a bare "<")
-    assert [ends.text[2], ends.text[7]] == ["&lt; -58", ">= 58"]
+    # the end bins' own labels on the x axis at their centres ("<" as "&lt;": Plotly drops a
+    # label with a bare "<"), the customary minus sign as on the axis' other numbers
+    ax = fig.layout.xaxis4
+    assert ax.tickmode == "array" and ends.text is None
+    assert [ax.ticktext[0], ax.ticktext[-1]] == ["&lt; \u221258", ">= 58"]
+    assert [ax.tickvals[0], ax.tickvals[-1]] == pytest.approx([ends.x[2], ends.x[7]])
+    assert ends.customdata[2] == "overflow bin &lt; -58"
     assert "bump +" in fig.layout.xaxis3.title.text
     strip = go.Figure(hv.time_strip_figure(logdata.strip(key)))
     assert [t.name for t in strip.data] == list(dv.CORNERS)

@@ -354,8 +354,15 @@ def test_histogram_figure_bars_and_zone_shading():
     np.testing.assert_allclose(o.y, [0.0, pct[0], pct[0], pct[0], 0.0] * 2, rtol=1e-12)
     np.testing.assert_allclose(o.x, 1000.0 * (np.repeat([centres[0], centres[-1]], 5) + np.tile(
         [-0.002, -0.002, 0.0, 0.002, 0.002], 2)), rtol=1e-9)
-    # each labelled at the middle of its top (no "labels": the centres), the rest unlabelled
-    assert [o.text[2], o.text[7]] == ["-290", "290"] and set(o.text) == {"", "-290", "290"}
+    # each labelled on the x axis at its centre (no "labels": the centres), between them round
+    # velocities (a step of 100 mm/s here) with room for the end labels; no text points, which
+    # plotly.js measures on every repaint
+    assert o.text is None
+    ax = fig.layout.xaxis
+    assert ax.tickmode == "array"
+    assert list(ax.ticktext) == ["\u2212290", "\u2212200", "\u2212100", "0", "100", "200", "290"]
+    np.testing.assert_allclose(ax.tickvals, [-290, -200, -100, 0, 100, 200, 290], atol=1e-9)
+    np.testing.assert_allclose([ax.tickvals[0], ax.tickvals[-1]], [o.x[2], o.x[7]], rtol=1e-12)
     assert None not in o.x
     assert o.customdata[0].startswith("overflow bin ") and "%{customdata}" in o.hovertemplate
     assert fig.layout.hovermode == "x"
@@ -560,3 +567,17 @@ def test_nowlan_bands_are_drawn_by_their_corners_only():
     # a curve that turns everywhere keeps every point
     x = np.linspace(0, 1, 50)
     assert len(curves.corners_of(x, x ** 2)[0]) == 50
+
+
+def test_end_ticks_are_round_velocities_between_the_end_bins_labels():
+    from dampviz.dashboard.views.histfigures import end_ticks
+    x = np.arange(-288.0, 289.0, 4.0)                       # 4 mm/s bins, ends at ±288
+    labels = ["< -286"] + [""] * (len(x) - 2) + [">= 286"]
+    vals, text = end_ticks(x, 4.0, {"labels": labels})
+    assert vals == [-288.0, -200.0, -100.0, 0.0, 100.0, 200.0, 288.0]
+    assert text == ["&lt; \u2212286", "\u2212200", "\u2212100", "0", "100", "200", ">= 286"]
+    # in/s (0.157 in/s bins to ±11.3): a step of 5, none within 0.75 step of an end label
+    xi = np.linspace(-11.3, 11.3, 145)
+    vals, text = end_ticks(xi, xi[1] - xi[0], {}, "imperial")
+    assert vals[1:-1] == [-5.0, 0.0, 5.0] and text[1:-1] == ["\u22125", "0", "5"]
+    assert text[0] == "\u221211.3" and vals[0] == pytest.approx(-11.3)

@@ -129,6 +129,9 @@ def histogram_figure(hist, base=None, zones=None, title="", fit=True, compare=No
                                layer="below"))
         pct = list(h["percent"])
         ends = len(pct) > 2                  # the first and last bins gather what lies beyond
+        if ends:
+            tv, tt = end_ticks(x, width, h, units)
+            axes["xaxis" + sfx].update(tickmode="array", tickvals=tv, ticktext=tt)
         traces.append(_step_trace(x, pct, width, colour, corner, xa, ya, xd, vu, ends))
         if ends:
             ov = _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units)
@@ -202,32 +205,62 @@ def _overflow_trace(x, pct, width, colour, h, corner, xa, ya, units):
     hovered as an overflow bin. None where both are empty. No legend entry of its own: the
     four corners' end bins share one (:func:`_overflow_legend`, in their legend group)."""
     vu = display("velocity", units)[1]
-    labels = _labels(h, units) or [f"{v:g}" for v in x]
+    labels = _end_labels(x, h, units)
     half = 0.5 * width
-    xs, ys, text, custom = [], [], [], []
+    xs, ys, custom = [], [], []
     for k in (0, len(pct) - 1):
         y = float(pct[k])
         if not y > 0:
             continue
         c = float(x[k])
-        # "<" as its entity: Plotly reads text as HTML-like markup ("<" and a letter: a tag)
-        lab = labels[k].replace("<", "&lt;")
-        head = f"overflow bin {lab}"
         xs += [c - half, c - half, c, c + half, c + half]
         ys += [0.0, y, y, y, 0.0]
-        text += ["", "", lab if y > 0.05 else "", "", ""]
-        custom += [head] * 5
+        custom += [f"overflow bin {labels[k]}"] * 5
     if not xs:
         return None
-    # the two rectangles joined along y = 0 (under the bins' own outline there), not apart at
-    # a None: plotly.js loses one of a gapped line's texts when automargin redraws the figure
-    return dict(type="scatter", x=xs, y=ys, text=text, customdata=custom,
-                mode="lines+text", textposition="top center", cliponaxis=False,
-                textfont=dict(size=9, color=colour), line=dict(color=colour, width=1.5),
+    # the two rectangles joined along y = 0 (under the bins' own outline there); labelled on
+    # the x axis (:func:`end_ticks`), not by text points: plotly.js measures every text it
+    # draws, and the end bins' labels as text made the figure's repaint ~10 ms slower
+    return dict(type="scatter", x=xs, y=ys, customdata=custom,
+                mode="lines", line=dict(color=colour, width=1.5),
                 name=OVERFLOW_NAME, legendgroup="overflow", showlegend=False,
                 xaxis=xa, yaxis=ya,
                 hovertemplate=f"%{{customdata}} {vu}: %{{y:.2f}} % of time<extra>{corner}"
                               "</extra>")
+
+
+def _end_labels(x, h, units="si"):
+    """The bins' labels, "<" as its entity (Plotly reads text as HTML-like markup: "<" and a
+    letter is a tag): "&lt; -288" and ">= 288" for the end bins in the shown unit."""
+    labels = _labels(h, units) or [f"{v:g}" for v in x]
+    return [lab.replace("<", "&lt;") for lab in labels]
+
+
+def end_ticks(x, width, h, units="si"):
+    """(tickvals, ticktext) of a corner's x axis with end bins: round velocities inside the
+    range (a step of 1, 2, 2.5 or 5 × 10^k, about six of them) and, at the end bins' centres,
+    their labels ("&lt; -288", ">= 288"), so the axis says where "everything beyond" starts.
+
+    Parameters
+    ----------
+    x : array
+        The bin centres in the shown unit [mm/s or in/s], the end bins first and last.
+    width : float
+        The bin width [same unit].
+    h : dict
+        The corner's histogram summary (its "labels").
+    units : {"si", "imperial"}
+    """
+    lo, hi = float(x[0]), float(x[-1])
+    raw = (hi - lo) / 6.0
+    mag = 10.0 ** np.floor(np.log10(raw)) if raw > 0 else 1.0
+    step = next(m * mag for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * mag >= raw)
+    keep = 0.75 * step + 0.5 * width          # room for an end bin's label beside a number
+    vals = [float(v) for v in np.arange(np.ceil(lo / step), np.floor(hi / step) + 1) * step
+            if v - lo >= keep and hi - v >= keep]
+    text = [f"{v:g}".replace("-", "\u2212") for v in vals]
+    ends = [lab.replace("-", "\u2212") for lab in _end_labels(x, h, units)]
+    return [lo, *vals, hi], [ends[0], *text, ends[-1]]
 
 
 def _labels(h, units="si"):
