@@ -53,7 +53,9 @@ def test_a_failed_band_says_why_and_stops_the_poll(monkeypatch):
     def boom(setup):
         raise RuntimeError("no lap for this road")
     monkeypatch.setattr(histband, "_compute", boom)
-    deadline = time.time() + 60
+    # one band at a time per process: an earlier test's band (a whole lap per seed, numba
+    # kernels compiled on a fresh machine) may still run, and this one starts after it
+    deadline = time.time() + 300
     while histband.ready(bad) is None and time.time() < deadline:
         histband.schedule(bad)                   # outside a request: starts at once
         time.sleep(0.2)
