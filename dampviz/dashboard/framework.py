@@ -508,11 +508,8 @@ def _install_answer(app, views, join, keep_declared=frozenset(), loading=frozens
     for v in views:
         for d in (*v.gate_inputs, *v.inputs, State(v.gate, "data")):
             deps.add(d, False)
-    # Pattern outputs (the slider readouts) are not declared: the relay writes them. A callback
-    # whose pattern outputs match another number of components than it declares is re-added by
-    # the renderer's pruning after a newer request superseded it (dash-renderer's
-    # requestedCallbacks observer), so its older answer could land after the newer one. A State
-    # on each lists the components it matches (callback_context.states_list).
+    # pattern outputs are not declared (_relayed_slots): a State on each lists the components
+    # it matches (callback_context.states_list)
     listing = [State(o.component_id, o.component_property)
                for o in (*(o for v in views for o in (*v.outputs, *v.live_outputs)),
                          *join.outputs()) if isinstance(o.component_id, dict)]
@@ -558,30 +555,10 @@ def _install_answer(app, views, join, keep_declared=frozenset(), loading=frozens
     join_slots = [out_slot(o) for o in join.outputs()]
     sent_slot = out_slot(Output(ids.SENT, "data"))
     relay_slot = out_slot(Output(ids.RELAY_MOVE, "pending"))
-    # Not declared either: every text output but those a dcc.Loading shows progress for and
-    # those another callback writes too. The renderer marks each declared output loading when
-    # the request leaves and loaded when its answer lands, each mark a store update over every
-    # mounted component and a render of each marked one; the relay writes them after the paint.
     fixed_ids = {slot[_dep_key(Output(ids.KICK, "data"))], sent_slot, relay_slot}
-    relayed_only = {i for i, o in enumerate(outputs) if isinstance(o.component_id, dict) or (
-        i not in fixed_ids and o.component_property != "figure" and o.component_id not in loading
-        and f"{o.component_id}.{o.component_property}" not in keep_declared)}
+    relayed_only = _relayed_slots(outputs, fixed_ids, loading, keep_declared)
     declared = [i for i in range(len(outputs)) if i not in relayed_only]
-
-    def all_listed():
-        """Every output's outputs-list entry (a list per pattern output, from its listing
-        State), in the order of ``outputs``."""
-        got, st = iter(callback_context.outputs_list), callback_context.states_list
-
-        def entry(i):
-            o = outputs[i]
-            if i not in relayed_only:
-                return next(got)
-            if isinstance(o.component_id, dict):
-                return [{"id": x["id"], "property": o.component_property}
-                        for x in st[at_listing[_dep_key(o)]]]
-            return {"id": o.component_id, "property": o.component_property}
-        return [entry(i) for i in range(len(outputs))]
+    all_listed = _lister(outputs, relayed_only, at_listing)
 
     # outputs another callback writes too (the band's poll): sent at once, never queued in
     # the relay, which could write an older value after that callback's newer one
@@ -698,6 +675,41 @@ def _install_answer(app, views, join, keep_declared=frozenset(), loading=frozens
     relayed = frozenset(_dep_key(outputs[i])[0] + "." + outputs[i].component_property
                         for i in relayed_only)
     return app._callback_list[-1]["output"], share, relayed
+
+
+def _relayed_slots(outputs, fixed, loading, keep_declared):
+    """The outputs the answer callback answers but does not declare (the relay writes them):
+    the pattern outputs (the slider readouts: a callback whose pattern outputs match another
+    number of components than it declares is re-added by the renderer's pruning after a newer
+    request superseded it, dash-renderer's requestedCallbacks observer, so its older answer
+    could land after the newer one), and every text output but the ``fixed`` ones (the kick, the sent store, the
+    relay), those of the ids in ``loading`` (a ``dcc.Loading`` shows progress only for a
+    declared output) and those in ``keep_declared`` (written by another callback too). The
+    renderer marks each declared output loading when the request leaves and loaded when its
+    answer lands: each mark a store update over every mounted component and a render of each
+    marked one."""
+    return {i for i, o in enumerate(outputs) if isinstance(o.component_id, dict) or (
+        i not in fixed and o.component_property != "figure" and o.component_id not in loading
+        and f"{o.component_id}.{o.component_property}" not in keep_declared)}
+
+
+def _lister(outputs, relayed_only, at_listing):
+    """``all_listed()``: every output's outputs-list entry in the order of ``outputs``, in a
+    callback (a list per pattern output, from its listing State at ``at_listing``; the id and
+    property of an undeclared one)."""
+    def all_listed():
+        got, st = iter(callback_context.outputs_list), callback_context.states_list
+
+        def entry(i):
+            o = outputs[i]
+            if i not in relayed_only:
+                return next(got)
+            if isinstance(o.component_id, dict):
+                return [{"id": x["id"], "property": o.component_property}
+                        for x in st[at_listing[_dep_key(o)]]]
+            return {"id": o.component_id, "property": o.component_property}
+        return [entry(i) for i in range(len(outputs))]
+    return all_listed
 
 
 def after_paint(out, outputs, listed, slots, relay_slot, always=()):
