@@ -16,8 +16,9 @@
     /* A static part of the layout (htmltext.collapse): the element itself, its attributes
      * from `attrs` and its content from `html`; one Dash component where there were several */
     function Static(props) {
-        var attrs = Object.assign({}, props.attrs || {}, {id: props.id, className: props.className,
-                                  style: props.style, dangerouslySetInnerHTML: {__html: props.html || ""}});
+        var attrs = Object.assign({}, props.attrs || {}, {
+            id: props.id, className: props.className, style: props.style,
+            dangerouslySetInnerHTML: {__html: props.html || ""}});
         return R.createElement(props.tag || "div", attrs);
     }
     window.dampviz = window.dampviz || {};

@@ -139,8 +139,9 @@ class Join:
     """
 
     def outputs(self) -> list:
-        """Outputs appended to every view's callback (``allow_duplicate``); a pattern output
-        among them is answered but not declared: the relay writes it (:func:`after_paint`)."""
+        """Outputs appended to every view's callback (``allow_duplicate``); its text and
+        pattern outputs are answered but not declared: the relay writes them
+        (:func:`after_paint`)."""
         return []
 
     def deps(self) -> tuple:
@@ -482,8 +483,9 @@ class _Deps:
 
 def _install_answer(app, views, join, keep_declared=frozenset(), loading=frozenset()):
     """The one server callback that answers every view (see the module's notes). Returns its
-    output string and ``share(keys)``, which marks outputs other callbacks write too: those are
-    sent at once, never handed to the relay. The text outputs the callback declares (the relay
+    output string, ``share(keys)``, which marks outputs other callbacks write too (those are
+    sent at once, never handed to the relay), and the "id.property" of the outputs it answers
+    but does not declare (:attr:`Page.relayed`). The text outputs the callback declares (the relay
     writes the others): those in ``keep_declared`` ("id.property", written by other callbacks
     too) and those of the ids in ``loading`` (inside a ``dcc.Loading``, which shows progress
     only for declared outputs)."""
@@ -682,9 +684,10 @@ def _relayed_slots(outputs, fixed, loading, keep_declared):
     the pattern outputs (the slider readouts: a callback whose pattern outputs match another
     number of components than it declares is re-added by the renderer's pruning after a newer
     request superseded it, dash-renderer's requestedCallbacks observer, so its older answer
-    could land after the newer one), and every text output but the ``fixed`` ones (the kick, the sent store, the
-    relay), those of the ids in ``loading`` (a ``dcc.Loading`` shows progress only for a
-    declared output) and those in ``keep_declared`` (written by another callback too). The
+    could land after the newer one), and every text output but the ``fixed`` ones (the kick,
+    the sent store, the relay), those of the ids in ``loading`` (a ``dcc.Loading`` shows
+    progress only for a declared output) and those in ``keep_declared`` (written by another
+    callback too). The
     renderer marks each declared output loading when the request leaves and loaded when its
     answer lands: each mark a store update over every mounted component and a render of each
     marked one."""
