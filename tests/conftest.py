@@ -145,9 +145,7 @@ def callback_request(app, output_startswith, layout=None, values=None, changed=N
     part = output_startswith[2:] if output_startswith.startswith("..") else output_startswith
     # a view's text output the answer callback does not declare (the relay writes it: the
     # answer's ``later``, read back by the relaying test client) names the answer too
-    page = app.dampviz
-    relayed = {f"{o.component_id}.{o.component_property}" for o in (
-        *(o for v in page.views for o in (*v.outputs, *v.live_outputs)), *page.join.outputs())}
+    relayed = app.dampviz.relayed
     cb = next((c for c in answer if any(p.startswith(part) for p in parts(c))), None) or \
         next((c for c in servers if c["output"].startswith(output_startswith)
               or c["output"].startswith(".." + output_startswith)), None) or \

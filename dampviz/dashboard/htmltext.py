@@ -122,35 +122,59 @@ class Static(Component):
         super().__init__(tag=tag, html=html, **args, **kwargs)
 
 
-def _static(node):
-    """``node`` as a :class:`Static`, or None where some part of it is not static markup (an
-    id, which a callback may name; a non-html component; an attribute with no HTML form)."""
+def _own(node):
+    """(tag, attributes) of a static ``html.*`` component, or None: an id (a callback may name
+    it), another library's component or an attribute with no static HTML form."""
     if getattr(node, "_namespace", None) != "dash_html_components" or \
             getattr(node, "id", None) is not None:
         return None
     props = {k: v for k, v in node.to_plotly_json()["props"].items()
-             if v is not None and k not in _IGNORED}
-    kids = props.pop("children", None)
-    for c in kids if isinstance(kids, (list, tuple)) else [kids]:
-        if isinstance(c, Component) and (getattr(c, "id", None) is not None
-                                         or _static(c) is None):
-            return None
+             if v is not None and k not in _IGNORED and k != "children"}
     try:
-        inner = to_html(kids)
         _attrs(props)
     except TypeError:
         return None
-    if node._type.lower() in _VOID:
-        return None
-    cls, style = props.pop("className", None), props.pop("style", None)
-    return Static(tag=node._type.lower(), html=inner, className=cls, style=style,
-                  attrs=props or None)
+    return node._type.lower(), props
 
 
-def _size(node):
+def _fold(node, top=False):
+    """One pass, from the leaves up: the static parts below ``node`` become :class:`Static`
+    (in place). Returns (its content as HTML, its tag and attributes) when ``node`` is static
+    markup as a whole and not the ``top`` (its parent folds it), else None."""
+    own = _own(node)
     kids = getattr(node, "children", None)
-    kids = kids if isinstance(kids, (list, tuple)) else [kids]
-    return 1 + sum(_size(k) for k in kids if isinstance(k, Component))
+    many = isinstance(kids, (list, tuple))
+    items = list(kids) if many else ([] if kids is None else [kids])
+    folded, inner = [], []
+    for c in items:
+        f = _fold(c) if isinstance(c, Component) else None
+        folded.append(f)
+        if not isinstance(c, Component):
+            inner.append(to_html(c))
+        elif f is not None:
+            tag, props = f[1]
+            inner.append(f"<{tag}{_attrs(props)}>" if tag in _VOID else
+                         f"<{tag}{_attrs(props)}>{f[0]}</{tag}>")
+        else:
+            own = None
+    if own is not None and not top:
+        return "".join(inner), own
+    out = []
+    for c, f in zip(items, folded):
+        if f is not None and any(isinstance(k, Component) for k in _kids(c)):
+            tag, props = f[1]
+            props = dict(props)
+            cls, style = props.pop("className", None), props.pop("style", None)
+            c = Static(tag=tag, html=f[0], className=cls, style=style, attrs=props or None)
+        out.append(c)
+    if isinstance(node, Component) and kids is not None:
+        node.children = out if many else out[0]
+    return None
+
+
+def _kids(node):
+    kids = getattr(node, "children", None)
+    return kids if isinstance(kids, (list, tuple)) else [kids]
 
 
 def collapse(node):
@@ -158,18 +182,9 @@ def collapse(node):
     static markup only: the labels, units and help text around the controls) replaced by one
     :class:`Static` drawing the same elements. The Dash renderer runs every mounted component's
     selectors on each of its store updates, a dozen of them per slider move: fewer components,
-    a faster repaint. Changes ``node`` in place and returns it."""
-    kids = getattr(node, "children", None)
-    if isinstance(node, Component) and kids is not None:
-        many = isinstance(kids, (list, tuple))
-        out = []
-        for k in kids if many else [kids]:
-            if isinstance(k, Component):
-                st = _static(k) if _size(k) > 1 else None
-                out.append(st if st is not None else collapse(k))
-            else:
-                out.append(k)
-        node.children = out if many else out[0]
+    a faster repaint. One pass over the tree (it runs on every page load). Changes ``node`` in
+    place and returns it."""
+    _fold(node, top=True)
     return node
 
 
